@@ -1,0 +1,19 @@
+"""zubov_exp: domains of attraction from Zubov's equation (Kang, Sun & Xu), reproducible.
+
+Public API (stable; documented in the README):
+
+- :func:`load_system` -- build a system from ``conf/system/<name>.yaml``
+- :func:`available_systems` -- the names ``load_system`` accepts
+- :func:`zubov_values` -- Algorithm 1 on a batch of initial states
+- :class:`ZubovResult` -- what ``zubov_values`` returns
+- :class:`System`, :class:`Box` -- to write a system of your own
+"""
+
+from zubov_exp.systems import Box, System, available_systems, load_system
+
+__all__ = ["Box", "System", "available_systems", "load_system"]
+__version__ = "0.1.0"
+
+from zubov_exp.solvers import Status, ZubovParams, ZubovResult, zubov_values  # noqa: E402
+
+__all__ += ["Status", "ZubovParams", "ZubovResult", "zubov_values"]

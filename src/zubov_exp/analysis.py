@@ -1,0 +1,56 @@
+"""Pure functions on Algorithm 1 results: choosing M from the I-value gap, boundary checks."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def suggest_M(I: np.ndarray, M_probe: float) -> dict:
+    """Suggest M from the gap between the converged cluster of I values and the rest.
+
+    The paper picks M "large enough so that a gap exists between M and the cluster of
+    I(x_i)" (Example 1). Here: take the converged values above their median together with
+    ``M_probe`` (the M the data were computed with), find the widest gap in ``log I``
+    and suggest its geometric midpoint, rounded up to two significant digits; alpha = 20 / M.
+
+    Returns a dict with ``M``, ``alpha``, ``gap_low`` and ``gap_high``.
+    """
+    v = np.sort(np.asarray(I, dtype=np.float64)[np.isfinite(I)])
+    v = v[v > 0]
+    if v.size == 0:
+        return {"M": float(M_probe), "alpha": 20.0 / M_probe, "gap_low": float("nan"),
+                "gap_high": float(M_probe)}
+    top = np.append(v[v >= np.median(v)], M_probe)
+    gaps = np.diff(np.log(top))
+    j = int(np.argmax(gaps))
+    lo, hi = float(top[j]), float(top[j + 1])
+    mid = math.sqrt(lo * hi)
+    digits = 10 ** (math.floor(math.log10(mid)) - 1)
+    M = math.ceil(mid / digits) * digits
+    if not lo < M < hi:  # rounding can only push past hi when the gap is tiny
+        M = mid
+    return {"M": float(M), "alpha": 20.0 / M, "gap_low": lo, "gap_high": hi}
+
+
+def polyline_distance(points: np.ndarray, curve: np.ndarray) -> np.ndarray:
+    """Distance from each of ``points`` (N, 2) to the closed polyline ``curve`` (K, 2)."""
+    a = curve
+    b = np.roll(curve, -1, axis=0)
+    ab = b - a
+    L2 = (ab * ab).sum(1)
+    out = np.full(len(points), np.inf)
+    for start in range(0, len(points), 1024):  # bounded memory: 1024 x K at a time
+        p = points[start:start + 1024, None, :]
+        s = np.clip(((p - a) * ab).sum(-1) / L2, 0.0, 1.0)
+        proj = a + s[..., None] * ab
+        out[start:start + 1024] = np.sqrt(((p - proj) ** 2).sum(-1)).min(1)
+    return out
+
+
+def inside_curve(points: np.ndarray, curve: np.ndarray) -> np.ndarray:
+    """Whether each point lies inside the closed curve (matplotlib's even-odd path test)."""
+    from matplotlib.path import Path
+
+    return Path(curve).contains_points(points)

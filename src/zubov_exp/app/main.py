@@ -1,0 +1,33 @@
+"""Wire a composed config into stages: validate, build the system, open MLflow, run stages."""
+
+from __future__ import annotations
+
+import logging
+
+from omegaconf import DictConfig
+
+from zubov_exp.app.context import Context
+from zubov_exp.config import validate
+from zubov_exp.systems.registry import build_system
+from zubov_exp.tracking import tracking_run
+
+log = logging.getLogger(__name__)
+
+
+def run(cfg: DictConfig, overrides: list[str] | None = None) -> dict:
+    """Run every stage in ``cfg.stages``; returns ``{stage: metrics}``.
+
+    Raises :class:`zubov_exp.config.ConfigError` / ``ValueError`` on bad config before any work.
+    """
+    from zubov_exp.app.stages import STAGE_FUNCTIONS
+
+    typed = validate(cfg)
+    system = build_system(cfg.system)
+    results = {}
+    with tracking_run(cfg, overrides) as tracker:
+        ctx = Context(typed, system, tracker)
+        ctx.outputs.mkdir(parents=True, exist_ok=True)
+        for stage in typed.stages:
+            log.info("stage %s", stage)
+            results[stage] = STAGE_FUNCTIONS[stage](ctx)
+    return results

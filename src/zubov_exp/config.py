@@ -1,0 +1,172 @@
+"""Typed (structured) configs for the Hydra app.
+
+The YAML groups in ``conf/`` merge into these dataclasses, so a misspelt key or a value of
+the wrong type fails at composition, and :func:`validate` (which builds the dataclasses,
+running their ``__post_init__`` checks) rejects out-of-range values before any work starts.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Optional
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING, DictConfig, OmegaConf
+
+from zubov_exp.paths import REPO_ROOT
+
+
+class ConfigError(ValueError):
+    """A config value is out of range; the message names the key, the value and the rule."""
+
+
+def _positive(owner: str, **values: Any) -> None:
+    for key, v in values.items():
+        if v is None:
+            continue
+        if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+            raise ConfigError(f"{owner}.{key} must be a positive finite number, got {v!r}")
+
+
+@dataclass
+class SamplerConfig:
+    """Initial states: ``uniform`` or ``sobol`` in a box (default: the system's region)."""
+
+    kind: str = "uniform"
+    n: int = 3000
+    seed: int = 0
+    low: Optional[list[float]] = None
+    high: Optional[list[float]] = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("uniform", "sobol"):
+            raise ConfigError(f"sampler.kind must be 'uniform' or 'sobol', got {self.kind!r}")
+        if self.n < 1:
+            raise ConfigError(f"sampler.n must be >= 1, got {self.n}")
+        if (self.low is None) != (self.high is None):
+            raise ConfigError("sampler.low and sampler.high must be given together (or neither)")
+        if self.low is not None:
+            if len(self.low) != len(self.high):
+                raise ConfigError(
+                    f"sampler.low has {len(self.low)} entries but sampler.high has {len(self.high)}"
+                )
+            for i, (lo, hi) in enumerate(zip(self.low, self.high)):
+                if not lo < hi:
+                    raise ConfigError(
+                        f"sampler region needs low < high; coordinate {i} has low={lo} >= high={hi}"
+                    )
+
+
+@dataclass
+class SolverConfig:
+    """Algorithm 1 solver: ``batched`` (ours, torch) or ``scipy`` (solve_ivp per sample)."""
+
+    name: str = "batched"
+    method: Optional[str] = None
+    rtol: Optional[float] = None
+    atol: Optional[float] = None
+    device: str = "cpu"
+    batch_size: Optional[int] = None
+    dT: float = 1.0
+    t_max: float = 1.0e4
+    x_max: float = 1.0e6
+
+    def __post_init__(self) -> None:
+        if self.name not in ("batched", "scipy"):
+            raise ConfigError(f"solver.name must be 'batched' or 'scipy', got {self.name!r}")
+        _positive("solver", rtol=self.rtol, atol=self.atol, dT=self.dT, t_max=self.t_max,
+                  x_max=self.x_max, batch_size=self.batch_size)
+
+
+@dataclass
+class ZubovConfig:
+    """Algorithm 1's constants. ``alpha: null`` means ``20 / M`` (the paper's rule)."""
+
+    M: float = 200.0
+    alpha: Optional[float] = None
+    delta_I: float = 1.0e-6
+
+    def __post_init__(self) -> None:
+        _positive("zubov", M=self.M, alpha=self.alpha, delta_I=self.delta_I)
+
+    @property
+    def alpha_value(self) -> float:
+        return 20.0 / self.M if self.alpha is None else float(self.alpha)
+
+
+@dataclass
+class LevelCurvesConfig:
+    """The level-curve figure of a 2-D system: V on a grid of ``n x n`` points."""
+
+    n: int = 201
+    levels: list[float] = field(default_factory=lambda: [0.7, 0.8, 0.99])
+    boundary_margin: float = 0.02
+
+    def __post_init__(self) -> None:
+        if self.n < 3:
+            raise ConfigError(f"levelcurves.n must be >= 3, got {self.n}")
+        for v in self.levels:
+            if not 0 < v < 1:
+                raise ConfigError(f"levelcurves.levels must lie in (0, 1), got {v}")
+
+
+@dataclass
+class TrackingConfig:
+    """MLflow. ``uri: null`` means a SQLite store ``mlflow.db`` at the repo root."""
+
+    enabled: bool = True
+    uri: Optional[str] = None
+    experiment: Optional[str] = None
+    run_name: Optional[str] = None
+
+
+@dataclass
+class PathsConfig:
+    root: str = str(REPO_ROOT)
+    figures: str = str(REPO_ROOT / "paper_figures")
+    outputs: str = str(REPO_ROOT / "outputs")
+
+
+STAGES = ("ivalues", "tanh", "levelcurves")
+
+
+@dataclass
+class AppConfig:
+    name: str = "default"
+    stages: list[str] = field(default_factory=lambda: ["ivalues"])
+    system: Any = MISSING
+    sampler: SamplerConfig = field(default_factory=SamplerConfig)
+    solver: SolverConfig = field(default_factory=SolverConfig)
+    zubov: ZubovConfig = field(default_factory=ZubovConfig)
+    levelcurves: LevelCurvesConfig = field(default_factory=LevelCurvesConfig)
+    tracking: TrackingConfig = field(default_factory=TrackingConfig)
+    paths: PathsConfig = field(default_factory=PathsConfig)
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        bad = [s for s in self.stages if s not in STAGES]
+        if bad:
+            raise ConfigError(f"unknown stage(s) {bad}; expected a list from {list(STAGES)}")
+
+
+def register() -> None:
+    """Put the schema in Hydra's ConfigStore (``conf/config.yaml`` lists it first)."""
+    ConfigStore.instance().store(name="app_schema", node=AppConfig)
+
+
+def validate(cfg: DictConfig) -> AppConfig:
+    """Build the typed config, running every range check; raises :class:`ConfigError`."""
+    try:
+        obj = OmegaConf.to_object(cfg)
+    except ConfigError:
+        raise
+    except Exception as exc:  # OmegaConf wraps errors raised in __post_init__
+        cause = exc
+        while cause.__cause__ is not None or cause.__context__ is not None:
+            nxt = cause.__cause__ or cause.__context__
+            if isinstance(nxt, ConfigError):
+                raise nxt from None
+            cause = nxt
+        raise ConfigError(str(exc)) from exc
+    return obj

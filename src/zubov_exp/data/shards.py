@@ -1,0 +1,81 @@
+"""Resumable, sharded computation over the rows of an array.
+
+Long Algorithm 1 runs are cut into shards of ``shard_size`` rows; each finished shard is
+written atomically (temporary file, then rename) as ``shard_00012.npz`` next to a
+``meta.json`` that records the key of the computation (a hash of everything that determines
+the result). A rerun with the same key loads the finished shards and computes only the rest,
+so an interrupted job loses at most the shard in flight; a different key starts afresh.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+
+def config_key(*parts) -> str:
+    """A stable hash of JSON-serialisable parts (configs, seeds, array bytes)."""
+    h = hashlib.sha256()
+    for p in parts:
+        if isinstance(p, np.ndarray):
+            h.update(np.ascontiguousarray(p).tobytes())
+        else:
+            h.update(json.dumps(p, sort_keys=True, default=str).encode())
+    return h.hexdigest()[:16]
+
+
+def _save_atomic(path: Path, arrays: dict) -> None:
+    tmp = path.with_suffix(".tmp.npz")
+    np.savez(tmp, **arrays)
+    os.replace(tmp, path)
+
+
+def run_sharded(
+    x: np.ndarray,
+    compute: Callable[[np.ndarray, Callable[[int], object] | None], dict],
+    folder: str | Path,
+    key: str,
+    *,
+    shard_size: int = 1000,
+    progress: bool = False,
+    desc: str = "shards",
+) -> dict:
+    """Apply ``compute(rows, update)`` shard by shard; it returns a dict of arrays whose first
+    axis is the rows, and may call ``update(k)`` as rows finish (drives the progress bar).
+
+    Returns the concatenation of every shard's arrays, in row order.
+    """
+    folder = Path(folder)
+    meta_path = folder / "meta.json"
+    n_shards = max(1, -(-len(x) // shard_size))
+    meta = {"key": key, "n_rows": int(len(x)), "shard_size": int(shard_size), "n_shards": n_shards}
+    if meta_path.exists():
+        old = json.loads(meta_path.read_text())
+        if old != meta:
+            shutil.rmtree(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    meta_path.write_text(json.dumps(meta, indent=1))
+
+    paths = [folder / f"shard_{i:05d}.npz" for i in range(n_shards)]
+    todo = [i for i, p in enumerate(paths) if not p.exists()]
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        done_rows = sum(min(shard_size, len(x) - i * shard_size) for i in range(n_shards) if i not in todo)
+        bar = tqdm(total=len(x), initial=done_rows, unit="pt", desc=desc)
+    try:
+        for i in todo:
+            rows = x[i * shard_size:(i + 1) * shard_size]
+            _save_atomic(paths[i], compute(rows, bar.update if bar is not None else None))
+    finally:
+        if bar is not None:
+            bar.close()
+    parts = [dict(np.load(p)) for p in paths]
+    return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}

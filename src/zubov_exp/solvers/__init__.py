@@ -1,0 +1,117 @@
+"""Algorithm 1 solvers: the batched torch integrator (ours) and the scipy reference."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from zubov_exp.solvers.result import Status, ZubovParams, ZubovResult
+from zubov_exp.systems.base import System
+
+SOLVERS = ("batched", "scipy")
+
+
+def zubov_values(
+    system: System,
+    x0,
+    *,
+    M: float,
+    alpha: float | None = None,
+    delta_I: float = 1e-6,
+    solver: str = "batched",
+    method: str | None = None,
+    rtol: float | None = None,
+    atol: float | None = None,
+    dT: float = 1.0,
+    t_max: float = 1e4,
+    x_max: float = 1e6,
+    device: str = "cpu",
+    batch_size: int | None = None,
+    t_eval=None,
+    progress=False,
+) -> ZubovResult:
+    """Algorithm 1 of Kang, Sun & Xu: ``V(x) = tanh(alpha I(x))`` at every row of ``x0``.
+
+    Parameters
+    ----------
+    system : System
+        From :func:`zubov_exp.load_system`.
+    x0 : array_like, shape (N, dim) or (dim,)
+        Initial states; must be finite.
+    M, alpha, delta_I : float
+        Stopping level of z (V = 1 beyond it), scale of V (default ``20 / M``), and the
+        convergence threshold on ``dz/dt``.
+    solver : {"batched", "scipy"}
+        ``batched``: all samples at once in torch float64 (``method`` "dopri5" or "tsit5",
+        default rtol 1e-8, atol 1e-10). ``scipy``: ``solve_ivp`` per sample (``method``
+        default "DOP853", rtol = atol = 1e-12).
+    dT, t_max, x_max : float
+        Chunk length of Algorithm 1, time cap (V = 1 when hit), divergence bound.
+    device : str
+        torch device of the batched solver ("cpu", "cuda").
+    batch_size : int, optional
+        Split ``x0`` into batches of this many rows (bounds memory).
+    t_eval : array_like, optional
+        Sorted times >= 0 at which to record ``(x, z)`` along each trajectory.
+    progress : bool or callable
+        ``True`` shows a progress bar (points per second, ETA); a callable is called with
+        the number of samples that just finished (to drive an outer bar).
+
+    Returns
+    -------
+    ZubovResult
+        ``V``, ``I`` (inf where not converged), ``converged``, ``status`` (see :class:`Status`)
+        and, with ``t_eval``, ``x_eval`` and ``z_eval``.
+    """
+    if not isinstance(system, System):
+        raise TypeError(f"system must be a zubov_exp System (see load_system), got {type(system).__name__}")
+    if solver not in SOLVERS:
+        raise ValueError(f"unknown solver {solver!r}; expected one of {list(SOLVERS)}")
+    params = ZubovParams(M=M, alpha=alpha, delta_I=delta_I, dT=dT, t_max=t_max, x_max=x_max)
+    x = system.check_states(x0)
+    for name, v in (("rtol", rtol), ("atol", atol)):
+        if v is not None and not (np.isfinite(v) and v > 0):
+            raise ValueError(f"{name} must be a positive finite number, got {v!r}")
+    if t_eval is not None:
+        t_eval = np.asarray(t_eval, dtype=np.float64).reshape(-1)
+        if not np.all(np.isfinite(t_eval)) or np.any(t_eval < 0) or np.any(np.diff(t_eval) <= 0):
+            raise ValueError(f"t_eval must be finite, >= 0 and strictly increasing, got {t_eval}")
+    if batch_size is not None and batch_size < 1:
+        raise ValueError(f"batch_size must be a positive integer, got {batch_size!r}")
+
+    if solver == "batched":
+        from zubov_exp.solvers.batched import integrate_batched
+
+        def run(xb, cb):
+            return integrate_batched(system, xb, params, method=method or "dopri5",
+                                     rtol=rtol or 1e-8, atol=atol or 1e-10, device=device,
+                                     t_eval=t_eval, progress=cb)
+    else:
+        from zubov_exp.solvers.reference import integrate_reference
+
+        def run(xb, cb):
+            return integrate_reference(system, xb, params, method=method or "DOP853",
+                                       rtol=rtol or 1e-12, atol=atol or 1e-12, t_eval=t_eval,
+                                       progress=cb)
+
+    bar = None
+    if callable(progress):
+        update = progress
+    elif progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(x), unit="pt", desc=f"Algorithm 1 ({system.name}, {solver})")
+        update = bar.update
+    else:
+        update = None
+    try:
+        bs = batch_size or max(len(x), 1)
+        parts = [run(x[i:i + bs], update) for i in range(0, len(x), bs)]
+    finally:
+        if bar is not None:
+            bar.close()
+    if not parts:
+        return run(x, None)
+    return parts[0] if len(parts) == 1 else ZubovResult.concatenate(parts)
+
+
+__all__ = ["SOLVERS", "Status", "ZubovParams", "ZubovResult", "zubov_values"]

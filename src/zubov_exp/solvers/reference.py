@@ -1,0 +1,96 @@
+"""Algorithm 1 with scipy's ``solve_ivp``, one sample at a time: the independent reference.
+
+Same contract and stopping rules as :mod:`zubov_exp.solvers.batched`: chunks of length
+``dT`` with the convergence test ``W(x(k dT)) < delta_I`` at chunk ends, and the unstable
+tests ``z > M`` and ``|x - x_e|_inf > x_max`` as terminal events inside each chunk. It is the
+baseline for speed and, with DOP853 at tight tolerances, for accuracy.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from zubov_exp.solvers.result import Status, ZubovParams, ZubovResult
+from zubov_exp.systems.base import System
+
+
+def _one(system: System, x0: np.ndarray, p: ZubovParams, method: str, rtol: float,
+         atol: float, t_eval: np.ndarray | None):
+    d = system.dim
+    xe = system.equilibrium
+
+    def rhs(_t, y):
+        fx, w = system.f_and_W(y[None, :d])
+        return np.concatenate([fx[0], np.atleast_1d(w)[:1]])
+
+    def above_M(_t, y):
+        return y[d] - p.M
+
+    def diverging(_t, y):
+        return p.x_max - np.max(np.abs(y[:d] - xe))
+
+    above_M.terminal = diverging.terminal = True
+    y = np.concatenate([x0, [0.0]])
+    t, k, steps = 0.0, 0, 0
+    rec = None
+    if t_eval is not None:
+        rec = np.full((t_eval.size, d + 1), np.nan)
+        if t_eval.size and t_eval[0] == 0:
+            rec[0] = y
+    while True:
+        t1 = (k + 1) * p.dT
+        inside = np.zeros(0, dtype=int)
+        if t_eval is not None:
+            inside = np.nonzero((t_eval > t) & (t_eval <= t1))[0]
+        ts = t_eval[inside] if inside.size else np.zeros(0)
+        if not ts.size or ts[-1] != t1:
+            ts = np.append(ts, t1)
+        sol = solve_ivp(rhs, (t, t1), y, method=method, rtol=rtol, atol=atol,
+                        events=(above_M, diverging), t_eval=ts)
+        steps += sol.nfev
+        if rec is not None and inside.size:
+            got = min(inside.size, sol.y.shape[1])
+            rec[inside[:got]] = sol.y.T[:got]
+        if sol.status == 1:  # a terminal event
+            exceeded = sol.t_events[0].size > 0
+            ev = 0 if exceeded else 1
+            status = Status.EXCEEDED_M if exceeded else Status.DIVERGED
+            return sol.y_events[ev][0][d], status, sol.t_events[ev][0], steps, rec
+        if sol.status < 0:
+            return y[d], Status.STEP_FAILED, t, steps, rec
+        y = sol.y[:, -1]
+        t, k = t1, k + 1
+        if not np.all(np.isfinite(y)) or np.max(np.abs(y[:d] - xe)) > p.x_max:
+            return y[d], Status.DIVERGED, t, steps, rec
+        _, w = system.f_and_W(y[None, :d])
+        if float(np.atleast_1d(w)[0]) < p.delta_I:
+            return y[d], Status.CONVERGED, t, steps, rec
+        if t >= p.t_max:
+            return y[d], Status.TIME_CAP, t, steps, rec
+
+
+def integrate_reference(system: System, x0: np.ndarray, params: ZubovParams, *,
+                        method: str = "DOP853", rtol: float = 1e-12, atol: float = 1e-12,
+                        t_eval: np.ndarray | None = None, progress=None) -> ZubovResult:
+    """Run Algorithm 1 with ``solve_ivp`` on each row of ``x0`` in turn.
+
+    ``n_steps`` counts right-hand-side evaluations here (scipy does not expose accepted steps).
+    """
+    start = time.perf_counter()
+    te = None if t_eval is None else np.asarray(t_eval, dtype=np.float64)
+    outs = []
+    for x in x0:
+        outs.append(_one(system, x, params, method, rtol, atol, te))
+        if progress is not None:
+            progress(1)
+    z, status, t_final, steps, recs = zip(*outs) if outs else ([], [], [], [], [])
+    extra = {}
+    if te is not None:
+        rec = np.stack(recs) if recs else np.zeros((0, te.size, system.dim + 1))
+        extra = dict(t_eval=te, x_eval=rec[:, :, : system.dim], z_eval=rec[:, :, system.dim])
+    return ZubovResult.from_arrays(z, [int(s) for s in status], t_final, steps, params,
+                                   solver=f"scipy-{method}",
+                                   wall_time=time.perf_counter() - start, **extra)

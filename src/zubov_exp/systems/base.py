@@ -1,0 +1,154 @@
+"""The :class:`System` interface: an autonomous ODE ``x' = f(x)`` and Zubov's weight ``W``.
+
+A system knows nothing about solvers, networks or files. Every method is batched: it takes
+an array of shape ``(N, dim)`` (numpy or torch, float64) and returns ``(N, dim)`` for
+:meth:`System.f` and ``(N,)`` for :meth:`System.W`. Implementations use only operations that
+exist with the same name in numpy and torch (through the ``xp`` namespace helper below), so
+the same code serves the scipy reference, the batched torch solver and a GPU.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import Any, Sequence
+
+import numpy as np
+
+
+def xp_of(x: Any):
+    """Return the array namespace (``numpy`` or ``torch``) that ``x`` belongs to."""
+    if isinstance(x, np.ndarray):
+        return np
+    try:
+        import torch
+
+        if isinstance(x, torch.Tensor):
+            return torch
+    except ImportError:  # pragma: no cover - torch is a hard dependency
+        pass
+    return np
+
+
+@dataclass(frozen=True)
+class Box:
+    """An axis-aligned box ``{x : low <= x <= high}`` in state space."""
+
+    low: np.ndarray
+    high: np.ndarray
+
+    def __post_init__(self) -> None:
+        low = np.asarray(self.low, dtype=np.float64).reshape(-1)
+        high = np.asarray(self.high, dtype=np.float64).reshape(-1)
+        if low.shape != high.shape:
+            raise ValueError(f"box low has {low.size} entries but high has {high.size}")
+        if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high))):
+            raise ValueError(f"box bounds must be finite, got low={low}, high={high}")
+        bad = np.nonzero(low >= high)[0]
+        if bad.size:
+            i = int(bad[0])
+            raise ValueError(
+                f"box needs low < high in every coordinate; coordinate {i} has "
+                f"low={low[i]} >= high={high[i]}"
+            )
+        object.__setattr__(self, "low", low)
+        object.__setattr__(self, "high", high)
+
+    @property
+    def dim(self) -> int:
+        return int(self.low.size)
+
+    def contains(self, x: np.ndarray) -> np.ndarray:
+        x = np.asarray(x)
+        return np.all((x >= self.low) & (x <= self.high), axis=-1)
+
+
+class System(ABC):
+    """An autonomous ODE with an asymptotically stable equilibrium (or equilibrium set).
+
+    Subclasses set ``name``, ``state_names``, ``equilibrium`` and ``region`` and implement
+    :meth:`f`; :meth:`W` defaults to ``|x - x_e|^2``.
+    """
+
+    name: str = "system"
+    #: Human-readable description of where the model's data come from.
+    source: str = ""
+
+    def __init__(self, state_names: Sequence[str], equilibrium: np.ndarray, region: Box):
+        self.state_names = list(state_names)
+        self.equilibrium = np.asarray(equilibrium, dtype=np.float64).reshape(-1)
+        self.region = region
+        if len(self.state_names) != self.equilibrium.size or region.dim != self.equilibrium.size:
+            raise ValueError(
+                f"{self.name}: {len(self.state_names)} state names, equilibrium of length "
+                f"{self.equilibrium.size} and region of dim {region.dim} must agree"
+            )
+
+    @property
+    def dim(self) -> int:
+        return int(self.equilibrium.size)
+
+    @abstractmethod
+    def f(self, x):
+        """Vector field, batched: ``(N, dim) -> (N, dim)``."""
+
+    def W(self, x):
+        """Zubov weight, batched: ``(N, dim) -> (N,)``. Default ``|x - x_e|^2``."""
+        d = x - self.equilibrium_like(x)
+        return (d * d).sum(-1)
+
+    def equilibrium_like(self, x):
+        """The equilibrium as an array of ``x``'s kind (numpy, or torch on x's device/dtype)."""
+        if xp_of(x) is np:
+            return self.equilibrium
+        cache = self.__dict__.setdefault("_xe_cache", {})
+        key = (x.device, x.dtype)
+        if key not in cache:
+            import torch
+
+            cache[key] = torch.as_tensor(self.equilibrium, dtype=x.dtype, device=x.device)
+        return cache[key]
+
+    def f_and_W(self, x):
+        """``(f(x), W(x))`` together; systems whose ``W`` needs ``f`` override this to share work.
+
+        The solvers call this once per stage, so it is the hot path.
+        """
+        return self.f(x), self.W(x)
+
+    def check_states(self, x, what: str = "x0") -> np.ndarray:
+        """Validate a batch of states and return it as a float64 ``(N, dim)`` numpy array.
+
+        A single state of shape ``(dim,)`` is promoted to ``(1, dim)``. Raises ``ValueError``
+        naming the bad shape or the first non-finite entry.
+        """
+        arr = np.asarray(x, dtype=np.float64)
+        if arr.ndim == 1:
+            arr = arr[None, :]
+        if arr.ndim != 2 or arr.shape[1] != self.dim:
+            raise ValueError(
+                f"{what} must have shape (N, {self.dim}) for system '{self.name}' "
+                f"(state {self.state_names}), got shape {tuple(np.shape(x))}"
+            )
+        bad = ~np.isfinite(arr)
+        if bad.any():
+            i, j = map(int, np.argwhere(bad)[0])
+            raise ValueError(
+                f"{what} must be finite; row {i}, state '{self.state_names[j]}' is {arr[i, j]} "
+                f"({int(bad.any(axis=1).sum())} non-finite rows in all)"
+            )
+        return arr
+
+    def describe(self) -> dict:
+        return {
+            "name": self.name,
+            "dim": self.dim,
+            "state_names": self.state_names,
+            "equilibrium": self.equilibrium.tolist(),
+            "region_low": self.region.low.tolist(),
+            "region_high": self.region.high.tolist(),
+            "source": self.source,
+        }
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(name={self.name!r}, dim={self.dim})"
