@@ -62,7 +62,7 @@ def test_vdp_stages_write_figures_metrics_and_mlflow(app_cfg, tmp_path):
 def test_rerun_resumes_from_shards(app_cfg, tmp_path):
     cfg = app_cfg("stages=[ivalues]", "tracking.enabled=false")
     first = run(cfg)["ivalues"]
-    shard = tmp_path / "outputs/vdp/ivalues/shard_00000.npz"
+    (shard,) = (tmp_path / "outputs/vdp").glob("ivalues-*/shard_00000.npz")
     mtime = os.stat(shard).st_mtime_ns
     second = run(cfg)["ivalues"]
     assert os.stat(shard).st_mtime_ns == mtime  # loaded, not recomputed

@@ -11,7 +11,7 @@ def test_interrupted_run_resumes_and_equals_uninterrupted(tmp_path):
     x = np.arange(50.0)[:, None]
     calls = []
 
-    def compute(rows, update):
+    def compute(rows, update, start):
         calls.append(len(rows))
         if len(calls) == 3 and fail["on"]:
             raise KeyboardInterrupt
@@ -32,8 +32,8 @@ def test_interrupted_run_resumes_and_equals_uninterrupted(tmp_path):
 
 def test_changed_key_recomputes(tmp_path):
     x = np.ones((5, 1))
-    run_sharded(x, lambda r, u: {"y": r[:, 0]}, tmp_path, "k1", shard_size=2)
-    out = run_sharded(x, lambda r, u: {"y": 2 * r[:, 0]}, tmp_path, "k2", shard_size=2)
+    run_sharded(x, lambda r, u, s: {"y": r[:, 0]}, tmp_path, "k1", shard_size=2)
+    out = run_sharded(x, lambda r, u, s: {"y": 2 * r[:, 0]}, tmp_path, "k2", shard_size=2)
     np.testing.assert_array_equal(out["y"], 2 * np.ones(5))
 
 
@@ -51,3 +51,15 @@ def test_suggest_M_lies_in_the_gap():
     assert s["gap_high"] == 200.0
     assert s["gap_low"] < s["M"] < 200.0
     assert s["alpha"] == pytest.approx(20.0 / s["M"])
+
+
+def test_suggest_M_ignores_gaps_inside_the_cluster():
+    # a cluster up to 14, a wide empty stretch to 22, then 1 % stragglers up to 150:
+    # M must not be put at 18 (that would call 1 % of stable samples unstable)
+    rng = np.random.default_rng(1)
+    bulk = rng.uniform(0.1, 14, 990)
+    stragglers = np.geomspace(22, 150, 10)
+    s = suggest_M(np.concatenate([bulk, stragglers, [np.inf] * 50]), 250.0, max_above=0.005)
+    assert s["gap_low"] >= stragglers[-6]
+    assert s["n_above"] <= 5
+    assert s["gap_low"] < s["M"] < s["gap_high"]

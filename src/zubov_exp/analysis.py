@@ -7,31 +7,37 @@ import math
 import numpy as np
 
 
-def suggest_M(I: np.ndarray, M_probe: float) -> dict:
+def suggest_M(I: np.ndarray, M_probe: float, max_above: float = 0.005) -> dict:
     """Suggest M from the gap between the converged cluster of I values and the rest.
 
     The paper picks M "large enough so that a gap exists between M and the cluster of
-    I(x_i)" (Example 1). Here: take the converged values above their median together with
-    ``M_probe`` (the M the data were computed with), find the widest gap in ``log I``
-    and suggest its geometric midpoint, rounded up to two significant digits; alpha = 20 / M.
+    I(x_i)" and "larger than I(x) for most states in D" (Example 1). Here: among the empty
+    intervals between consecutive converged values (and between the largest one and
+    ``M_probe``, the M the data were computed with) whose lower end leaves at most a fraction
+    ``max_above`` of the converged samples above it, take the widest in ``log I`` and suggest
+    its geometric midpoint, rounded up to two significant digits; alpha = 20 / M.
 
-    Returns a dict with ``M``, ``alpha``, ``gap_low`` and ``gap_high``.
+    Returns a dict with ``M``, ``alpha``, ``gap_low``, ``gap_high`` and ``n_above`` (converged
+    samples with ``I > M``, which this M would call unstable).
     """
     v = np.sort(np.asarray(I, dtype=np.float64)[np.isfinite(I)])
     v = v[v > 0]
     if v.size == 0:
         return {"M": float(M_probe), "alpha": 20.0 / M_probe, "gap_low": float("nan"),
-                "gap_high": float(M_probe)}
-    top = np.append(v[v >= np.median(v)], M_probe)
-    gaps = np.diff(np.log(top))
-    j = int(np.argmax(gaps))
-    lo, hi = float(top[j]), float(top[j + 1])
+                "gap_high": float(M_probe), "n_above": 0}
+    ends = np.append(v, M_probe)
+    above = v.size - 1 - np.arange(v.size)  # converged values above v[j]
+    allowed = np.nonzero(above <= max_above * v.size)[0]
+    gaps = np.log(ends[allowed + 1]) - np.log(ends[allowed])
+    j = int(allowed[np.argmax(gaps)])
+    lo, hi = float(ends[j]), float(ends[j + 1])
     mid = math.sqrt(lo * hi)
     digits = 10 ** (math.floor(math.log10(mid)) - 1)
     M = math.ceil(mid / digits) * digits
     if not lo < M < hi:  # rounding can only push past hi when the gap is tiny
         M = mid
-    return {"M": float(M), "alpha": 20.0 / M, "gap_low": lo, "gap_high": hi}
+    return {"M": float(M), "alpha": 20.0 / M, "gap_low": lo, "gap_high": hi,
+            "n_above": int((v > M).sum())}
 
 
 def polyline_distance(points: np.ndarray, curve: np.ndarray) -> np.ndarray:

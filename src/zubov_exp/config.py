@@ -128,7 +128,7 @@ class PathsConfig:
     outputs: str = str(REPO_ROOT / "outputs")
 
 
-STAGES = ("ivalues", "tanh", "levelcurves")
+STAGES = ("ivalues", "tanh", "levelcurves", "topology")
 
 
 @dataclass
@@ -143,8 +143,13 @@ class AppConfig:
     tracking: TrackingConfig = field(default_factory=TrackingConfig)
     paths: PathsConfig = field(default_factory=PathsConfig)
     progress: bool = True
+    #: rows per resumable shard: larger shards run the slow tail of unstable samples fewer
+    #: times; smaller ones lose less on interruption
+    shard_size: int = 3000
 
     def __post_init__(self) -> None:
+        if self.shard_size < 1:
+            raise ConfigError(f"shard_size must be >= 1, got {self.shard_size}")
         bad = [s for s in self.stages if s not in STAGES]
         if bad:
             raise ConfigError(f"unknown stage(s) {bad}; expected a list from {list(STAGES)}")

@@ -17,19 +17,20 @@ from zubov_exp.solvers import Status, zubov_values
 log = logging.getLogger(__name__)
 
 
-def algorithm1(ctx: Context, x: np.ndarray, tag: str, shard_size: int = 1000) -> dict:
+def algorithm1(ctx: Context, x: np.ndarray, tag: str) -> dict:
     """Algorithm 1 on ``x`` with the configured solver, resumable under ``outputs/<name>/tag``."""
     kw = ctx.solver_kwargs()
     batch = kw.pop("batch_size")
 
-    def compute(rows, update):
+    def compute(rows, update, _start):
         res = zubov_values(ctx.system, rows, batch_size=batch, progress=update or False, **kw)
         return {"x": rows, "V": res.V, "I": res.I, "z": res.z, "status": res.status,
                 "t_final": res.t_final, "n_steps": res.n_steps,
                 "wall_time": np.full(len(rows), res.wall_time / max(len(rows), 1))}
 
     key = config_key(ctx.system.describe(), kw, x)
-    return run_sharded(x, compute, ctx.outputs / tag, key, shard_size=shard_size,
+    # the key in the folder name lets runs with other settings keep their own shards
+    return run_sharded(x, compute, ctx.outputs / f"{tag}-{key[:10]}", key, shard_size=ctx.cfg.shard_size,
                        progress=ctx.cfg.progress, desc=f"Algorithm 1 [{ctx.system.name}:{tag}]")
 
 
@@ -55,6 +56,7 @@ def run_ivalues(ctx: Context) -> dict:
         "suggested_alpha": sug["alpha"],
         "gap_low": sug["gap_low"],
         "gap_high": sug["gap_high"],
+        "n_converged_above_suggested_M": sug["n_above"],
         "max_I_converged": float(out["I"][stable].max()) if stable.any() else float("nan"),
         "seconds_per_point": float(out["wall_time"].mean()),
         "mean_steps": float(out["n_steps"].mean()),
@@ -72,6 +74,21 @@ def run_ivalues(ctx: Context) -> dict:
     return metrics
 
 
+def run_topology(ctx: Context) -> dict:
+    """Paper Fig. "New England 10-generator 39-bus System", drawn from the network data."""
+    network = getattr(ctx.system, "network", None)
+    if network is None:
+        raise ValueError(f"stage 'topology' needs a power-system model; {ctx.system.name!r} has no network")
+    from zubov_exp.plotting.topology import plot_ne39_topology
+
+    fig = plot_ne39_topology(ctx.system, ctx.figure(f"{ctx.cfg.name}_topology"))
+    ctx.tracker.artifact(fig, "figures")
+    metrics = {"n_buses": int(len(network.bus_ids)), "n_branches": int(len(network.branches)),
+               "n_generators": int(len(network.gen_buses))}
+    ctx.write_metrics("topology", metrics)
+    return metrics
+
+
 def run_tanh(ctx: Context) -> dict:
     fig = plot_tanh(ctx.figure("tanh"))
     ctx.tracker.artifact(fig, "figures")
@@ -85,7 +102,7 @@ def run_levelcurves(ctx: Context) -> dict:
     DOA boundary where the system provides one (``limit_cycle``)."""
     lc = ctx.cfg.levelcurves
     X1, X2, pts = grid_2d(ctx.system.region, lc.n)
-    out = algorithm1(ctx, pts, f"grid{lc.n}", shard_size=5000)
+    out = algorithm1(ctx, pts, f"grid{lc.n}")
     V = out["V"]
     metrics = {"grid_n": lc.n, "n_points": int(len(pts)), "stable_fraction": float((V < 1).mean()),
                "seconds_per_point": float(out["wall_time"].mean()), **status_counts(out["status"])}
@@ -113,4 +130,5 @@ def run_levelcurves(ctx: Context) -> dict:
     return metrics
 
 
-STAGE_FUNCTIONS = {"ivalues": run_ivalues, "tanh": run_tanh, "levelcurves": run_levelcurves}
+STAGE_FUNCTIONS = {"ivalues": run_ivalues, "tanh": run_tanh, "levelcurves": run_levelcurves,
+                   "topology": run_topology}

@@ -38,7 +38,7 @@ def _save_atomic(path: Path, arrays: dict) -> None:
 
 def run_sharded(
     x: np.ndarray,
-    compute: Callable[[np.ndarray, Callable[[int], object] | None], dict],
+    compute: Callable[..., dict],
     folder: str | Path,
     key: str,
     *,
@@ -46,8 +46,11 @@ def run_sharded(
     progress: bool = False,
     desc: str = "shards",
 ) -> dict:
-    """Apply ``compute(rows, update)`` shard by shard; it returns a dict of arrays whose first
-    axis is the rows, and may call ``update(k)`` as rows finish (drives the progress bar).
+    """Apply ``compute(rows, update, start)`` shard by shard.
+
+    ``start`` is the index of the shard's first row in ``x``; ``compute`` returns a dict of
+    arrays (each with its own first axis, e.g. more rows than it was given) and may call
+    ``update(k)`` as rows finish (drives the progress bar).
 
     Returns the concatenation of every shard's arrays, in row order.
     """
@@ -73,7 +76,7 @@ def run_sharded(
     try:
         for i in todo:
             rows = x[i * shard_size:(i + 1) * shard_size]
-            _save_atomic(paths[i], compute(rows, bar.update if bar is not None else None))
+            _save_atomic(paths[i], compute(rows, bar.update if bar is not None else None, i * shard_size))
     finally:
         if bar is not None:
             bar.close()

@@ -67,5 +67,16 @@ def load_system(name: str, **overrides: Any) -> System:
         accepted = [k for k in cfg if k != "_target_"]
         raise ValueError(f"system {name!r}: unknown parameter(s) {unknown}; accepted: {accepted}")
     for k, v in overrides.items():
-        cfg[k] = v
+        cfg[k] = _plain(v)
     return build_system(cfg)
+
+
+def _plain(v: Any) -> Any:
+    """numpy scalars/arrays (and lists of them) as plain Python values, which OmegaConf stores."""
+    import numpy as np
+
+    if isinstance(v, (np.ndarray, np.generic)):
+        return v.tolist()
+    if isinstance(v, (list, tuple)):
+        return [_plain(u) for u in v]
+    return v
