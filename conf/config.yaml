@@ -5,6 +5,8 @@ defaults:
   - system: vdp
   - sampler: uniform
   - solver: batched
+  - network: paper
+  - trainer: paper
   - _self_
 
 name: default

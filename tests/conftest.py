@@ -74,9 +74,9 @@ def vdp_cycle(vdp):
 def app_cfg(tmp_path):
     """Compose ``+experiment=vdp`` shrunk for tests, writing into ``tmp_path``."""
 
-    def make(*overrides: str):
+    def make(*overrides: str, experiment: str = "vdp"):
         base = [
-            "+experiment=vdp",
+            f"+experiment={experiment}",
             f"paths.figures={tmp_path}/figures",
             f"paths.outputs={tmp_path}/outputs",
             f"tracking.uri=sqlite:///{tmp_path}/mlflow.db",

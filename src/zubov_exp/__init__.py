@@ -7,6 +7,7 @@ Public API (stable; documented in the README):
 - :func:`zubov_values` -- Algorithm 1 on a batch of initial states
 - :class:`ZubovResult` -- what ``zubov_values`` returns
 - :class:`System`, :class:`Box` -- to write a system of your own
+- :func:`load_model` -- a trained V_NN (:class:`ZubovModel`): ``model(x)``, ``model.predict_doa(x)``
 """
 
 from zubov_exp.systems import Box, System, available_systems, load_system
@@ -17,3 +18,7 @@ __version__ = "0.1.0"
 from zubov_exp.solvers import Status, ZubovParams, ZubovResult, zubov_values  # noqa: E402
 
 __all__ += ["Status", "ZubovParams", "ZubovResult", "zubov_values"]
+
+from zubov_exp.models import ZubovModel, load_model  # noqa: E402
+
+__all__ += ["ZubovModel", "load_model"]

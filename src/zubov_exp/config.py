@@ -14,11 +14,9 @@ from typing import Any, Optional
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
+from zubov_exp.errors import ConfigError
+from zubov_exp.models.config import NetworkConfig, TrainerConfig
 from zubov_exp.paths import REPO_ROOT
-
-
-class ConfigError(ValueError):
-    """A config value is out of range; the message names the key, the value and the rule."""
 
 
 def _positive(owner: str, **values: Any) -> None:
@@ -128,7 +126,91 @@ class PathsConfig:
     outputs: str = str(REPO_ROOT / "outputs")
 
 
-STAGES = ("ivalues", "tanh", "levelcurves", "topology")
+@dataclass
+class DataConfig:
+    """Algorithm 2 data sets: ``n_traj`` states of S_0 per split plus trajectory points.
+
+    ``k`` points per stable trajectory (the paper: 4) in every split; ``n_traj_train`` and
+    ``k_train`` (if set) override them for the training split only (validation stays built
+    like the paper's), and ``unstable_points_train`` adds points along
+    unstable trajectories (label 1) to training -- both are free labels from trajectories
+    that Algorithm 1 computes anyway.
+    """
+
+    n_traj: int = 6000
+    n_traj_train: Optional[int] = None
+    k: int = 4
+    k_train: Optional[int] = None
+    unstable_points_train: int = 0
+    sampler: str = "uniform"
+    train_seed: int = 100
+    val_seed: int = 101
+    test_seed: int = 102
+    test: bool = False
+    calib_seed: int = 103
+    calib: bool = False  # a calibration set for the classifier's threshold (model.kind)
+    record_n: int = 241
+    record_t: float = 60.0
+
+    def __post_init__(self) -> None:
+        if self.n_traj < 1:
+            raise ConfigError(f"data.n_traj must be >= 1, got {self.n_traj}")
+        if self.n_traj_train is not None and self.n_traj_train < 1:
+            raise ConfigError(f"data.n_traj_train must be >= 1, got {self.n_traj_train}")
+        for key in ("k", "k_train", "unstable_points_train"):
+            v = getattr(self, key)
+            if v is not None and v < 0:
+                raise ConfigError(f"data.{key} must be >= 0, got {v}")
+        if self.sampler not in ("uniform", "sobol"):
+            raise ConfigError(f"data.sampler must be 'uniform' or 'sobol', got {self.sampler!r}")
+        if len({self.train_seed, self.val_seed, self.test_seed, self.calib_seed}) < 4:
+            raise ConfigError("data.train_seed, val_seed, test_seed and calib_seed must differ "
+                              "(independent sets)")
+        if self.record_n < 2:
+            raise ConfigError(f"data.record_n must be >= 2, got {self.record_n}")
+        _positive("data", record_t=self.record_t)
+
+    def splits(self) -> dict[str, int]:
+        out = {"train": self.train_seed, "val": self.val_seed}
+        if self.test:
+            out["test"] = self.test_seed
+        if self.calib:
+            out["calib"] = self.calib_seed
+        return out
+
+
+@dataclass
+class ModelConfig:
+    """``regressor``: one network for V (the paper). ``classifier_regressor``: a classifier of
+    ``V = 1`` (the ``network`` architecture with a sigmoid output) beside a regressor trained on
+    the stable points; the classifier's threshold is calibrated on ``data.calib`` so that at
+    most ``false_stable_target`` of its unstable samples are called stable."""
+
+    kind: str = "regressor"
+    false_stable_target: float = 0.005
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("regressor", "classifier_regressor"):
+            raise ConfigError(
+                f"model.kind must be 'regressor' or 'classifier_regressor', got {self.kind!r}")
+        if not 0 <= self.false_stable_target < 1:
+            raise ConfigError(
+                f"model.false_stable_target must lie in [0, 1), got {self.false_stable_target}")
+
+
+@dataclass
+class EvaluateConfig:
+    """Verdict level: V_NN < level is called stable (0.99 = the paper's outer level curve)."""
+
+    level: float = 0.99
+    export: Optional[str] = None  # copy the trained model here (e.g. models/ne39)
+
+    def __post_init__(self) -> None:
+        if not 0 < self.level <= 1:
+            raise ConfigError(f"evaluate.level must lie in (0, 1], got {self.level}")
+
+
+STAGES = ("ivalues", "tanh", "levelcurves", "topology", "generate", "train", "evaluate")
 
 
 @dataclass
@@ -140,6 +222,11 @@ class AppConfig:
     solver: SolverConfig = field(default_factory=SolverConfig)
     zubov: ZubovConfig = field(default_factory=ZubovConfig)
     levelcurves: LevelCurvesConfig = field(default_factory=LevelCurvesConfig)
+    data: DataConfig = field(default_factory=DataConfig)
+    network: NetworkConfig = field(default_factory=NetworkConfig)
+    model: ModelConfig = field(default_factory=ModelConfig)
+    trainer: TrainerConfig = field(default_factory=TrainerConfig)
+    evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
     tracking: TrackingConfig = field(default_factory=TrackingConfig)
     paths: PathsConfig = field(default_factory=PathsConfig)
     progress: bool = True
@@ -148,6 +235,9 @@ class AppConfig:
     shard_size: int = 3000
 
     def __post_init__(self) -> None:
+        if self.model.kind == "classifier_regressor" and not self.data.calib:
+            raise ConfigError("model.kind=classifier_regressor needs data.calib=true "
+                              "(a calibration set for the classifier's threshold)")
         if self.shard_size < 1:
             raise ConfigError(f"shard_size must be >= 1, got {self.shard_size}")
         bad = [s for s in self.stages if s not in STAGES]

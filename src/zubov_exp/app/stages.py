@@ -130,5 +130,15 @@ def run_levelcurves(ctx: Context) -> dict:
     return metrics
 
 
+def _learning(name):
+    def stage(ctx):
+        from zubov_exp.app import learning
+
+        return getattr(learning, f"run_{name}")(ctx)
+
+    return stage
+
+
 STAGE_FUNCTIONS = {"ivalues": run_ivalues, "tanh": run_tanh, "levelcurves": run_levelcurves,
-                   "topology": run_topology}
+                   "topology": run_topology, "generate": _learning("generate"),
+                   "train": _learning("train"), "evaluate": _learning("evaluate")}

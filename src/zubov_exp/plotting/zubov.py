@@ -60,3 +60,20 @@ def plot_levelcurves(X1, X2, V, levels, path, *, boundary=None, title="", labels
         ax.legend(loc="lower left", fontsize=9)
     ax.set(xlabel=labels[0], ylabel=labels[1], title=title, aspect="equal")
     return save(fig, path)
+
+
+def plot_levelcurves_pair(X1, X2, V, V_nn, levels, path, *, boundary=None, labels=("x1", "x2")):
+    """Level curves of Algorithm 1's V (left) beside those of the network's V_NN (right)."""
+    fig, axes = new_figure(ncols=2, figsize=(12, 5.6))
+    closed = None if boundary is None else np.vstack([boundary, boundary[:1]])
+    for ax, values, title in ((axes[0], V, "Algorithm 1: V(x) = r"), (axes[1], V_nn, "network: V_NN(x) = r")):
+        values = np.asarray(values).reshape(X1.shape)
+        ax.contourf(X1, X2, np.clip(values, 0, 1), levels=np.linspace(0, 1, 21), cmap="viridis", alpha=0.55)
+        cs = ax.contour(X1, X2, values, levels=sorted(levels), colors=["C1", "C0", "k"][: len(levels)],
+                        linewidths=1.6)
+        ax.clabel(cs, fmt=lambda r: f"{r:g}", fontsize=9)
+        if closed is not None:
+            ax.plot(closed[:, 0], closed[:, 1], color="C3", ls="--", lw=1.4, label="unstable limit cycle")
+            ax.legend(loc="lower left", fontsize=9)
+        ax.set(xlabel=labels[0], ylabel=labels[1], title=title, aspect="equal")
+    return save(fig, path)

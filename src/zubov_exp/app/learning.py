@@ -1,0 +1,259 @@
+"""Algorithm 2 stages: ``generate`` (data sets), ``train`` (Lightning), ``evaluate``.
+
+Files under ``outputs/<name>/``: ``data/<split>.npz`` (+ ``.json`` with sizes, seed, key),
+``model/`` (the trained model). Figures and metrics go to ``paper_figures/``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import logging
+import shutil
+import time
+from pathlib import Path
+
+import numpy as np
+
+from zubov_exp.app.context import Context
+from zubov_exp.data.generate import KIND_SAMPLE, KIND_STABLE_TRAJ, KIND_UNSTABLE_TRAJ, build_dataset
+from zubov_exp.data.shards import config_key
+
+
+log = logging.getLogger(__name__)
+
+
+def split_options(ctx: Context, split: str) -> dict:
+    """Everything that determines one split's data (its file is keyed by their hash)."""
+    dc = ctx.cfg.data
+    train = split == "train"
+    kw = ctx.solver_kwargs()
+    kw.pop("alpha")
+    kw.pop("batch_size")
+    box = ctx.sampling_box()
+    return dict(
+        n_traj=dc.n_traj_train if (train and dc.n_traj_train is not None) else dc.n_traj,
+        seed=dc.splits()[split], alpha=ctx.cfg.zubov.alpha_value,
+        k=dc.k_train if (train and dc.k_train is not None) else dc.k, sampler=dc.sampler,
+        record_n=dc.record_n, record_t=dc.record_t,
+        unstable_points=dc.unstable_points_train if train else 0,
+        box=[box.low.tolist(), box.high.tolist()], **kw)
+
+
+def data_path(ctx: Context, split: str) -> Path:
+    """``outputs/datasets/<system>-<split>-<hash>.npz``: runs with the same data share it."""
+    key = config_key(ctx.system.describe(), split_options(ctx, split))
+    return Path(ctx.cfg.paths.outputs) / "datasets" / f"{ctx.system.name}-{split}-{key[:12]}.npz"
+
+
+def load_split(ctx: Context, split: str) -> dict:
+    path = data_path(ctx, split)
+    if not path.exists():
+        raise FileNotFoundError(f"no {split} data at {path}: run the 'generate' stage first")
+    return dict(np.load(path))
+
+
+def dataset_hash(data: dict) -> str:
+    h = hashlib.sha256()
+    for k in ("x", "V", "kind"):
+        h.update(np.ascontiguousarray(data[k]).tobytes())
+    return h.hexdigest()[:16]
+
+
+def run_generate(ctx: Context) -> dict:
+    """Training, validation (and test) sets, generated independently with their own seeds."""
+    from zubov_exp.plotting.training import plot_V_histogram
+
+    cfg = ctx.cfg
+    metrics = {}
+    for split in cfg.data.splits():
+        opts = split_options(ctx, split)
+        opts.pop("box")
+        path = data_path(ctx, split)
+        t0 = time.perf_counter()
+        if path.exists():
+            data = dict(np.load(path))
+            log.info("%s set: reusing %s", split, path)
+            t0 -= json.loads(path.with_suffix(".json").read_text()).get("seconds", 0.0)
+        else:
+            data = build_dataset(ctx.system, ctx.sampling_box(), shard_size=cfg.shard_size,
+                                 progress=cfg.progress, folder=path.with_suffix(".shards"),
+                                 batch_size=cfg.solver.batch_size, **opts)
+            data = {key: data[key] for key in ("x", "V", "kind", "traj", "t", "status")}
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_suffix(".tmp.npz")
+            np.savez(tmp, **data)
+            tmp.replace(path)
+            shutil.rmtree(path.with_suffix(".shards"), ignore_errors=True)
+        seconds = time.perf_counter() - t0
+        n_stable = int((data["V"][data["kind"] == KIND_SAMPLE] < 1).sum())
+        info = {
+            "size": int(len(data["V"])),
+            "n_traj": opts["n_traj"],
+            "n_stable_traj": n_stable,
+            "n_traj_points": int((data["kind"] == KIND_STABLE_TRAJ).sum()),
+            "n_unstable_traj_points": int((data["kind"] == KIND_UNSTABLE_TRAJ).sum()),
+            "n_V_equal_1": int((data["V"] >= 1).sum()),
+            "k": opts["k"],
+            "seed": opts["seed"],
+            "hash": dataset_hash(data),
+            "file": path.name,
+        }
+        path.with_suffix(".json").write_text(json.dumps({**info, "seconds": seconds}, indent=2) + "\n")
+        metrics.update({f"{split}_{key}": v for key, v in info.items()})
+        metrics[f"{split}_seconds"] = seconds
+        log.info("%s set: %d points (%d of %d trajectories stable), %.1f s", split, info["size"],
+                 n_stable, opts["n_traj"], seconds)
+        if split == "train":
+            fig = plot_V_histogram(data["V"], ctx.figure(f"{cfg.name}_V_histogram"))
+            ctx.tracker.artifact(fig, "figures")
+    ctx.write_metrics("generate", metrics)
+    return metrics
+
+
+def model_dir(ctx: Context) -> Path:
+    return ctx.outputs / "model"
+
+
+def _subset(data: dict, mask: np.ndarray) -> dict:
+    return {k: data[k][mask] for k in ("x", "V", "kind")}
+
+
+def run_train(ctx: Context) -> dict:
+    from zubov_exp.models import count_parameters, train_model
+    from zubov_exp.plotting.training import plot_learning_curves, plot_network_diagram
+
+    cfg = ctx.cfg
+    train, val = load_split(ctx, "train"), load_split(ctx, "val")
+    box = ctx.sampling_box()
+    out = model_dir(ctx)
+    if out.exists():
+        shutil.rmtree(out)
+    common = dict(trainer=cfg.trainer, region_low=box.low, region_high=box.high,
+                  alpha=cfg.zubov.alpha_value, progress=cfg.progress,
+                  state_names=ctx.system.state_names, system_name=ctx.system.name, M=cfg.zubov.M)
+    f_and_W = ctx.system.f_and_W if cfg.trainer.pde_weight > 0 else None
+    everything = np.ones(len(train["V"]), bool)
+    t0 = time.perf_counter()
+    metrics = {}
+    if cfg.model.kind == "regressor":
+        model, history = train_model(_subset(train, everything), _subset(val, np.ones(len(val["V"]), bool)),
+                                     network=cfg.network, out_dir=out, f_and_W=f_and_W, **common)
+        n_params = count_parameters(model.net)
+    else:
+        from zubov_exp.models.composite import CompositeModel, calibrate_threshold
+
+        stable_tr, stable_va = train["V"] < 1, val["V"] < 1
+        reg, history = train_model(_subset(train, stable_tr), _subset(val, stable_va),
+                                   network=cfg.network, out_dir=out / "regressor", f_and_W=f_and_W,
+                                   **common)
+        clf_net = dataclasses.replace(cfg.network, output="sigmoid")
+        label = lambda d: {**d, "V": (d["V"] >= 1).astype(np.float64)}  # noqa: E731
+        clf, clf_history = train_model(label(_subset(train, everything)),
+                                       label(_subset(val, np.ones(len(val["V"]), bool))),
+                                       network=clf_net, out_dir=out / "classifier", **common)
+        calib = load_split(ctx, "calib")
+        unstable = (calib["kind"] == KIND_SAMPLE) & (calib["V"] >= 1)
+        theta = calibrate_threshold(clf(calib["x"][unstable]), cfg.model.false_stable_target)
+        model = CompositeModel(clf, reg, theta, {"false_stable_target": cfg.model.false_stable_target,
+                                                 "n_calib_unstable": int(unstable.sum())})
+        (out / "composite.json").write_text(json.dumps({"theta": theta, **model.info}, indent=2) + "\n")
+        n_params = count_parameters(clf.net) + count_parameters(reg.net)
+        fig = plot_learning_curves(clf_history, ctx.figure(f"{cfg.name}_learning_curves_classifier"),
+                                   title="Learning curves, stable/unstable classifier")
+        ctx.tracker.artifact(fig, "figures")
+        metrics.update({"theta": theta, "classifier_best_val_loss": float(clf_history["best_val_loss"]),
+                        "n_calib_unstable": int(unstable.sum())})
+    seconds = time.perf_counter() - t0
+    (out / "config.yaml").write_text(_config_yaml(ctx))
+    for ck in out.rglob("checkpoints"):  # weights are in model.pt
+        shutil.rmtree(ck, ignore_errors=True)
+    fig1 = plot_learning_curves(history, ctx.figure(f"{cfg.name}_learning_curves"))
+    fig2 = plot_network_diagram(cfg.network.depth, cfg.network.width, ctx.system.dim,
+                                ctx.figure(f"{cfg.name}_network"))
+    for f in (fig1, fig2):
+        ctx.tracker.artifact(f, "figures")
+    metrics.update({
+        "training_seconds": seconds,
+        "n_parameters": int(n_params),
+        "best_val_loss": float(history["best_val_loss"]),
+        "initial_val_loss": float(history["initial_val_loss"]),
+        "epochs_run": int(history["epochs_run"]),
+        "train_hash": dataset_hash(train),
+        "val_hash": dataset_hash(val),
+    })
+    if cfg.evaluate.export:
+        dest = Path(cfg.paths.root) / cfg.evaluate.export
+        if dest.exists():
+            shutil.rmtree(dest)
+        shutil.copytree(out, dest)
+        metrics["exported_to"] = str(cfg.evaluate.export)
+    ctx.write_metrics("train", metrics)
+    return metrics
+
+
+def _config_yaml(ctx: Context) -> str:
+    from omegaconf import OmegaConf
+
+    cfg = OmegaConf.to_container(OmegaConf.structured(ctx.cfg))
+    cfg.pop("paths")  # machine-specific; not needed to rebuild the model
+    return OmegaConf.to_yaml(cfg)
+
+
+def evaluate_split(model, data: dict, level: float) -> dict:
+    from zubov_exp.metrics.regression import error_stats, split_rmse, verdict_confusion
+
+    pred = model(data["x"])
+    out = error_stats(pred, data["V"])
+    out.update({f"verdict_{k}": v for k, v in verdict_confusion(pred, data["V"], level).items()})
+    out.update(split_rmse(pred, data["V"], data["kind"]))
+    return out, pred
+
+
+def run_evaluate(ctx: Context) -> dict:
+    from zubov_exp.models import load_model
+    from zubov_exp.plotting.training import plot_error_hist_box
+
+    cfg = ctx.cfg
+    model = load_model(model_dir(ctx))
+    metrics = {"level": cfg.evaluate.level}
+    t_pred = None
+    for split in ["val"] + (["test"] if cfg.data.test else []):
+        data = load_split(ctx, split)
+        t0 = time.perf_counter()
+        stats, pred = evaluate_split(model, data, cfg.evaluate.level)
+        t_pred = (time.perf_counter() - t0) / len(pred)
+        metrics.update({f"{split}_{k}": v for k, v in stats.items()})
+        if split == "val":
+            fig = plot_error_hist_box(pred - data["V"], ctx.figure(f"{cfg.name}_error_hist_box"))
+            ctx.tracker.artifact(fig, "figures")
+    metrics["nn_seconds_per_point"] = t_pred
+    if ctx.system.dim == 2:
+        metrics.update(_levelcurves_nn(ctx, model))
+    log.info("validation: RMSE %.4g, p25 %.3g, p75 %.3g, max |err| %.3g, false-stable rate %.4g",
+             metrics["val_rmse"], metrics["val_p25"], metrics["val_p75"], metrics["val_max_abs"],
+             metrics["val_verdict_false_stable_rate"])
+    ctx.write_metrics("evaluate", metrics)
+    return metrics
+
+
+def _levelcurves_nn(ctx: Context, model) -> dict:
+    """For 2-D systems: level curves of V_NN beside those of Algorithm 1 on the same grid."""
+    from zubov_exp.app.stages import algorithm1
+    from zubov_exp.plotting.zubov import plot_levelcurves_pair
+    from zubov_exp.samplers import grid_2d
+
+    lc = ctx.cfg.levelcurves
+    X1, X2, pts = grid_2d(ctx.system.region, lc.n)
+    V = algorithm1(ctx, pts, f"grid{lc.n}")["V"]
+    V_nn = model(pts)
+    boundary = ctx.system.limit_cycle() if hasattr(ctx.system, "limit_cycle") else None
+    fig = plot_levelcurves_pair(X1, X2, V, V_nn, lc.levels, ctx.figure(f"{ctx.cfg.name}_levelcurves_nn"),
+                                boundary=boundary, labels=ctx.system.state_names[:2])
+    ctx.tracker.artifact(fig, "figures")
+    err = V_nn - V
+    return {"grid_rmse": float(np.sqrt(np.mean(err ** 2))),
+            "grid_verdict_disagreement": float(np.mean((V_nn < ctx.cfg.evaluate.level) != (V < 1)))}
+
+

@@ -1,0 +1,35 @@
+"""Algorithm 2: a neural network ``V_NN`` fitted to Algorithm 1's values of ``V``.
+
+- :class:`NetworkConfig`, :class:`TrainerConfig` -- typed configs (``conf/network``,
+  ``conf/trainer``)
+- :class:`ZubovNet` -- the MLP; :func:`count_parameters`
+- :func:`train_model` -- Lightning training (+ optional L-BFGS), saves the model
+- :class:`ZubovModel`, :func:`save_model`, :func:`load_model` -- a trained model on numpy
+  arrays, and its folder format
+
+``train_model`` (and Lightning with it) is imported on first use, so loading and evaluating
+a saved model does not import Lightning.
+"""
+
+from zubov_exp.models.config import NetworkConfig, TrainerConfig
+from zubov_exp.models.io import ZubovModel, load_model, save_model
+from zubov_exp.models.network import ZubovNet, count_parameters
+
+__all__ = [
+    "NetworkConfig",
+    "TrainerConfig",
+    "ZubovModel",
+    "ZubovNet",
+    "count_parameters",
+    "load_model",
+    "save_model",
+    "train_model",
+]
+
+
+def __getattr__(name: str):
+    if name == "train_model":
+        from zubov_exp.models.train import train_model
+
+        return train_model
+    raise AttributeError(f"module 'zubov_exp.models' has no attribute {name!r}")

@@ -1,0 +1,262 @@
+"""Algorithm 2, step 4: fit ``V_NN`` to the training set, checked on the validation set.
+
+:func:`train_model` runs Adam (+ cosine decay) under ``lightning.Trainer`` with a checkpoint
+of the best validation loss and early stopping, then an optional full-batch L-BFGS
+refinement that keeps the best-on-validation weights, and saves the result with
+:func:`~zubov_exp.models.io.save_model`. It logs nothing to MLflow: the caller gets the
+learning curves in ``history`` and logs what it wants.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import logging
+import math
+import time
+import warnings
+from pathlib import Path
+from typing import Optional, Sequence
+
+import lightning.pytorch as pl
+import numpy as np
+import torch
+from lightning.pytorch.callbacks import EarlyStopping, ModelCheckpoint
+
+from zubov_exp.models.config import NetworkConfig, TrainerConfig
+from zubov_exp.models.io import ZubovModel, save_model
+from zubov_exp.models.lightning import FandW, ZubovDataModule, ZubovRegressor, check_dataset
+from zubov_exp.models.network import ZubovNet
+
+HISTORY_FILE = "history.json"
+CHECKPOINT_DIR = "checkpoints"
+
+
+class HistoryCallback(pl.Callback):
+    """Collects the per-epoch metrics into lists (``epoch`` counts finished epochs, from 1)."""
+
+    KEYS = ("train_loss", "val_loss", "val_rmse", "train_data", "train_pde")
+
+    def __init__(self):
+        self.history: dict[str, list] = {"epoch": [], "lr": []}
+        for k in self.KEYS:
+            self.history[k] = []
+
+    def on_train_epoch_start(self, trainer: pl.Trainer, pl_module: pl.LightningModule) -> None:
+        # the epoch's learning rate (the cosine schedule steps before on_train_epoch_end)
+        self._lr = float(trainer.optimizers[0].param_groups[0]["lr"])
+
+    def on_train_epoch_end(self, trainer: pl.Trainer, pl_module: pl.LightningModule) -> None:
+        m = trainer.callback_metrics
+        self.history["epoch"].append(int(trainer.current_epoch) + 1)
+        self.history["lr"].append(self._lr)
+        for k in self.KEYS:
+            if k in m:
+                self.history[k].append(float(m[k]))
+
+
+def _accelerator(cfg: TrainerConfig) -> str:
+    if cfg.accelerator == "cpu":
+        return "cpu"
+    if torch.cuda.is_available():
+        return "gpu"
+    if cfg.accelerator == "gpu":
+        warnings.warn("trainer.accelerator='gpu' but CUDA is not available; training on the CPU")
+    return "cpu"
+
+
+@torch.no_grad()
+def _mse(net: ZubovNet, x: torch.Tensor, v: torch.Tensor, batch: int = 65536) -> float:
+    was_training = net.training
+    net.eval()
+    sse = 0.0
+    for s in range(0, x.shape[0], batch):
+        e = net(x[s:s + batch]) - v[s:s + batch]
+        sse += float((e * e).sum())
+    net.train(was_training)
+    return sse / x.shape[0]
+
+
+def _lbfgs(module: ZubovRegressor, xt, vt, xv, vv, cfg: TrainerConfig, best_val: float,
+           progress: bool) -> dict:
+    """Full-batch L-BFGS on the training loss; keeps the best weights on ``val``."""
+    net = module.net
+    opt = torch.optim.LBFGS(net.parameters(), lr=1.0, max_iter=cfg.lbfgs_max_iter,
+                            history_size=50, line_search_fn="strong_wolfe",
+                            tolerance_grad=1e-12, tolerance_change=1e-16)
+
+    def closure():
+        opt.zero_grad()
+        loss, _ = module.total_loss(xt, vt)
+        loss.backward()
+        return loss
+
+    best_state = copy.deepcopy(net.state_dict())
+    out = {"lbfgs_step": [], "lbfgs_train_loss": [], "lbfgs_val_loss": []}
+    steps = range(1, cfg.lbfgs_steps + 1)
+    if progress:
+        from tqdm.auto import tqdm
+
+        steps = tqdm(steps, desc="L-BFGS", leave=False)
+    net.train()
+    for k in steps:
+        opt.step(closure)
+        loss = float(module.total_loss(xt, vt)[0].detach())
+        val = _mse(net, xv, vv)
+        if not (math.isfinite(loss) and math.isfinite(val)):
+            break
+        out["lbfgs_step"].append(k)
+        out["lbfgs_train_loss"].append(loss)
+        out["lbfgs_val_loss"].append(val)
+        if val < best_val:
+            best_val = val
+            best_state = copy.deepcopy(net.state_dict())
+    net.load_state_dict(best_state)
+    return out
+
+
+def train_model(
+    train: dict,
+    val: dict,
+    *,
+    network: NetworkConfig,
+    trainer: TrainerConfig,
+    region_low,
+    region_high,
+    out_dir: str | Path,
+    f_and_W: Optional[FandW] = None,
+    alpha: Optional[float] = None,
+    progress: bool = True,
+    state_names: Optional[Sequence[str]] = None,
+    system_name: Optional[str] = None,
+    M: Optional[float] = None,
+) -> tuple[ZubovModel, dict]:
+    """Fit ``V_NN`` (Algorithm 2) and save it into ``out_dir``.
+
+    Parameters
+    ----------
+    train, val : dict
+        Data sets ``{"x": (N, dim), "V": (N,), "kind": (N,)}`` from Algorithm 1.
+    network, trainer : NetworkConfig, TrainerConfig
+        Architecture and training schedule.
+    region_low, region_high : (dim,) array_like
+        Region box (input normalisation), e.g. ``system.region.low/high``.
+    out_dir : path
+        Receives ``model.pt`` + ``model.json`` (:func:`save_model`), ``history.json`` and
+        ``checkpoints/best.ckpt`` (best Adam epoch, weights only).
+    f_and_W : callable, optional
+        ``x -> (f(x), W(x))`` on float64 tensors (e.g. ``system.f_and_W``), needed when
+        ``trainer.pde_weight > 0``.
+    alpha : float, optional
+        Scale of the labels ``V = tanh(alpha I)``; needed when ``trainer.pde_weight > 0``,
+        stored in the model's metadata in any case.
+    progress : bool
+        Lightning's progress bar and model summary (and a tqdm bar for L-BFGS).
+    state_names, system_name, M : optional
+        Metadata stored with the model.
+
+    Returns
+    -------
+    model : ZubovModel
+        The best-on-validation network, on the CPU, in eval mode.
+    history : dict
+        ``epoch``, ``train_loss``, ``val_loss``, ``val_rmse``, ``lr`` (lists, one entry per
+        Adam epoch), ``lbfgs_step``, ``lbfgs_train_loss``, ``lbfgs_val_loss`` (per outer
+        L-BFGS step), and scalars ``initial_val_loss`` (untrained network),
+        ``best_val_loss`` (validation MSE of the returned model), ``best_epoch`` (best
+        epoch of the Adam phase), ``epochs_run``, ``seconds_adam``, ``seconds_lbfgs``.
+    """
+    if not isinstance(network, NetworkConfig) or not isinstance(trainer, TrainerConfig):
+        raise TypeError(
+            f"network and trainer must be NetworkConfig and TrainerConfig, got "
+            f"{type(network).__name__} and {type(trainer).__name__}"
+        )
+    if not isinstance(train, dict) or np.ndim(train.get("x")) != 2:
+        got = np.shape(train.get("x")) if isinstance(train, dict) else type(train).__name__
+        raise ValueError(f"train must be a dict whose 'x' has shape (N, dim), got {got}")
+    dim = int(np.shape(train["x"])[1])
+    xt, vt = check_dataset(train, dim, "train")
+    xv, vv = check_dataset(val, dim, "val")
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(trainer.num_threads)
+    lightning_log = logging.getLogger("lightning.pytorch")
+    log_level = lightning_log.level
+    if not progress:
+        lightning_log.setLevel(logging.WARNING)
+    try:
+        pl.seed_everything(trainer.seed, workers=True, verbose=False)
+        net = ZubovNet(dim, network, region_low, region_high)
+        module = ZubovRegressor(net, trainer, f_and_W=f_and_W, alpha=alpha)
+        data = ZubovDataModule(train, val, dim, trainer.batch_size, seed=trainer.seed)
+        xv_t, vv_t = torch.as_tensor(xv), torch.as_tensor(vv)
+        initial = _mse(net, xv_t, vv_t)
+
+        ckpt = ModelCheckpoint(dirpath=out_dir / CHECKPOINT_DIR, filename="best",
+                               monitor="val_loss", mode="min", save_top_k=1,
+                               save_weights_only=True, enable_version_counter=False)
+        hist_cb = HistoryCallback()
+        callbacks = [ckpt, hist_cb]
+        if trainer.early_stopping_patience:
+            callbacks.append(EarlyStopping(monitor="val_loss", mode="min",
+                                           patience=trainer.early_stopping_patience))
+        accel = _accelerator(trainer)
+        fit = pl.Trainer(
+            accelerator=accel, devices=1, max_epochs=trainer.max_epochs, logger=False,
+            callbacks=callbacks, enable_progress_bar=progress, enable_model_summary=progress,
+            num_sanity_val_steps=0, log_every_n_steps=trainer.log_every_n_steps,
+            default_root_dir=out_dir,
+        )
+        t0 = time.perf_counter()
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=r".*does not have many workers.*")
+            warnings.filterwarnings("ignore", message=r".*log_every_n_steps.*")
+            warnings.filterwarnings("ignore", message=r".*LeafSpec.*")
+            fit.fit(module, datamodule=data)
+        seconds_adam = time.perf_counter() - t0
+
+        best_val, best_epoch = initial, 0
+        if ckpt.best_model_path:
+            state = torch.load(ckpt.best_model_path, map_location="cpu", weights_only=True)
+            module.load_state_dict(state["state_dict"])
+            best_val = float(ckpt.best_model_score)
+            vals = hist_cb.history["val_loss"]
+            best_epoch = int(np.argmin(vals)) + 1 if vals else 0
+
+        history = {k: v for k, v in hist_cb.history.items() if v or k in ("epoch", "val_loss")}
+        t1 = time.perf_counter()
+        if trainer.lbfgs_steps > 0:
+            device = torch.device("cuda") if accel == "gpu" else torch.device("cpu")
+            module.to(device)
+            tensors = [torch.as_tensor(a, device=device) for a in (xt, vt, xv, vv)]
+            lb = _lbfgs(module, *tensors, cfg=trainer, best_val=best_val, progress=progress)
+            module.to("cpu")
+            history.update(lb)
+        else:
+            history.update({"lbfgs_step": [], "lbfgs_train_loss": [], "lbfgs_val_loss": []})
+        seconds_lbfgs = time.perf_counter() - t1
+    finally:
+        torch.set_num_threads(threads)
+        lightning_log.setLevel(log_level)
+
+    net = module.net.cpu().eval()
+    final_val = _mse(net, xv_t, vv_t)
+    history.update({
+        "initial_val_loss": float(initial),
+        "best_val_loss": float(final_val),
+        "best_epoch": int(best_epoch),
+        "epochs_run": len(history["epoch"]),
+        "seconds_adam": float(seconds_adam),
+        "seconds_lbfgs": float(seconds_lbfgs),
+    })
+    extra = {k: history[k] for k in ("initial_val_loss", "best_val_loss", "best_epoch",
+                                     "epochs_run", "seconds_adam", "seconds_lbfgs")}
+    extra["val_rmse"] = math.sqrt(final_val)
+    extra["n_train"], extra["n_val"] = int(xt.shape[0]), int(xv.shape[0])
+    model = ZubovModel(net, region_low, region_high, state_names=state_names, trainer=trainer,
+                       system=system_name, alpha=alpha, M=M, extra=extra)
+    save_model(model, out_dir)
+    (out_dir / HISTORY_FILE).write_text(json.dumps(history, indent=1) + "\n")
+    return model, history

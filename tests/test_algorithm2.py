@@ -1,0 +1,137 @@
+"""Algorithm 2 end to end on small sizes: labels, resumable data, training, MLflow, export."""
+
+import numpy as np
+import pytest
+
+from zubov_exp import load_system, zubov_values
+from zubov_exp.data import build_dataset
+from zubov_exp.data.generate import KIND_STABLE_TRAJ, KIND_UNSTABLE_TRAJ
+
+
+@pytest.fixture(scope="module")
+def vdp_data(tmp_path_factory):
+    s = load_system("vdp")
+    d = build_dataset(s, s.region, n_traj=400, seed=5, alpha=0.1, M=200.0, k=4,
+                      folder=tmp_path_factory.mktemp("ds"), shard_size=150, record_t=40.0,
+                      unstable_points=2)
+    return s, d
+
+
+def test_trajectory_labels_equal_algorithm1_at_those_points(vdp_data):
+    s, d = vdp_data
+    rows = np.nonzero(d["kind"] == KIND_STABLE_TRAJ)[0]
+    assert rows.size > 300
+    res = zubov_values(s, d["x"][rows], M=200.0, alpha=0.1, rtol=1e-10, atol=1e-12)
+    assert res.converged.all()
+    err = np.abs(res.V - d["V"][rows])
+    print(f"max |label - V(x(t_k))| over {rows.size} points: {err.max():.2e}")
+    assert err.max() < 1e-5
+
+
+def test_labels_spread_below_the_start_value(vdp_data):
+    _, d = vdp_data
+    traj = d["kind"] == KIND_STABLE_TRAJ
+    V0 = d["V"][d["kind"] == 0][d["traj"][traj]]  # sample rows are S_0 in order
+    assert np.all(d["V"][traj] < V0 + 1e-12)
+    per = np.bincount(d["traj"][traj])
+    assert per.max() == 4
+    # stratified targets: each trajectory's labels fall in distinct quarters of (0, V0)
+    q = np.floor(4 * d["V"][traj] / V0).astype(int)
+    assert np.mean([len(set(q[d["traj"][traj] == i])) == 4 for i in np.unique(d["traj"][traj])]) > 0.9
+
+
+def test_unstable_trajectory_points_are_truly_unstable(vdp_data):
+    s, d = vdp_data
+    rows = np.nonzero(d["kind"] == KIND_UNSTABLE_TRAJ)[0][:100]
+    assert rows.size > 50 and np.all(d["V"][rows] == 1.0)
+    res = zubov_values(s, d["x"][rows], M=200.0)
+    assert np.all(res.V == 1.0)
+
+
+def test_interrupted_generation_resumes_to_the_same_data(tmp_path, monkeypatch):
+    import zubov_exp.data.generate as gen
+
+    s = load_system("vdp")
+    kw = dict(n_traj=300, seed=9, alpha=0.1, M=200.0, k=4, shard_size=100, record_t=40.0)
+    full = build_dataset(s, s.region, folder=tmp_path / "full", **kw)
+    real = gen.generate_rows
+    calls = {"n": 0}
+
+    def dying(*a, **k):
+        calls["n"] += 1
+        if calls["n"] == 2:
+            raise KeyboardInterrupt  # killed during the second shard
+        return real(*a, **k)
+
+    monkeypatch.setattr(gen, "generate_rows", dying)
+    with pytest.raises(KeyboardInterrupt):
+        build_dataset(s, s.region, folder=tmp_path / "cut", **kw)
+    monkeypatch.setattr(gen, "generate_rows", real)
+    resumed = build_dataset(s, s.region, folder=tmp_path / "cut", **kw)
+    assert set(full) == set(resumed)
+    for key in set(full) - {"wall_time"}:  # wall_time is a measurement, not data
+        np.testing.assert_array_equal(full[key], resumed[key], err_msg=key)
+
+
+def test_pipeline_trains_logs_to_mlflow_and_exports(app_cfg, tmp_path):
+    from zubov_exp.app import run
+    from zubov_exp.models import load_model
+
+    cfg = app_cfg("data.n_traj=200", "trainer=tiny",
+                  f"evaluate.export={tmp_path}/exported", "levelcurves.n=21",
+                  experiment="vdp_nn")
+    out = run(cfg, ["+experiment=vdp_nn"])
+    assert out["generate"]["train_size"] > 200
+    assert out["train"]["best_val_loss"] < out["train"]["initial_val_loss"]
+    ev = out["evaluate"]
+    assert 0 < ev["val_rmse"] < 1 and ev["val_n"] == out["generate"]["val_size"]
+    model = load_model(tmp_path / "exported")
+    assert model(np.zeros((3, 2))).shape == (3,)
+    for stem in ("vdp_V_histogram", "vdp_learning_curves", "vdp_network", "vdp_error_hist_box",
+                 "vdp_levelcurves_nn"):
+        assert (tmp_path / "figures" / f"{stem}.png").stat().st_size > 5000, stem
+
+    import mlflow
+
+    mlflow.set_tracking_uri(f"sqlite:///{tmp_path}/mlflow.db")
+    runs = mlflow.search_runs(experiment_names=["vdp"])
+    assert runs["metrics.evaluate.val_rmse"].iloc[0] == pytest.approx(ev["val_rmse"])
+    assert runs["metrics.train.n_parameters"].iloc[0] == out["train"]["n_parameters"]
+
+
+def test_calibrated_threshold_bounds_false_stable_rate():
+    from zubov_exp.models.composite import calibrate_threshold
+
+    s = np.random.default_rng(0).uniform(0, 1, 1000)
+    th = calibrate_threshold(s, 0.01)
+    assert (s <= th).mean() <= 0.01 and th <= 0.5
+    assert calibrate_threshold(np.full(10, 0.9), 0.0) < 0.9
+    assert calibrate_threshold(np.full(10, 0.9), 0.5) == 0.5  # never above 0.5
+
+
+def test_classifier_regressor_pipeline_round_trip(app_cfg, tmp_path):
+    from zubov_exp.app import run
+    from zubov_exp.models import load_model
+    from zubov_exp.models.composite import CompositeModel
+
+    cfg = app_cfg("data.n_traj=200", "trainer=tiny", "model.kind=classifier_regressor",
+                  "data.calib=true", "data.unstable_points_train=2",
+                  f"evaluate.export={tmp_path}/exported", "levelcurves.n=21",
+                  "tracking.enabled=false", experiment="vdp_nn")
+    out = run(cfg)
+    assert 0 < out["train"]["theta"] <= 0.5
+    model = load_model(tmp_path / "exported")
+    assert isinstance(model, CompositeModel)
+    x = np.random.default_rng(0).uniform(-3, 3, (500, 2))
+    V = model(x)
+    score = model.unstable_score(x)
+    assert np.all(V[score > model.theta] == 1.0)
+    assert np.all((V[score <= model.theta] >= 0) & (V[score <= model.theta] <= 1))
+    assert out["evaluate"]["val_n"] == out["generate"]["val_size"]
+
+
+def test_classifier_regressor_needs_calibration_set(app_cfg):
+    from zubov_exp.config import ConfigError, validate
+
+    with pytest.raises(ConfigError, match="needs data.calib=true"):
+        validate(app_cfg("model.kind=classifier_regressor", experiment="vdp_nn"))
