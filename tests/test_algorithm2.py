@@ -135,3 +135,19 @@ def test_classifier_regressor_needs_calibration_set(app_cfg):
 
     with pytest.raises(ConfigError, match="needs data.calib=true"):
         validate(app_cfg("model.kind=classifier_regressor", experiment="vdp_nn"))
+
+
+def test_bisection_points_close_in_on_the_exact_boundary(vdp, vdp_cycle):
+    from zubov_exp.analysis import polyline_distance
+    from zubov_exp.data.boundary import bisect_boundary, pair_up
+    from zubov_exp.samplers import sample_box
+
+    x = sample_box(vdp.region, 400, seed=4)
+    V = zubov_values(vdp, x, M=200.0).V
+    s, u = pair_up(x[V < 1], x[V >= 1], vdp.region, 60, np.random.default_rng(0))
+    b = bisect_boundary(vdp, s, u, 12, M=200.0)
+    assert len(b["V"]) == 60 * 12
+    last = b["x"][-60:]  # the last midpoints lie within the final bracket
+    dist = polyline_distance(last, vdp_cycle)
+    assert np.all(dist <= b["width"] + 1e-6)
+    assert np.median(b["width"]) < 0.01

@@ -151,6 +151,10 @@ class DataConfig:
     calib: bool = False  # a calibration set for the classifier's threshold (model.kind)
     record_n: int = 241
     record_t: float = 60.0
+    #: training only: bisection between this many (stable, unstable) sample pairs, with
+    #: every evaluated point added (labels concentrated at the DOA boundary)
+    boundary_pairs: int = 0
+    boundary_steps: int = 10
 
     def __post_init__(self) -> None:
         if self.n_traj < 1:
@@ -166,6 +170,9 @@ class DataConfig:
         if len({self.train_seed, self.val_seed, self.test_seed, self.calib_seed}) < 4:
             raise ConfigError("data.train_seed, val_seed, test_seed and calib_seed must differ "
                               "(independent sets)")
+        if self.boundary_pairs < 0 or self.boundary_steps < 1:
+            raise ConfigError(f"data.boundary_pairs must be >= 0 and data.boundary_steps >= 1, got "
+                              f"{self.boundary_pairs} and {self.boundary_steps}")
         if self.record_n < 2:
             raise ConfigError(f"data.record_n must be >= 2, got {self.record_n}")
         _positive("data", record_t=self.record_t)
@@ -210,7 +217,7 @@ class EvaluateConfig:
             raise ConfigError(f"evaluate.level must lie in (0, 1], got {self.level}")
 
 
-STAGES = ("ivalues", "tanh", "levelcurves", "topology", "generate", "train", "evaluate")
+STAGES = ("ivalues", "tanh", "levelcurves", "topology", "dags", "generate", "train", "evaluate")
 
 
 @dataclass

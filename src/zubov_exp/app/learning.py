@@ -18,6 +18,7 @@ import numpy as np
 
 from zubov_exp.app.context import Context
 from zubov_exp.data.generate import KIND_SAMPLE, KIND_STABLE_TRAJ, KIND_UNSTABLE_TRAJ, build_dataset
+from zubov_exp.data.boundary import KIND_BOUNDARY
 from zubov_exp.data.shards import config_key
 
 
@@ -41,10 +42,30 @@ def split_options(ctx: Context, split: str) -> dict:
         box=[box.low.tolist(), box.high.tolist()], **kw)
 
 
-def data_path(ctx: Context, split: str) -> Path:
-    """``outputs/datasets/<system>-<split>-<hash>.npz``: runs with the same data share it."""
-    key = config_key(ctx.system.describe(), split_options(ctx, split))
+def boundary_options(ctx: Context, split: str) -> dict:
+    """Bisection points are added to the training split only (``data.boundary_pairs``)."""
+    dc = ctx.cfg.data
+    if split != "train" or dc.boundary_pairs == 0:
+        return {}
+    return {"pairs": dc.boundary_pairs, "steps": dc.boundary_steps}
+
+
+def data_path(ctx: Context, split: str, base: bool = False) -> Path:
+    """``outputs/datasets/<system>-<split>-<hash>.npz``: runs with the same data share it.
+
+    ``base``: the file without bisection points (shared by runs that differ only in those).
+    """
+    parts = [ctx.system.describe(), split_options(ctx, split)]
+    extra = {} if base else boundary_options(ctx, split)
+    key = config_key(*parts, extra) if extra else config_key(*parts)
     return Path(ctx.cfg.paths.outputs) / "datasets" / f"{ctx.system.name}-{split}-{key[:12]}.npz"
+
+
+def _save_npz(path: Path, data: dict) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp.npz")
+    np.savez(tmp, **data)
+    tmp.replace(path)
 
 
 def load_split(ctx: Context, split: str) -> dict:
@@ -70,22 +91,26 @@ def run_generate(ctx: Context) -> dict:
     for split in cfg.data.splits():
         opts = split_options(ctx, split)
         opts.pop("box")
-        path = data_path(ctx, split)
+        bopts = boundary_options(ctx, split)
+        path, base = data_path(ctx, split), data_path(ctx, split, base=True)
         t0 = time.perf_counter()
         if path.exists():
             data = dict(np.load(path))
             log.info("%s set: reusing %s", split, path)
             t0 -= json.loads(path.with_suffix(".json").read_text()).get("seconds", 0.0)
         else:
-            data = build_dataset(ctx.system, ctx.sampling_box(), shard_size=cfg.shard_size,
-                                 progress=cfg.progress, folder=path.with_suffix(".shards"),
-                                 batch_size=cfg.solver.batch_size, **opts)
-            data = {key: data[key] for key in ("x", "V", "kind", "traj", "t", "status")}
-            path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_suffix(".tmp.npz")
-            np.savez(tmp, **data)
-            tmp.replace(path)
-            shutil.rmtree(path.with_suffix(".shards"), ignore_errors=True)
+            if base.exists():
+                data = dict(np.load(base))
+            else:
+                data = build_dataset(ctx.system, ctx.sampling_box(), shard_size=cfg.shard_size,
+                                     progress=cfg.progress, folder=base.with_suffix(".shards"),
+                                     batch_size=cfg.solver.batch_size, **opts)
+                data = {key: data[key] for key in ("x", "V", "kind", "traj", "t", "status")}
+                _save_npz(base, data)
+                shutil.rmtree(base.with_suffix(".shards"), ignore_errors=True)
+            if bopts:
+                data = _add_boundary_points(ctx, data, bopts["pairs"], bopts["steps"], path, opts)
+                _save_npz(path, data)
         seconds = time.perf_counter() - t0
         n_stable = int((data["V"][data["kind"] == KIND_SAMPLE] < 1).sum())
         info = {
@@ -94,6 +119,7 @@ def run_generate(ctx: Context) -> dict:
             "n_stable_traj": n_stable,
             "n_traj_points": int((data["kind"] == KIND_STABLE_TRAJ).sum()),
             "n_unstable_traj_points": int((data["kind"] == KIND_UNSTABLE_TRAJ).sum()),
+            "n_boundary_points": int((data["kind"] == KIND_BOUNDARY).sum()),
             "n_V_equal_1": int((data["V"] >= 1).sum()),
             "k": opts["k"],
             "seed": opts["seed"],
@@ -110,6 +136,29 @@ def run_generate(ctx: Context) -> dict:
             ctx.tracker.artifact(fig, "figures")
     ctx.write_metrics("generate", metrics)
     return metrics
+
+
+def _add_boundary_points(ctx: Context, data: dict, pairs: int, steps: int, path: Path,
+                         opts: dict) -> dict:
+    """Bisection points between stable and unstable samples of this split (training)."""
+    from zubov_exp.data.boundary import bisect_boundary, pair_up
+
+    sample = data["kind"] == KIND_SAMPLE
+    xs, V = data["x"][sample], data["V"][sample]
+    if not (V < 1).any() or not (V >= 1).any():
+        return data
+    rng = np.random.default_rng(opts["seed"] + 7919)
+    s, u = pair_up(xs[V < 1], xs[V >= 1], ctx.sampling_box(), pairs, rng)
+    solver_kw = {k: opts[k] for k in ("M", "delta_I", "solver", "method", "rtol", "atol", "dT",
+                                      "t_max", "x_max", "device")}
+    b = bisect_boundary(ctx.system, s, u, steps, alpha=opts["alpha"], progress=ctx.cfg.progress,
+                        state_path=path.with_suffix(".bisect.npz"), **solver_kw)
+    n = len(b["V"])
+    extra = {"x": b["x"], "V": b["V"], "kind": b["kind"], "traj": np.full(n, -1),
+             "t": np.zeros(n), "status": np.full(n, -1, np.int8)}
+    log.info("boundary: %d points from %d bisections of %d steps; final width median %.3g",
+             n, pairs, steps, float(np.median(b["width"])))
+    return {k: np.concatenate([data[k], extra[k]]) for k in data}
 
 
 def model_dir(ctx: Context) -> Path:

@@ -89,6 +89,19 @@ def run_topology(ctx: Context) -> dict:
     return metrics
 
 
+def run_dags(ctx: Context) -> dict:
+    """Paper Figs. "layered DAG" of f and of the augmented system (compositional structure)."""
+    if not hasattr(ctx.system, "E"):
+        raise ValueError(f"stage 'dags' needs a power-system model; {ctx.system.name!r} has none")
+    from zubov_exp.plotting.dag import write_dag_figures
+
+    metrics = write_dag_figures(ctx.figures, m=len(ctx.system.E), system=ctx.system, name=ctx.cfg.name)
+    for stem in ("dag_f", "dag_augmented"):
+        ctx.tracker.artifact(ctx.figure(f"{ctx.cfg.name}_{stem}"), "figures")
+    ctx.write_metrics("dags", metrics)
+    return metrics
+
+
 def run_tanh(ctx: Context) -> dict:
     fig = plot_tanh(ctx.figure("tanh"))
     ctx.tracker.artifact(fig, "figures")
@@ -140,5 +153,5 @@ def _learning(name):
 
 
 STAGE_FUNCTIONS = {"ivalues": run_ivalues, "tanh": run_tanh, "levelcurves": run_levelcurves,
-                   "topology": run_topology, "generate": _learning("generate"),
+                   "topology": run_topology, "dags": run_dags, "generate": _learning("generate"),
                    "train": _learning("train"), "evaluate": _learning("evaluate")}

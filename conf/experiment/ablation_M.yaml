@@ -1,0 +1,31 @@
+# @package _global_
+# Ablation (2): M, with alpha = 20 / M (the paper's rule, zubov.alpha=null) and with alpha
+# fixed at 0.08. The converged cluster of NE39 ends at I = 56.6 (paper_figures/metrics/ne39/
+# ivalues.json), so M = 40 lies inside it (stable samples labelled V = 1) and M >= 60 in the gap.
+# Sweep (one MLflow experiment, ablation_M; 5 x 2 = 10 members):
+#   .venv/bin/python -m zubov_exp -m +experiment=ablation_M zubov.M=40,60,120,250,1000 zubov.alpha=null,0.08
+# Expected time on 2 busy CPU cores: ~12 min alone, ~20-25 min beside another training run
+# (10 members x [~30 s data + <= 30 s training + ~10 s start-up]; larger M integrates the
+# unstable samples a little longer).
+# Base: the paper's recipe (ne39_recipe: one regressor, MSE) with ne39's angle-difference
+# input (network trig) and a short trainer; validation 2,000 trajectories, training 3,000.
+defaults:
+  - ne39_recipe
+  - override /network: trig
+  - override /trainer: ablation
+
+name: abl_M_${zubov.M}_alpha_${zubov.alpha}
+stages: [generate, train, evaluate]
+zubov:
+  M: 250.0
+  alpha: null
+data:
+  n_traj: 2000
+  n_traj_train: 3000
+  k: 4
+model:
+  kind: regressor      # one network for V, as in the paper
+evaluate:
+  export: null
+tracking:
+  experiment: ablation_M

@@ -1,0 +1,30 @@
+# @package _global_
+# Ablation (3): network size, depth x width grid around the paper's 16 x 40, on one data set
+# (M = 250, alpha = 0.08; all 16 members share the generated data).
+# Sweep (one MLflow experiment, ablation_size; 4 x 4 = 16 members):
+#   .venv/bin/python -m zubov_exp -m +experiment=ablation_size network.depth=2,4,8,16 network.width=10,20,40,80
+# Expected time on 2 busy CPU cores: ~8 min alone, ~15 min beside another training run
+# (data once ~30 s; training scales with depth x width^2, the 16 x 80 member is the longest,
+# ~1.5 min; ~10 s start-up per member).
+# Base: the paper's recipe (ne39_recipe: one regressor, MSE) with ne39's angle-difference
+# input (network trig) and a short trainer; validation 2,000 trajectories, training 3,000.
+defaults:
+  - ne39_recipe
+  - override /network: trig
+  - override /trainer: ablation
+
+name: abl_size_d${network.depth}_w${network.width}
+stages: [generate, train, evaluate]
+zubov:
+  M: 250.0
+  alpha: 0.08
+data:
+  n_traj: 2000
+  n_traj_train: 3000
+  k: 4
+model:
+  kind: regressor      # one network for V, as in the paper
+evaluate:
+  export: null
+tracking:
+  experiment: ablation_size

@@ -1,0 +1,26 @@
+# @package _global_
+# Algorithm 2 on NE39, end to end from nothing: topology, I-value plot, data, training,
+# evaluation. Validation set built like the paper's (6,000 trajectories, 4 points each);
+# the training set uses what the measurements call for (see experiments/ne39/ALGORITHM2.md).
+defaults:
+  - ne39_ivalues
+  - override /network: trig
+  - override /trainer: large
+
+name: ne39
+stages: [topology, ivalues, generate, train, evaluate]
+data:
+  n_traj: 6000
+  n_traj_train: 30000
+  k: 4
+  k_train: 8
+  boundary_pairs: 8000
+  boundary_steps: 10
+  calib: true
+model:
+  kind: classifier_regressor
+  false_stable_target: 0.005
+evaluate:
+  export: models/ne39
+tracking:
+  experiment: ne39_algorithm2

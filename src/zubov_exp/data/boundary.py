@@ -1,0 +1,65 @@
+"""Labels concentrated at the DOA boundary: bisection between stable and unstable samples.
+
+For pairs ``(s, u)`` of a stable and an unstable state (each unstable sample paired with a
+stable one close to it in the region-normalised metric), ``steps`` bisection steps on the
+segment ``s + a (u - s)`` keep a stable end and an unstable end, so the last points lie within
+``2^-steps |u - s|`` of the boundary on both sides. Every state evaluated on the way is a
+labelled point (Algorithm 1's V), kind 3. The segment may cross the boundary more than once;
+bisection then still ends at one crossing.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from zubov_exp.solvers import zubov_values
+from zubov_exp.systems.base import Box, System
+
+KIND_BOUNDARY = 3
+
+
+def pair_up(x_stable: np.ndarray, x_unstable: np.ndarray, box: Box, n_pairs: int,
+            rng: np.random.Generator, candidates: int = 64) -> tuple[np.ndarray, np.ndarray]:
+    """``n_pairs`` (stable, unstable) pairs: a random unstable state and, of ``candidates``
+    random stable states, the closest one in box-normalised coordinates."""
+    scale = box.high - box.low
+    u = x_unstable[rng.integers(0, len(x_unstable), n_pairs)]
+    cand = rng.integers(0, len(x_stable), (n_pairs, candidates))
+    d = (((x_stable[cand] - u[:, None, :]) / scale) ** 2).sum(-1)
+    s = x_stable[cand[np.arange(n_pairs), d.argmin(1)]]
+    return s, u
+
+
+def bisect_boundary(system: System, s: np.ndarray, u: np.ndarray, steps: int,
+                    progress=False, state_path=None, **solver_kw) -> dict:
+    """Bisection on the segments ``s -> u``; returns every evaluated point with its V.
+
+    With ``state_path`` the state after each step is saved there (atomically), and a rerun
+    with the same segments continues after the last finished step.
+    """
+    import os
+    from pathlib import Path
+
+    a_lo, a_hi = np.zeros(len(s)), np.ones(len(s))
+    xs, Vs = [], []
+    if state_path is not None and Path(state_path).exists():
+        st = np.load(state_path)
+        if st["s"].shape == s.shape and np.array_equal(st["s"], s) and np.array_equal(st["u"], u):
+            a_lo, a_hi = st["a_lo"], st["a_hi"]
+            xs, Vs = list(st["xs"]), list(st["Vs"])
+    for _ in range(steps - len(xs)):
+        a = 0.5 * (a_lo + a_hi)
+        x = s + a[:, None] * (u - s)
+        res = zubov_values(system, x, progress=progress, **solver_kw)
+        xs.append(x)
+        Vs.append(res.V)
+        a_lo = np.where(res.converged, a, a_lo)
+        a_hi = np.where(res.converged, a_hi, a)
+        if state_path is not None:
+            tmp = str(state_path) + ".tmp.npz"
+            np.savez(tmp, s=s, u=u, a_lo=a_lo, a_hi=a_hi, xs=np.stack(xs), Vs=np.stack(Vs))
+            os.replace(tmp, state_path)
+    x = np.concatenate(xs) if xs else np.zeros((0, system.dim))
+    V = np.concatenate(Vs) if Vs else np.zeros(0)
+    return {"x": x, "V": V, "kind": np.full(len(V), KIND_BOUNDARY, np.int8),
+            "width": np.linalg.norm(u - s, axis=1) * (a_hi - a_lo)}

@@ -1,0 +1,300 @@
+"""The DVC pipeline definition (dvc.yaml) agrees with the app, the configs and the README.
+
+Each ``python -m zubov_exp ...`` command of a stage is composed with Hydra (sweeps expanded),
+and the outputs that the app's stages write for that config (figure and metrics names) are
+checked against the stage's ``outs``; every conf file it composes must be declared.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import itertools
+import re
+import shlex
+import shutil
+import subprocess
+import sys
+from functools import lru_cache
+from pathlib import Path
+
+import pytest
+import yaml
+from hydra import compose, initialize_config_dir
+from hydra.core.override_parser.overrides_parser import OverridesParser
+
+from zubov_exp.config import STAGES
+from zubov_exp.paths import CONF_DIR, REPO_ROOT
+
+DVC_YAML = REPO_ROOT / "dvc.yaml"
+FIG = "paper_figures"
+#: stages named in dvc.yaml that the app may not have yet (wired by the lead)
+PENDING_STAGES = {"dags"}
+#: figures each app stage writes, ``{name}`` = the run name (app/stages.py, app/learning.py)
+FIGURES = {
+    "tanh": ["tanh"],
+    "ivalues": ["{name}_ivalues"],
+    "levelcurves": ["{name}_levelcurves"],
+    "topology": ["{name}_topology"],
+    "generate": ["{name}_V_histogram"],
+    "train": ["{name}_learning_curves", "{name}_network"],
+    "evaluate": ["{name}_error_hist_box"],
+    "dags": ["{name}_dag_f", "{name}_dag_augmented"],
+}
+TWO_D_SYSTEMS = {"vdp"}  # evaluate also draws {name}_levelcurves_nn
+ALGORITHM1 = {"ivalues", "levelcurves", "generate", "evaluate"}  # use sampler/ and solver/
+
+
+@lru_cache(maxsize=1)
+def pipeline() -> dict:
+    if not DVC_YAML.exists():
+        pytest.skip("no dvc.yaml")
+    return yaml.safe_load(DVC_YAML.read_text())
+
+
+def stages() -> dict:
+    return pipeline()["stages"]
+
+
+def _paths(entries) -> list[str]:
+    out = []
+    for e in entries or []:
+        out.append(e if isinstance(e, str) else next(iter(e)))
+    return out
+
+
+def outs(stage: dict) -> list[str]:
+    return _paths(stage.get("outs")) + _paths(stage.get("metrics")) + _paths(stage.get("plots"))
+
+
+def cmds(stage: dict) -> list[str]:
+    c = stage["cmd"]
+    return [c] if isinstance(c, str) else list(c)
+
+
+def params_files(stage: dict) -> dict[str, list[str] | None]:
+    """``{file: keys or None (whole file)}``; bare keys belong to params.yaml."""
+    files: dict[str, list[str] | None] = {}
+    for p in stage.get("params") or []:
+        if isinstance(p, dict):
+            (f, keys), = p.items()
+            files[f] = keys
+        elif ":" in p:
+            f, key = p.split(":", 1)
+            files.setdefault(f, []).append(key)
+        else:
+            files.setdefault("params.yaml", []).append(p)
+    return files
+
+
+def all_outs() -> dict[str, str]:
+    return {o: name for name, st in stages().items() for o in outs(st)}
+
+
+def app_runs(stage: dict) -> list[tuple[list[str], bool]]:
+    """The ``python -m zubov_exp`` commands of a stage: (overrides, multirun)."""
+    runs = []
+    for c in cmds(stage):
+        tok = shlex.split(c)
+        if "zubov_exp" not in tok:
+            continue
+        rest = tok[tok.index("zubov_exp") + 1:]
+        multirun = "-m" in rest or "--multirun" in rest
+        runs.append(([t for t in rest if t not in ("-m", "--multirun")], multirun))
+    return runs
+
+
+def expand(overrides: list[str]) -> list[list[str]]:
+    """Hydra's basic sweeper: the cartesian product of the sweep overrides."""
+    parsed = OverridesParser.create().parse_overrides(overrides)
+    axes = []
+    for o in parsed:
+        if o.is_sweep_override():
+            key = o.get_key_element()
+            axes.append([f"{key}={v}" for v in o.sweep_string_iterator()])
+        else:
+            axes.append([o.input_line])
+    return [list(c) for c in itertools.product(*axes)]
+
+
+@lru_cache(maxsize=None)
+def composed(overrides: tuple[str, ...]):
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=list(overrides), return_hydra_config=True)
+    choices = dict(cfg.hydra.runtime.choices)
+    return cfg.name, list(cfg.stages), choices, cfg.model.kind
+
+
+def experiment_of(overrides) -> str:
+    exp = [o.split("=", 1)[1] for o in overrides if o.startswith("+experiment=")]
+    assert len(exp) == 1, f"expected one +experiment=... in {overrides}"
+    return exp[0]
+
+
+def experiment_chain(name: str) -> list[str]:
+    """The experiment file and the experiment files it extends (its plain defaults)."""
+    chain, todo = [], [name]
+    while todo:
+        n = todo.pop()
+        chain.append(n)
+        data = yaml.safe_load((CONF_DIR / "experiment" / f"{n}.yaml").read_text()) or {}
+        for d in data.get("defaults", []):
+            if isinstance(d, str) and d != "_self_":
+                todo.append(d)
+    return chain
+
+
+def app_members():
+    """(stage name, overrides of one run, multirun) for every app run in dvc.yaml."""
+    for sname, st in stages().items():
+        for overrides, multirun in app_runs(st):
+            for member in expand(overrides):
+                yield sname, tuple(member), multirun
+
+
+# ---------------------------------------------------------------------------------------------
+def test_commands_name_existing_experiments_and_the_venv_python():
+    for sname, st in stages().items():
+        for c in cmds(st):
+            tok = shlex.split(c)
+            if any(t in ("python", "python3") for t in tok):
+                pytest.fail(f"stage {sname}: call .venv/bin/python, not plain python (DVC keeps the "
+                            f"caller's PATH): {c}")
+            if tok and tok[0].endswith("python"):
+                assert tok[0] == ".venv/bin/python", f"stage {sname}: {c}"
+        for overrides, _ in app_runs(st):
+            exp = experiment_of(overrides)
+            assert (CONF_DIR / "experiment" / f"{exp}.yaml").exists(), f"stage {sname}: {exp}"
+
+
+def test_deps_and_params_files_exist():
+    produced = set(all_outs())
+    for sname, st in stages().items():
+        for d in st.get("deps") or []:
+            assert (REPO_ROOT / d).exists() or d in produced, f"stage {sname}: dep {d} missing"
+        for f, keys in params_files(st).items():
+            path = REPO_ROOT / f
+            assert path.exists(), f"stage {sname}: params file {f} missing"
+            data = yaml.safe_load(path.read_text()) or {}
+            for key in keys or []:  # a key DVC cannot find makes the stage always changed
+                node = data
+                for part in key.split("."):
+                    assert isinstance(node, dict) and part in node, f"stage {sname}: {f}:{key}"
+                    node = node[part]
+
+
+def test_every_composed_conf_file_is_declared():
+    """dvc repro does not compose Hydra configs: the stage must name each file it uses."""
+    for sname, members, _ in app_members():
+        st = stages()[sname]
+        declared = set(params_files(st)) | set(st.get("deps") or [])
+        name, run_stages, choices, _ = composed(members)
+        need = {"conf/config.yaml", f"conf/system/{choices['system']}.yaml"}
+        need |= {f"conf/experiment/{e}.yaml" for e in experiment_chain(choices["experiment"])}
+        if ALGORITHM1 & set(run_stages):
+            need |= {f"conf/sampler/{choices['sampler']}.yaml", f"conf/solver/{choices['solver']}.yaml"}
+        if "train" in run_stages:
+            need |= {f"conf/network/{choices['network']}.yaml", f"conf/trainer/{choices['trainer']}.yaml"}
+        missing = need - declared
+        assert not missing, f"stage {sname} ({' '.join(members)}) composes undeclared {sorted(missing)}"
+
+
+def test_stage_names_are_known_to_the_app():
+    pending = set()
+    for sname, members, _ in app_members():
+        _, run_stages, _, _ = composed(members)
+        unknown = set(run_stages) - set(STAGES)
+        assert unknown <= PENDING_STAGES, f"stage {sname}: unknown app stages {sorted(unknown)}"
+        pending |= unknown
+    if pending:
+        pytest.skip(f"app stage(s) {sorted(pending)} not in zubov_exp.config.STAGES yet")
+
+
+def _expected_figures(name, run_stages, choices, kind) -> set[str]:
+    figs = set()
+    for s in run_stages:
+        figs |= {f"{FIG}/{f.format(name=name)}.png" for f in FIGURES.get(s, [])}
+        if s == "evaluate" and choices["system"] in TWO_D_SYSTEMS:
+            figs.add(f"{FIG}/{name}_levelcurves_nn.png")
+        if s == "train" and kind == "classifier_regressor":
+            figs.add(f"{FIG}/{name}_learning_curves_classifier.png")
+    return figs
+
+
+def test_outputs_match_what_the_app_writes():
+    per_stage: dict[str, dict[str, set]] = {}
+    for sname, members, multirun in app_members():
+        st = stages()[sname]
+        declared = set(outs(st))
+        removed = [t for c in cmds(st) if c.startswith("rm ") for t in shlex.split(c)[1:]
+                   if not t.startswith("-")]
+        name, run_stages, choices, kind = composed(members)
+        figs = _expected_figures(name, run_stages, choices, kind)
+        if multirun:  # each member: its own metrics folder, its figures declared or removed
+            assert f"{FIG}/metrics/{name}" in declared, f"stage {sname}: metrics of member {name}"
+            for f in figs:
+                assert f in declared or any(fnmatch.fnmatch(f, g) for g in removed), (
+                    f"stage {sname}: member figure {f} neither declared nor removed")
+        else:
+            mets = {f"{FIG}/metrics/{name}/{s}.json" for s in run_stages}
+            missing = (figs | mets) - declared
+            assert not missing, f"stage {sname}: the app writes {sorted(missing)}, not declared"
+        acc = per_stage.setdefault(sname, {"figs": set(), "names": set()})
+        acc["figs"] |= figs
+        acc["names"].add(name)
+    for sname, acc in per_stage.items():  # nothing declared that no run writes
+        st = stages()[sname]
+        scripts = [c for c in cmds(st) if "zubov_exp" not in shlex.split(c) and not c.startswith("rm ")]
+        for o in outs(st):
+            if o.endswith(".png") and not scripts:
+                assert o in acc["figs"], f"stage {sname}: {o} is not written by its runs"
+            if o.startswith(f"{FIG}/metrics/") and not scripts:
+                assert o.split("/")[2] in acc["names"], f"stage {sname}: {o} has no run of that name"
+
+
+def test_sweep_summary_depends_on_every_member():
+    st = stages().get("ablations_summary")
+    if st is None:
+        pytest.skip("no ablations_summary stage")
+    members = {o for n, s in stages().items() if n.startswith("ablation_") for o in outs(s)}
+    assert members and members <= set(st["deps"])
+
+
+def test_outs_unique_nested_nowhere_and_figures_in_paper_figures():
+    seen: dict[str, str] = {}
+    for sname, st in stages().items():
+        for o in outs(st):
+            assert o not in seen, f"{o} is an output of both {seen[o]} and {sname}"
+            seen[o] = sname
+            if o.endswith(".png"):
+                assert o.startswith(f"{FIG}/"), f"stage {sname}: figure {o} outside {FIG}/"
+            assert not re.search(r"\d{4}-\d{2}-\d{2}", o), f"timestamped out {o}"
+            entry = next(e for e in (st.get("outs") or []) if (e if isinstance(e, str) else next(iter(e))) == o)
+            assert isinstance(entry, dict) and entry[o].get("cache") is False, (
+                f"stage {sname}: {o} needs cache: false (committed to git)")
+    paths = sorted(seen)
+    for a, b in zip(paths, paths[1:]):
+        assert not b.startswith(a + "/"), f"{b} lies inside another output {a}"
+    for key in ("metrics", "plots"):
+        for p in _paths(pipeline().get(key)):
+            assert p in seen, f"top-level {key} entry {p} is no stage output"
+
+
+def test_readme_figures_are_pipeline_outputs():
+    text = (REPO_ROOT / "README.md").read_text()
+    figs = set(re.findall(r"paper_figures/[A-Za-z0-9_.\-/]+?\.png", text))
+    assert figs, "README.md names no paper_figures/*.png"
+    missing = figs - set(all_outs())
+    assert not missing, f"README.md shows figures no DVC stage produces: {sorted(missing)}"
+
+
+def test_dvc_dag():
+    if not (REPO_ROOT / ".dvc").is_dir():
+        pytest.skip("no .dvc folder (run `dvc init` first)")
+    dvc = Path(sys.executable).parent / "dvc"
+    exe = str(dvc) if dvc.exists() else shutil.which("dvc")
+    if exe is None:
+        pytest.skip("dvc is not installed")
+    res = subprocess.run([exe, "dag"], cwd=REPO_ROOT, capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    for name in stages():
+        assert name in res.stdout
