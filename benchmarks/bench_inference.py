@@ -8,10 +8,11 @@ is large). Run: ``.venv/bin/python benchmarks/bench_inference.py [--model models
 from __future__ import annotations
 
 import argparse
-import json
 import time
 
 import numpy as np
+
+from _report import report
 
 from zubov_exp import load_model, load_system, zubov_values
 from zubov_exp.samplers import sample_box
@@ -42,12 +43,7 @@ def main() -> dict:
         "speedup": t_alg1 / t_nn,
         "rmse_on_subset": float(np.sqrt(np.mean((V_nn[: len(sub)] - res.V) ** 2))),
     }
-    for k, v in out.items():
-        print(f"{k:24s} {v:.4g}" if isinstance(v, float) else f"{k:24s} {v}")
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(out, fh, indent=2)
-    return out
+    return report(out, args.json, width=24)
 
 
 if __name__ == "__main__":

@@ -8,10 +8,11 @@ this one process. Run: ``.venv/bin/python benchmarks/bench_ne39.py [--n 6000 --n
 from __future__ import annotations
 
 import argparse
-import json
 import time
 
 import numpy as np
+
+from _report import report
 
 from zubov_exp import load_system, zubov_values
 from zubov_exp.samplers import sample_box
@@ -59,12 +60,7 @@ def main() -> dict:
         "verdicts_agree": bool((fast.status[sub] == ref.status).all()),
         "rk45_verdicts_agree": bool((rk45.status == ref.status).all()),
     }
-    for k, v in out.items():
-        print(f"{k:42s} {v:.4g}" if isinstance(v, float) else f"{k:42s} {v}")
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(out, fh, indent=2)
-    return out
+    return report(out, args.json, width=42)
 
 
 if __name__ == "__main__":

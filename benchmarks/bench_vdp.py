@@ -15,11 +15,12 @@ Run: ``.venv/bin/python benchmarks/bench_vdp.py`` (add ``--json FILE`` to save t
 from __future__ import annotations
 
 import argparse
-import json
 import time
 
 import numpy as np
 import torch
+
+from _report import report
 
 from zubov_exp import load_system, zubov_values
 from zubov_exp.samplers import sample_box
@@ -84,12 +85,7 @@ def main() -> dict:
         "verdicts_agree": bool((fast.status[sub] == ref.status).all()),
         "stable_fraction": float(fast.converged.mean()),
     }
-    for k, v in out.items():
-        print(f"{k:48s} {v:.4g}" if isinstance(v, float) else f"{k:48s} {v}")
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(out, fh, indent=2)
-    return out
+    return report(out, args.json, width=48)
 
 
 if __name__ == "__main__":

@@ -151,3 +151,21 @@ def test_bisection_points_close_in_on_the_exact_boundary(vdp, vdp_cycle):
     dist = polyline_distance(last, vdp_cycle)
     assert np.all(dist <= b["width"] + 1e-6)
     assert np.median(b["width"]) < 0.01
+
+
+def test_predict_cli_on_a_saved_model(tmp_path):
+    from zubov_exp.models import load_model
+    from zubov_exp.paths import REPO_ROOT
+    from zubov_exp.predict import main
+
+    folder = REPO_ROOT / "models" / "vdp"
+    if not folder.exists():
+        pytest.skip("models/vdp not exported yet (python -m zubov_exp +experiment=vdp_nn)")
+    x = np.array([[0.0, 0.1], [2.9, 2.9], [-0.5, 0.5]])
+    np.save(tmp_path / "x.npy", x)
+    assert main([str(folder), str(tmp_path / "x.npy"), "--out", str(tmp_path / "v.csv")]) == 0
+    out = np.loadtxt(tmp_path / "v.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(out[:, 0], load_model(folder)(x), rtol=1e-7)
+    assert out[0, 1] == 1 and out[1, 1] == 0  # near the origin: inside; far corner: outside
+    np.savetxt(tmp_path / "bad.csv", np.zeros((2, 3)), delimiter=",")
+    assert main([str(folder), str(tmp_path / "bad.csv")]) == 2

@@ -84,22 +84,9 @@ class ZubovModel:
 
         Raises ``ValueError`` naming the bad shape or the first non-finite entry.
         """
-        arr = np.asarray(x, dtype=np.float64)
-        if arr.ndim == 1:
-            arr = arr[None, :]
-        if arr.ndim != 2 or arr.shape[1] != self.dim:
-            raise ValueError(
-                f"x must have shape (N, {self.dim}) or ({self.dim},) for this model "
-                f"(system {self.system!r}, states {self.state_names}), got shape {np.shape(x)}"
-            )
-        bad = ~np.isfinite(arr)
-        if bad.any():
-            i, j = map(int, np.argwhere(bad)[0])
-            raise ValueError(
-                f"x must be finite; row {i}, state '{self.state_names[j]}' is {arr[i, j]} "
-                f"({int(bad.any(axis=1).sum())} non-finite rows in all)"
-            )
-        return arr
+        from zubov_exp.checks import state_batch
+
+        return state_batch(x, self.dim, self.state_names, "x", f"this model (system {self.system!r})")
 
     def __call__(self, x: Any, batch_size: int = 65536) -> np.ndarray:
         """``V_NN(x)``: ``(N, dim)`` or ``(dim,)`` -> float64 ``(N,)`` (``(1,)`` for one state).

@@ -122,22 +122,9 @@ class System(ABC):
         A single state of shape ``(dim,)`` is promoted to ``(1, dim)``. Raises ``ValueError``
         naming the bad shape or the first non-finite entry.
         """
-        arr = np.asarray(x, dtype=np.float64)
-        if arr.ndim == 1:
-            arr = arr[None, :]
-        if arr.ndim != 2 or arr.shape[1] != self.dim:
-            raise ValueError(
-                f"{what} must have shape (N, {self.dim}) for system '{self.name}' "
-                f"(state {self.state_names}), got shape {tuple(np.shape(x))}"
-            )
-        bad = ~np.isfinite(arr)
-        if bad.any():
-            i, j = map(int, np.argwhere(bad)[0])
-            raise ValueError(
-                f"{what} must be finite; row {i}, state '{self.state_names[j]}' is {arr[i, j]} "
-                f"({int(bad.any(axis=1).sum())} non-finite rows in all)"
-            )
-        return arr
+        from zubov_exp.checks import state_batch
+
+        return state_batch(x, self.dim, self.state_names, what, f"system '{self.name}'")
 
     def describe(self) -> dict:
         return {

@@ -1,0 +1,31 @@
+"""Input checks shared by the solvers (through :class:`System`) and the trained models."""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import numpy as np
+
+
+def state_batch(x: Any, dim: int, names: Sequence[str], what: str, owner: str) -> np.ndarray:
+    """``x`` as a float64 ``(N, dim)`` array; a single state ``(dim,)`` becomes ``(1, dim)``.
+
+    Raises ``ValueError`` naming the bad shape (and ``owner``, e.g. the system) or the first
+    non-finite entry with its row and state name.
+    """
+    arr = np.asarray(x, dtype=np.float64)
+    if arr.ndim == 1:
+        arr = arr[None, :]
+    if arr.ndim != 2 or arr.shape[1] != dim:
+        raise ValueError(
+            f"{what} must have shape (N, {dim}) or ({dim},) for {owner} (state {list(names)}), "
+            f"got shape {tuple(np.shape(x))}"
+        )
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        i, j = map(int, np.argwhere(bad)[0])
+        raise ValueError(
+            f"{what} must be finite; row {i}, state '{names[j]}' is {arr[i, j]} "
+            f"({int(bad.any(axis=1).sum())} non-finite rows in all)"
+        )
+    return arr
