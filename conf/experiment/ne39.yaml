@@ -19,6 +19,8 @@ data:
   calib: true
 model:
   kind: classifier_regressor
+  threshold: 0.5             # best RMSE; the calibrated safe threshold (0.5 % false stable on
+                             # the calibration set) costs far more, see experiments/ne39/ALGORITHM2.md
   false_stable_target: 0.005
 evaluate:
   export: models/ne39

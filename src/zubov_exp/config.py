@@ -190,16 +190,20 @@ class DataConfig:
 class ModelConfig:
     """``regressor``: one network for V (the paper). ``classifier_regressor``: a classifier of
     ``V = 1`` (the ``network`` architecture with a sigmoid output) beside a regressor trained on
-    the stable points; the classifier's threshold is calibrated on ``data.calib`` so that at
-    most ``false_stable_target`` of its unstable samples are called stable."""
+    the stable points. The classifier's threshold is ``threshold`` if set, else calibrated on
+    ``data.calib`` so that at most ``false_stable_target`` of its unstable samples are called
+    stable (``experiments/ne39/threshold_study.py`` shows the trade-off)."""
 
     kind: str = "regressor"
     false_stable_target: float = 0.005
+    threshold: Optional[float] = None
 
     def __post_init__(self) -> None:
         if self.kind not in ("regressor", "classifier_regressor"):
             raise ConfigError(
                 f"model.kind must be 'regressor' or 'classifier_regressor', got {self.kind!r}")
+        if self.threshold is not None and not 0 < self.threshold < 1:
+            raise ConfigError(f"model.threshold must lie in (0, 1), got {self.threshold}")
         if not 0 <= self.false_stable_target < 1:
             raise ConfigError(
                 f"model.false_stable_target must lie in [0, 1), got {self.false_stable_target}")

@@ -204,15 +204,21 @@ def run_train(ctx: Context) -> dict:
                                        network=clf_net, out_dir=out / "classifier", **common)
         calib = load_split(ctx, "calib")
         unstable = (calib["kind"] == KIND_SAMPLE) & (calib["V"] >= 1)
-        theta = calibrate_threshold(clf(calib["x"][unstable]), cfg.model.false_stable_target)
-        model = CompositeModel(clf, reg, theta, {"false_stable_target": cfg.model.false_stable_target,
-                                                 "n_calib_unstable": int(unstable.sum())})
+        score = clf(calib["x"][unstable])
+        calibrated = calibrate_threshold(score, cfg.model.false_stable_target)
+        theta = calibrated if cfg.model.threshold is None else cfg.model.threshold
+        model = CompositeModel(clf, reg, theta, {
+            "false_stable_target": cfg.model.false_stable_target, "calibrated_theta": calibrated,
+            "calib_false_stable_rate": float(np.mean(score <= theta)),
+            "n_calib_unstable": int(unstable.sum())})
         (out / "composite.json").write_text(json.dumps({"theta": theta, **model.info}, indent=2) + "\n")
         n_params = count_parameters(clf.net) + count_parameters(reg.net)
         fig = plot_learning_curves(clf_history, ctx.figure(f"{cfg.name}_learning_curves_classifier"),
                                    title="Learning curves, stable/unstable classifier")
         ctx.tracker.artifact(fig, "figures")
-        metrics.update({"theta": theta, "classifier_best_val_loss": float(clf_history["best_val_loss"]),
+        metrics.update({"theta": theta, "calibrated_theta": calibrated,
+                        "calib_false_stable_rate": model.info["calib_false_stable_rate"],
+                        "classifier_best_val_loss": float(clf_history["best_val_loss"]),
                         "n_calib_unstable": int(unstable.sum())})
     seconds = time.perf_counter() - t0
     (out / "config.yaml").write_text(_config_yaml(ctx))

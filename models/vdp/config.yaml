@@ -1,0 +1,94 @@
+name: vdp
+stages:
+- generate
+- train
+- evaluate
+system:
+  _target_: zubov_exp.systems.vdp.ReversedVanDerPol
+  mu: 1.0
+  box: 3.0
+sampler:
+  kind: uniform
+  'n': 3000
+  seed: 0
+  low: null
+  high: null
+solver:
+  name: batched
+  method: dopri5
+  rtol: 1.0e-08
+  atol: 1.0e-10
+  device: cpu
+  batch_size: null
+  dT: 1.0
+  t_max: 10000.0
+  x_max: 1000000.0
+zubov:
+  M: 200.0
+  alpha: 0.1
+  delta_I: 1.0e-06
+levelcurves:
+  'n': 201
+  levels:
+  - 0.7
+  - 0.8
+  - 0.99
+  boundary_margin: 0.02
+data:
+  n_traj: 3000
+  n_traj_train: null
+  k: 4
+  k_train: null
+  unstable_points_train: 0
+  sampler: uniform
+  train_seed: 100
+  val_seed: 101
+  test_seed: 102
+  test: false
+  calib_seed: 103
+  calib: false
+  record_n: 241
+  record_t: 40.0
+  boundary_pairs: 0
+  boundary_steps: 10
+network:
+  name: paper
+  depth: 16
+  width: 40
+  activation: tanh
+  residual: false
+  output: linear
+  input: state
+  angle_indices: null
+  dtype: float64
+model:
+  kind: regressor
+  false_stable_target: 0.005
+trainer:
+  name: paper
+  optimizer: adam
+  lr: 0.001
+  lr_min: 0.0
+  weight_decay: 0.0
+  batch_size: 512
+  max_epochs: 300
+  schedule: cosine
+  lbfgs_steps: 0
+  lbfgs_max_iter: 20
+  early_stopping_patience: 50
+  seed: 0
+  loss: mse
+  pde_weight: 0.0
+  num_threads: 1
+  log_every_n_steps: 50
+  accelerator: cpu
+evaluate:
+  level: 0.99
+  export: models/vdp
+tracking:
+  enabled: true
+  uri: null
+  experiment: null
+  run_name: null
+progress: false
+shard_size: 3000
