@@ -165,7 +165,10 @@ def model_dir(ctx: Context) -> Path:
     return ctx.outputs / "model"
 
 
-def _subset(data: dict, mask: np.ndarray) -> dict:
+def _subset(data: dict, mask: np.ndarray | None = None) -> dict:
+    """The arrays training needs, optionally restricted to the rows in ``mask``."""
+    if mask is None:
+        return {k: data[k] for k in ("x", "V", "kind")}
     return {k: data[k][mask] for k in ("x", "V", "kind")}
 
 
@@ -183,12 +186,11 @@ def run_train(ctx: Context) -> dict:
                   alpha=cfg.zubov.alpha_value, progress=cfg.progress,
                   state_names=ctx.system.state_names, system_name=ctx.system.name, M=cfg.zubov.M)
     f_and_W = ctx.system.f_and_W if cfg.trainer.pde_weight > 0 else None
-    everything = np.ones(len(train["V"]), bool)
     t0 = time.perf_counter()
     metrics = {}
     if cfg.model.kind == "regressor":
-        model, history = train_model(_subset(train, everything), _subset(val, np.ones(len(val["V"]), bool)),
-                                     network=cfg.network, out_dir=out, f_and_W=f_and_W, **common)
+        model, history = train_model(_subset(train), _subset(val), network=cfg.network,
+                                     out_dir=out, f_and_W=f_and_W, **common)
         n_params = count_parameters(model.net)
     else:
         from zubov_exp.models.composite import CompositeModel, calibrate_threshold
@@ -199,8 +201,7 @@ def run_train(ctx: Context) -> dict:
                                    **common)
         clf_net = dataclasses.replace(cfg.network, output="sigmoid")
         label = lambda d: {**d, "V": (d["V"] >= 1).astype(np.float64)}  # noqa: E731
-        clf, clf_history = train_model(label(_subset(train, everything)),
-                                       label(_subset(val, np.ones(len(val["V"]), bool))),
+        clf, clf_history = train_model(label(_subset(train)), label(_subset(val)),
                                        network=clf_net, out_dir=out / "classifier", **common)
         calib = load_split(ctx, "calib")
         unstable = (calib["kind"] == KIND_SAMPLE) & (calib["V"] >= 1)
