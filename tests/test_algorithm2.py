@@ -169,3 +169,25 @@ def test_predict_cli_on_a_saved_model(tmp_path):
     assert out[0, 1] == 1 and out[1, 1] == 0  # near the origin: inside; far corner: outside
     np.savetxt(tmp_path / "bad.csv", np.zeros((2, 3)), delimiter=",")
     assert main([str(folder), str(tmp_path / "bad.csv")]) == 2
+
+
+def test_classifier_can_have_its_own_architecture(app_cfg, tmp_path):
+    from zubov_exp.app import run
+    from zubov_exp.models import load_model
+
+    cfg = app_cfg("data.n_traj=150", "trainer=tiny", "model.kind=classifier_regressor",
+                  "data.calib=true", "network=wide", "model.classifier_network=paper",
+                  f"evaluate.export={tmp_path}/m", "levelcurves.n=11", "tracking.enabled=false",
+                  experiment="vdp_nn")
+    run(cfg)
+    model = load_model(tmp_path / "m")
+    assert (model.classifier.network.depth, model.classifier.network.width) == (16, 40)
+    assert model.classifier.network.output == "sigmoid"
+    assert (model.regressor.network.depth, model.regressor.network.width) == (6, 128)
+
+
+def test_unknown_classifier_network_is_rejected(app_cfg):
+    from zubov_exp.config import ConfigError, validate
+
+    with pytest.raises(ConfigError, match=r"classifier_network must name a file.*'papr'"):
+        validate(app_cfg("model.classifier_network=papr", experiment="vdp_nn"))

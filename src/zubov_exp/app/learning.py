@@ -199,7 +199,7 @@ def run_train(ctx: Context) -> dict:
         reg, history = train_model(_subset(train, stable_tr), _subset(val, stable_va),
                                    network=cfg.network, out_dir=out / "regressor", f_and_W=f_and_W,
                                    **common)
-        clf_net = dataclasses.replace(cfg.network, output="sigmoid")
+        clf_net = dataclasses.replace(_classifier_network(cfg), output="sigmoid")
         label = lambda d: {**d, "V": (d["V"] >= 1).astype(np.float64)}  # noqa: E731
         clf, clf_history = train_model(label(_subset(train)), label(_subset(val)),
                                        network=clf_net, out_dir=out / "classifier", **common)
@@ -247,6 +247,19 @@ def run_train(ctx: Context) -> dict:
         metrics["exported_to"] = str(cfg.evaluate.export)
     ctx.write_metrics("train", metrics)
     return metrics
+
+
+def _classifier_network(cfg):
+    """``model.classifier_network`` (a conf/network/ file) or, if unset, ``network``."""
+    if cfg.model.classifier_network is None:
+        return cfg.network
+    from omegaconf import OmegaConf
+
+    from zubov_exp.models.config import NetworkConfig
+    from zubov_exp.paths import CONF_DIR
+
+    node = OmegaConf.load(CONF_DIR / "network" / f"{cfg.model.classifier_network}.yaml")
+    return NetworkConfig(**OmegaConf.to_container(node))
 
 
 def _config_yaml(ctx: Context) -> str:
