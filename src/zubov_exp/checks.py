@@ -2,9 +2,19 @@
 
 from __future__ import annotations
 
+import math
+import numbers
 from typing import Any, Sequence
 
 import numpy as np
+
+
+def require_positive(label: str, value: Any, error: type[Exception] = ValueError,
+                     note: str = "") -> None:
+    """Raise ``error`` unless ``value`` is a positive finite real number; the message names
+    ``label`` and the value (``note`` is added after the rule, e.g. what None means)."""
+    if not isinstance(value, numbers.Real) or not math.isfinite(value) or value <= 0:
+        raise error(f"{label} must be a positive finite number{note}, got {value!r}")
 
 
 def state_batch(x: Any, dim: int, names: Sequence[str], what: str, owner: str) -> np.ndarray:

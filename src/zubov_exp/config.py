@@ -7,13 +7,13 @@ running their ``__post_init__`` checks) rejects out-of-range values before any w
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any, Optional
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
+from zubov_exp.checks import require_positive
 from zubov_exp.errors import ConfigError
 from zubov_exp.models.config import NetworkConfig, TrainerConfig
 from zubov_exp.paths import CONF_DIR, REPO_ROOT
@@ -21,10 +21,8 @@ from zubov_exp.paths import CONF_DIR, REPO_ROOT
 
 def _positive(owner: str, **values: Any) -> None:
     for key, v in values.items():
-        if v is None:
-            continue
-        if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
-            raise ConfigError(f"{owner}.{key} must be a positive finite number, got {v!r}")
+        if v is not None:
+            require_positive(f"{owner}.{key}", v, ConfigError)
 
 
 @dataclass

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from zubov_exp.checks import require_positive
 from zubov_exp.solvers.result import Status, ZubovParams, ZubovResult
 from zubov_exp.systems.base import System
 
@@ -69,8 +70,8 @@ def zubov_values(
     params = ZubovParams(M=M, alpha=alpha, delta_I=delta_I, dT=dT, t_max=t_max, x_max=x_max)
     x = system.check_states(x0)
     for name, v in (("rtol", rtol), ("atol", atol)):
-        if v is not None and not (np.isfinite(v) and v > 0):
-            raise ValueError(f"{name} must be a positive finite number, got {v!r}")
+        if v is not None:
+            require_positive(name, v)
     if t_eval is not None:
         t_eval = np.asarray(t_eval, dtype=np.float64).reshape(-1)
         if not np.all(np.isfinite(t_eval)) or np.any(t_eval < 0) or np.any(np.diff(t_eval) <= 0):

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass, field
 from enum import IntEnum
 
 import numpy as np
+
+from zubov_exp.checks import require_positive
 
 
 class Status(IntEnum):
@@ -38,13 +39,9 @@ class ZubovParams:
 
     def __post_init__(self) -> None:
         for name in ("M", "delta_I", "dT", "t_max", "x_max"):
-            v = getattr(self, name)
-            if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
-                raise ValueError(f"{name} must be a positive finite number, got {v!r}")
-        if self.alpha is not None and (
-            not isinstance(self.alpha, (int, float)) or not math.isfinite(self.alpha) or self.alpha <= 0
-        ):
-            raise ValueError(f"alpha must be a positive finite number (or None for 20/M), got {self.alpha!r}")
+            require_positive(name, getattr(self, name))
+        if self.alpha is not None:
+            require_positive("alpha", self.alpha, note=" (or None for 20/M)")
         if self.t_max < self.dT:
             raise ValueError(f"t_max={self.t_max} must be at least one chunk dT={self.dT}")
 

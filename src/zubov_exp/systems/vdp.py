@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from zubov_exp.checks import require_positive
 from zubov_exp.systems.base import Box, System, xp_of
 
 
@@ -24,8 +25,7 @@ class ReversedVanDerPol(System):
     source = "Kang, Sun & Xu, Example 1 (analytic model, no data)"
 
     def __init__(self, mu: float = 1.0, box: float = 3.0):
-        if not np.isfinite(mu) or mu <= 0:
-            raise ValueError(f"vdp: mu must be a positive finite number, got {mu}")
+        require_positive("vdp: mu", mu)
         if not np.isfinite(box) or box <= 0:
             raise ValueError(f"vdp: box (half-width of the region) must be > 0, got {box}")
         self.mu = float(mu)
