@@ -25,13 +25,19 @@ from zubov_exp.data.shards import config_key
 log = logging.getLogger(__name__)
 
 
+def _algorithm1_options(ctx: Context) -> dict:
+    """The solver and Zubov settings that determine labels (alpha and batch size do not)."""
+    kw = ctx.solver_kwargs()
+    kw.pop("alpha")
+    kw.pop("batch_size")
+    return kw
+
+
 def split_options(ctx: Context, split: str) -> dict:
     """Everything that determines one split's data (its file is keyed by their hash)."""
     dc = ctx.cfg.data
     train = split == "train"
-    kw = ctx.solver_kwargs()
-    kw.pop("alpha")
-    kw.pop("batch_size")
+    kw = _algorithm1_options(ctx)
     box = ctx.sampling_box()
     return dict(
         n_traj=dc.n_traj_train if (train and dc.n_traj_train is not None) else dc.n_traj,
@@ -149,10 +155,8 @@ def _add_boundary_points(ctx: Context, data: dict, pairs: int, steps: int, path:
         return data
     rng = np.random.default_rng(opts["seed"] + 7919)
     s, u = pair_up(xs[V < 1], xs[V >= 1], ctx.sampling_box(), pairs, rng)
-    solver_kw = {k: opts[k] for k in ("M", "delta_I", "solver", "method", "rtol", "atol", "dT",
-                                      "t_max", "x_max", "device")}
     b = bisect_boundary(ctx.system, s, u, steps, alpha=opts["alpha"], progress=ctx.cfg.progress,
-                        state_path=path.with_suffix(".bisect.npz"), **solver_kw)
+                        state_path=path.with_suffix(".bisect.npz"), **_algorithm1_options(ctx))
     n = len(b["V"])
     extra = {"x": b["x"], "V": b["V"], "kind": b["kind"], "traj": np.full(n, -1),
              "t": np.zeros(n), "status": np.full(n, -1, np.int8)}
