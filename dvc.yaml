@@ -181,8 +181,8 @@ stages:
 
   # NE39, Algorithm 2, the project's setting (conf/experiment/ne39.yaml: 30,000 training
   # trajectories x 8 points, boundary bisection points, a classifier beside the regressor,
-  # 16 x 40 tanh on angle-difference features). Topology and I-values come from stage
-  # ne39_ivalues. Tens of minutes (data ~4 min + bisection, two networks, <= 300 epochs).
+  # 4 x 80 tanh regressor and 16 x 40 tanh classifier on angle-difference features).
+  # Topology and I-values: stage ne39_ivalues. ~25 min (data ~4 min + bisection ~8 min, two networks).
   # tests/test_dvc.py checks these outs against ne39.yaml (model.kind adds a figure).
   ne39:
     cmd: .venv/bin/python -m zubov_exp +experiment=ne39 'stages=[generate,train,evaluate]'
@@ -195,6 +195,7 @@ stages:
       - conf/system/ne39.yaml:
       - conf/sampler/uniform.yaml:
       - conf/solver/batched.yaml:
+      - conf/network/trig_4x80.yaml:
       - conf/network/trig.yaml:
       - conf/trainer/large.yaml:
     outs:

@@ -8,9 +8,11 @@ The error bars are binomial 95 % intervals (Wilson).
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import re
+from pathlib import Path
 
 from zubov_exp.paths import REPO_ROOT
 from zubov_exp.plotting.style import new_figure, save
@@ -25,8 +27,11 @@ def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
     return c - h, c + h
 
 
-def main() -> dict:
-    figs = REPO_ROOT / "paper_figures"
+def main(argv: list[str] | None = None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--figures", type=Path, default=REPO_ROOT / "paper_figures",
+                        help="folder with metrics/ne39_D*/ (the app's paths.figures)")
+    figs = parser.parse_args(argv).figures
     rows = []
     for path in sorted((figs / "metrics").glob("ne39_D*/ivalues.json")):
         D = float(re.match(r"ne39_D(.+)", path.parent.name).group(1))
