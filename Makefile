@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: run test test-slow bench venv clean-outputs
+.PHONY: run small repro test test-slow bench venv clean-outputs
 
 $(STAMP): pyproject.toml requirements/constraints.txt
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -15,9 +15,17 @@ $(STAMP): pyproject.toml requirements/constraints.txt
 
 venv: $(STAMP)
 
-## The main job: Example 1 (reversed van der Pol) end to end, figures in paper_figures/.
-run: $(STAMP)
-	$(BIN)/python -m zubov_exp +experiment=vdp
+## The main job: the whole pipeline (every dvc.yaml stage) in its `small` profile, a few
+## minutes; results in outputs/small/ (paper_figures/ and models/ are left as committed).
+run: small
+
+small: $(STAMP)
+	$(BIN)/python experiments/small/run.py
+
+## The full reproduction: every paper figure, number and ablation into paper_figures/
+## (dvc repro; see the README for its measured time). A second run does nothing.
+repro: $(STAMP)
+	$(BIN)/dvc repro
 
 ## Default tests (fast; slow ones are marked and run by test-slow). Exit 5 (no test) fails.
 test: $(STAMP)

@@ -1,0 +1,116 @@
+"""The `small` profile: every stage of ``dvc.yaml`` at toy sizes, in a few minutes.
+
+    python experiments/small/run.py            # all stages, in dvc.yaml's order
+    python experiments/small/run.py vdp ne39   # some of them
+
+It reads the stage commands from ``dvc.yaml`` (so it cannot drift from the pipeline) and runs
+each with ``+profile=small`` (``conf/profile/small.yaml``: 400 samples, 300-400 trajectories,
+4 epochs) added after ``+experiment=...``. Sweeps keep their first, middle and last values (the
+size grid its corners); the data-size sweep is scaled down 10x; ne39's boundary bisection uses
+100 pairs. Everything lands in ``outputs/small/`` (figures in ``outputs/small/paper_figures``,
+the MLflow store ``outputs/small/mlflow.db``): ``paper_figures/``, ``models/`` and
+``dvc.lock`` are never touched, so the committed results stay what ``dvc repro`` made. The
+numbers it prints are not results; it shows that the whole pipeline runs (``make run``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import yaml
+
+REPO = Path(__file__).resolve().parents[2]
+OUT = REPO / "outputs" / "small"
+FIGS = OUT / "paper_figures"
+PROFILE = "+profile=small"
+#: extra overrides per experiment (sizes that conf/profile/small.yaml cannot set for all)
+EXTRA = {"ne39": ["data.boundary_pairs=100"]}
+#: sweep keys whose values are scaled down, not just thinned
+SCALE = {"data.n_traj_train": 0.1}
+
+
+def thin(values: list[str], keep: int) -> list[str]:
+    """First, middle and last (``keep`` = 3) or first and last (``keep`` = 2) of a sweep."""
+    if len(values) <= keep:
+        return values
+    idx = [0, len(values) // 2, len(values) - 1] if keep == 3 else [0, len(values) - 1]
+    return [values[i] for i in idx]
+
+
+def small_app_command(argv: list[str]) -> list[str]:
+    """A ``python -m zubov_exp ...`` command with the small profile and thinned sweeps."""
+    sweeps = [a for a in argv if "," in a.partition("=")[2] and not a.partition("=")[2].startswith("[")]
+    keep = 2 if len(sweeps) > 1 else 3
+    out = []
+    experiment = None
+    for a in argv:
+        key, _, val = a.partition("=")
+        if a in sweeps:
+            vals = thin(val.split(","), keep)
+            if key in SCALE:
+                vals = [str(max(1, round(int(v) * SCALE[key]))) for v in vals]
+            a = f"{key}={','.join(vals)}"
+        out.append(a)
+        if key == "+experiment":
+            experiment = val
+            out.append(PROFILE)
+    if experiment is None:
+        raise SystemExit(f"no +experiment= in {shlex.join(argv)}")
+    return out + EXTRA.get(experiment, [])
+
+
+def small_command(cmd: str) -> list[str]:
+    """Rewrite one stage command of dvc.yaml for the small profile."""
+    argv = shlex.split(cmd)
+    if argv[0].endswith("python"):
+        argv[0] = sys.executable
+        if argv[1:3] == ["-m", "zubov_exp"]:
+            return argv[:3] + small_app_command(argv[3:])
+        script = argv[1]
+        if script.endswith("ablations/summarize.py"):
+            return argv + ["--metrics", str(FIGS / "metrics"), "--figures", str(FIGS)]
+        if script.endswith("summarize_damping.py"):
+            return argv + ["--figures", str(FIGS)]
+        raise SystemExit(f"small profile: do not know how to shrink {cmd!r}")
+    if argv[:2] == ["rm", "-f"]:  # the sweeps' member figures: globbed here, no shell
+        return ["rm", "-f"] + sorted(str(p) for pat in argv[2:] for p in OUT.glob(pat))
+    raise SystemExit(f"small profile: unknown command {cmd!r}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("stages", nargs="*", help="dvc.yaml stage names (default: all)")
+    ap.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
+    args = ap.parse_args(argv)
+    stages = yaml.safe_load((REPO / "dvc.yaml").read_text())["stages"]
+    unknown = [s for s in args.stages if s not in stages]
+    if unknown:
+        raise SystemExit(f"unknown stage(s) {unknown}; dvc.yaml has {list(stages)}")
+    names = args.stages or list(stages)
+    FIGS.mkdir(parents=True, exist_ok=True)
+    t_all = time.perf_counter()
+    for i, name in enumerate(names, 1):
+        cmds = stages[name]["cmd"]
+        t0 = time.perf_counter()
+        for cmd in [cmds] if isinstance(cmds, str) else cmds:
+            run = small_command(cmd)
+            print(f"[{i}/{len(names)}] {name}: {shlex.join(run)}", flush=True)
+            if args.dry_run:
+                continue
+            rc = subprocess.run(run, cwd=REPO).returncode
+            if rc:
+                print(f"small profile: stage {name} failed (exit {rc})", file=sys.stderr)
+                return rc
+        print(f"[{i}/{len(names)}] {name} done in {time.perf_counter() - t0:.0f} s", flush=True)
+    print(f"small profile: {len(names)} stages in {time.perf_counter() - t_all:.0f} s; "
+          f"figures in {FIGS.relative_to(REPO)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

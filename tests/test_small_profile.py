@@ -1,0 +1,76 @@
+"""The `small` profile (experiments/small/run.py + conf/profile/small.yaml) covers every
+dvc.yaml stage and never writes where the committed results live."""
+
+from __future__ import annotations
+
+import importlib.util
+import shlex
+
+import pytest
+import yaml
+from hydra import compose, initialize_config_dir
+
+from zubov_exp.config import register
+from zubov_exp.paths import CONF_DIR, REPO_ROOT
+
+
+@pytest.fixture(scope="module")
+def small():
+    spec = importlib.util.spec_from_file_location("small_run", REPO_ROOT / "experiments/small/run.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def stage_commands():
+    stages = yaml.safe_load((REPO_ROOT / "dvc.yaml").read_text())["stages"]
+    for name, st in stages.items():
+        cmds = st["cmd"] if isinstance(st["cmd"], list) else [st["cmd"]]
+        for c in cmds:
+            yield name, c
+
+
+@pytest.mark.parametrize("stage,cmd", list(stage_commands()), ids=lambda v: str(v)[:40])
+def test_every_stage_command_has_a_small_form(small, stage, cmd):
+    argv = small.small_command(cmd)
+    text = shlex.join(argv)
+    assert "paper_figures/" not in text.replace("outputs/small/paper_figures", ""), text
+    if "-m zubov_exp" in cmd:
+        i = next(j for j, a in enumerate(argv) if a.startswith("+experiment="))
+        assert argv[i + 1] == "+profile=small"
+        before = {a.partition("=")[0]: a.partition("=")[2] for a in shlex.split(cmd) if "=" in a}
+        after = {a.partition("=")[0]: a.partition("=")[2] for a in argv if "=" in a}
+        for key, val in before.items():
+            if "," in val and not val.startswith("["):  # a sweep: fewer values, never more
+                assert 1 <= len(after[key].split(",")) <= min(3, len(val.split(",")))
+
+
+def test_sweeps_are_thinned_and_scaled(small):
+    out = small.small_app_command(["-m", "+experiment=ablation_data", "data.n_traj_train=750,1500,3000,6000,12000"])
+    assert out == ["-m", "+experiment=ablation_data", "+profile=small", "data.n_traj_train=75,300,1200"]
+    grid = small.small_app_command(["-m", "+experiment=ablation_size", "network.depth=2,4,8,16",
+                                    "network.width=10,20,40,80"])
+    assert grid[-2:] == ["network.depth=2,16", "network.width=10,80"]
+    with pytest.raises(SystemExit, match="no \\+experiment"):
+        small.small_app_command(["zubov.M=3"])
+    with pytest.raises(SystemExit, match="unknown command"):
+        small.small_command("make everything")
+
+
+def test_unknown_stage_is_named(small, capsys):
+    with pytest.raises(SystemExit, match="nostage"):
+        small.main(["nostage"])
+
+
+@pytest.mark.parametrize("experiment", sorted(p.stem for p in (CONF_DIR / "experiment").glob("*.yaml")))
+def test_profile_shrinks_every_experiment_into_outputs_small(experiment):
+    register()
+    with initialize_config_dir(str(CONF_DIR), version_base=None):
+        full = compose("config", overrides=[f"+experiment={experiment}"])
+        cfg = compose("config", overrides=[f"+experiment={experiment}", "+profile=small"])
+    assert cfg.paths.figures.endswith("outputs/small/paper_figures")
+    assert cfg.paths.outputs.endswith("outputs/small")
+    assert "outputs/small" in cfg.tracking.uri
+    assert cfg.evaluate.export is None
+    assert cfg.sampler.n <= min(full.sampler.n, 400)
+    assert cfg.data.n_traj <= 300 and cfg.trainer.max_epochs <= 4
