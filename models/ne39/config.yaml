@@ -1,5 +1,6 @@
 name: ne39
 stages:
+- generate
 - train
 - evaluate
 system:
@@ -51,9 +52,9 @@ data:
   boundary_pairs: 8000
   boundary_steps: 10
 network:
-  name: trig
-  depth: 16
-  width: 40
+  name: trig_4x80
+  depth: 4
+  width: 80
   activation: tanh
   residual: false
   output: linear
@@ -74,6 +75,7 @@ model:
   kind: classifier_regressor
   false_stable_target: 0.005
   threshold: 0.5
+  classifier_network: trig
 trainer:
   name: large
   optimizer: adam
@@ -100,5 +102,5 @@ tracking:
   uri: null
   experiment: ne39_algorithm2
   run_name: null
-progress: false
+progress: true
 shard_size: 3000

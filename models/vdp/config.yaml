@@ -64,6 +64,8 @@ network:
 model:
   kind: regressor
   false_stable_target: 0.005
+  threshold: null
+  classifier_network: null
 trainer:
   name: paper
   optimizer: adam
@@ -90,5 +92,5 @@ tracking:
   uri: null
   experiment: null
   run_name: null
-progress: false
+progress: true
 shard_size: 3000
