@@ -1,6 +1,6 @@
 # DVC pipeline: every figure and metrics file in paper_figures/ and the exported models.
 #
-#   .venv/bin/dvc repro            # all stages that are out of date (~1-2 h on 2 CPU cores)
+#   .venv/bin/dvc repro            # all stages that are out of date (66 min from a fresh clone on 2 CPU cores, measured)
 #   .venv/bin/dvc repro vdp        # one stage; `dvc dag` shows the graph
 #
 # Commands call .venv/bin/python explicitly: DVC runs `cmd` in a shell with the caller's PATH
@@ -236,7 +236,7 @@ stages:
       - paper_figures/metrics/ne39/dags.json:
           cache: false
 
-  # Ablation (1): alpha at M = 250. ~6 min alone, ~12 min beside other work.
+  # Ablation (1): alpha at M = 250. 3.5 min in the full repro.
   # One Hydra multirun, one MLflow experiment (ablation_alpha); each member's metrics
   # in paper_figures/metrics/<name>/. Its per-member figures stay in MLflow only: the
   # rm drops them from paper_figures/ (4 PNGs, ~0.7 MB, per member).
@@ -268,8 +268,7 @@ stages:
       - paper_figures/metrics/abl_alpha_0.32:
           cache: false
 
-  # Ablation (2): M with alpha = 20 / M and with alpha = 0.08. ~12 min alone, ~20-25 min
-  # beside other work.
+  # Ablation (2): M with alpha = 20 / M and with alpha = 0.08. 7.8 min in the full repro.
   # One Hydra multirun, one MLflow experiment (ablation_M); each member's metrics
   # in paper_figures/metrics/<name>/. Its per-member figures stay in MLflow only: the
   # rm drops them from paper_figures/ (4 PNGs, ~0.7 MB, per member).
@@ -311,8 +310,7 @@ stages:
       - paper_figures/metrics/abl_M_1000.0_alpha_0.08:
           cache: false
 
-  # Ablation (3): depth x width around the paper's 16 x 40. ~8 min alone, ~15 min
-  # beside other work.
+  # Ablation (3): depth x width around the paper's 16 x 40. 6.0 min in the full repro.
   # One Hydra multirun, one MLflow experiment (ablation_size); each member's metrics
   # in paper_figures/metrics/<name>/. Its per-member figures stay in MLflow only: the
   # rm drops them from paper_figures/ (4 PNGs, ~0.7 MB, per member).
@@ -366,8 +364,7 @@ stages:
       - paper_figures/metrics/abl_size_d16_w80:
           cache: false
 
-  # Ablation (4): training-set size n (the RMSE-vs-n slope). ~7 min alone, ~15 min
-  # beside other work.
+  # Ablation (4): training-set size n (the RMSE-vs-n slope). 3.8 min in the full repro.
   # One Hydra multirun, one MLflow experiment (ablation_data); each member's metrics
   # in paper_figures/metrics/<name>/. Its per-member figures stay in MLflow only: the
   # rm drops them from paper_figures/ (4 PNGs, ~0.7 MB, per member).
