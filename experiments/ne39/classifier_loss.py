@@ -1,0 +1,103 @@
+"""Does the classifier's loss matter? MSE on a sigmoid output (what ships) against BCE.
+
+``python experiments/ne39/classifier_loss.py --loss bce [--pos-weight 3] [--epochs 100]``
+trains the shipped classifier's network (16 x 40 tanh, ``angle_trig`` inputs) on the
+``ne39`` training set with the same schedule as trainer ``large`` (Adam 2e-3, cosine to
+1e-5, batch 1024, the best epoch on the validation loss kept) but with binary cross-entropy
+on the logit (``--pos-weight`` weighs the unstable class), and scores it like
+``classifier_scaling.py`` on the validation set's uniform samples: ROC AUC, false stable /
+false unstable at 0.5, false stable at the shipped classifier's false-unstable rate.
+A plain torch loop (a study, not a new option): the app's trainer knows MSE and L1 only.
+Writes ``experiments/ne39/classifier_loss_<loss>_pw<w>.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from omegaconf import OmegaConf
+
+from zubov_exp import load_model, load_system
+from zubov_exp.models import NetworkConfig
+from zubov_exp.models.network import ZubovNet
+from zubov_exp.paths import CONF_DIR, REPO_ROOT
+
+sys.path.insert(0, str(Path(__file__).parent))
+from classifier_scaling import scores  # noqa: E402
+
+DATA = REPO_ROOT / "outputs" / "datasets"
+
+
+def main() -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--loss", choices=["bce", "mse"], default="bce")
+    ap.add_argument("--pos-weight", type=float, default=1.0)
+    ap.add_argument("--epochs", type=int, default=100)
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+    torch.manual_seed(args.seed)
+    torch.set_num_threads(1)
+    gen = json.loads((REPO_ROOT / "paper_figures/metrics/ne39/generate.json").read_text())
+    tr, va = np.load(DATA / gen["train_file"]), np.load(DATA / gen["val_file"])
+    system = load_system("ne39")
+    cfg = NetworkConfig(**OmegaConf.to_container(OmegaConf.load(CONF_DIR / "network" / "trig.yaml")))
+    net = ZubovNet(system.dim, dataclasses.replace(cfg, output="linear"),
+                   system.region.low, system.region.high)
+    x = torch.as_tensor(tr["x"])
+    y = torch.as_tensor((tr["V"] >= 1).astype(np.float64))
+    xv = torch.as_tensor(va["x"])
+    yv = torch.as_tensor((va["V"] >= 1).astype(np.float64))
+    pw = torch.tensor(args.pos_weight, dtype=torch.float64)
+
+    def loss_fn(logit, target):
+        if args.loss == "bce":
+            return torch.nn.functional.binary_cross_entropy_with_logits(logit, target, pos_weight=pw)
+        w = 1.0 + (pw - 1.0) * target
+        return (w * (torch.sigmoid(logit) - target) ** 2).mean()
+
+    opt = torch.optim.Adam(net.parameters(), lr=2e-3)
+    sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=args.epochs, eta_min=1e-5)
+    best, best_state, history = np.inf, None, []
+    t0 = time.perf_counter()
+    for epoch in range(args.epochs):
+        net.train()
+        for idx in torch.randperm(len(y)).split(1024):
+            opt.zero_grad()
+            loss_fn(net(x[idx]).squeeze(-1), y[idx]).backward()
+            opt.step()
+        sched.step()
+        net.eval()
+        with torch.no_grad():
+            val = float(loss_fn(net(xv).squeeze(-1), yv))
+        history.append(val)
+        if val < best:
+            best, best_state = val, {k: v.clone() for k, v in net.state_dict().items()}
+        print(f"epoch {epoch + 1}/{args.epochs}: val loss {val:.5f} (best {best:.5f}), "
+              f"{time.perf_counter() - t0:.0f} s", flush=True)
+    net.load_state_dict(best_state)
+    samples = va["kind"] == 0
+    unstable = va["V"][samples] >= 1
+    with torch.no_grad():
+        p = torch.sigmoid(net(xv[samples]).squeeze(-1)).numpy()
+    shipped = load_model(REPO_ROOT / "models" / "ne39")
+    p_ship = shipped.unstable_score(va["x"][samples])
+    fu = float(np.mean(p_ship[~unstable] > shipped.theta))
+    out = {"loss": args.loss, "pos_weight": args.pos_weight, "epochs": args.epochs,
+           "best_epoch": int(np.argmin(history)) + 1, "seconds": time.perf_counter() - t0,
+           "train_points": int(len(y)), **scores(p, unstable, fu),
+           "shipped": scores(p_ship, unstable, fu)}
+    print(json.dumps(out, indent=2))
+    path = Path(__file__).parent / f"classifier_loss_{args.loss}_pw{args.pos_weight:g}.json"
+    path.write_text(json.dumps(out, indent=2) + "\n")
+    return out
+
+
+if __name__ == "__main__":
+    main()
