@@ -35,38 +35,33 @@ from classifier_scaling import scores  # noqa: E402
 DATA = REPO_ROOT / "outputs" / "datasets"
 
 
-def main() -> dict:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--loss", choices=["bce", "mse"], default="bce")
-    ap.add_argument("--pos-weight", type=float, default=1.0)
-    ap.add_argument("--epochs", type=int, default=100)
-    ap.add_argument("--seed", type=int, default=0)
-    args = ap.parse_args()
-    torch.manual_seed(args.seed)
-    torch.set_num_threads(1)
-    gen = json.loads((REPO_ROOT / "paper_figures/metrics/ne39/generate.json").read_text())
-    tr, va = np.load(DATA / gen["train_file"]), np.load(DATA / gen["val_file"])
-    system = load_system("ne39")
+def make_net(system) -> ZubovNet:
+    """The shipped classifier's network (conf/network/trig.yaml) with a linear (logit) output."""
     cfg = NetworkConfig(**OmegaConf.to_container(OmegaConf.load(CONF_DIR / "network" / "trig.yaml")))
-    net = ZubovNet(system.dim, dataclasses.replace(cfg, output="linear"),
-                   system.region.low, system.region.high)
-    x = torch.as_tensor(tr["x"])
-    y = torch.as_tensor((tr["V"] >= 1).astype(np.float64))
-    xv = torch.as_tensor(va["x"])
-    yv = torch.as_tensor((va["V"] >= 1).astype(np.float64))
-    pw = torch.tensor(args.pos_weight, dtype=torch.float64)
+    return ZubovNet(system.dim, dataclasses.replace(cfg, output="linear"),
+                    system.region.low, system.region.high)
+
+
+def fit(net, x, y, xv, yv, *, loss: str = "mse", pos_weight: float = 1.0, epochs: int = 100,
+        log=print) -> dict:
+    """Trainer ``large``'s schedule in a plain loop; keeps the best epoch on the validation loss.
+
+    ``loss`` "bce" is cross-entropy on the logit, "mse" the squared error of the sigmoid (what
+    the app does); ``pos_weight`` weighs the unstable class (label 1).
+    """
+    pw = torch.tensor(pos_weight, dtype=torch.float64)
 
     def loss_fn(logit, target):
-        if args.loss == "bce":
+        if loss == "bce":
             return torch.nn.functional.binary_cross_entropy_with_logits(logit, target, pos_weight=pw)
         w = 1.0 + (pw - 1.0) * target
         return (w * (torch.sigmoid(logit) - target) ** 2).mean()
 
     opt = torch.optim.Adam(net.parameters(), lr=2e-3)
-    sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=args.epochs, eta_min=1e-5)
+    sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=epochs, eta_min=1e-5)
     best, best_state, history = np.inf, None, []
     t0 = time.perf_counter()
-    for epoch in range(args.epochs):
+    for epoch in range(epochs):
         net.train()
         for idx in torch.randperm(len(y)).split(1024):
             opt.zero_grad()
@@ -79,18 +74,43 @@ def main() -> dict:
         history.append(val)
         if val < best:
             best, best_state = val, {k: v.clone() for k, v in net.state_dict().items()}
-        print(f"epoch {epoch + 1}/{args.epochs}: val loss {val:.5f} (best {best:.5f}), "
-              f"{time.perf_counter() - t0:.0f} s", flush=True)
+        log(f"epoch {epoch + 1}/{epochs}: val loss {val:.5f} (best {best:.5f}), "
+            f"{time.perf_counter() - t0:.0f} s")
     net.load_state_dict(best_state)
+    return {"best_epoch": int(np.argmin(history)) + 1, "seconds": time.perf_counter() - t0}
+
+
+def unstable_probability(net, x) -> np.ndarray:
+    with torch.no_grad():
+        return torch.sigmoid(net(torch.as_tensor(x)).squeeze(-1)).numpy()
+
+
+def main() -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--loss", choices=["bce", "mse"], default="bce")
+    ap.add_argument("--pos-weight", type=float, default=1.0)
+    ap.add_argument("--epochs", type=int, default=100)
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+    torch.manual_seed(args.seed)
+    torch.set_num_threads(1)
+    gen = json.loads((REPO_ROOT / "paper_figures/metrics/ne39/generate.json").read_text())
+    tr, va = np.load(DATA / gen["train_file"]), np.load(DATA / gen["val_file"])
+    system = load_system("ne39")
+    net = make_net(system)
+    x = torch.as_tensor(tr["x"])
+    y = torch.as_tensor((tr["V"] >= 1).astype(np.float64))
+    xv = torch.as_tensor(va["x"])
+    yv = torch.as_tensor((va["V"] >= 1).astype(np.float64))
+    info = fit(net, x, y, xv, yv, loss=args.loss, pos_weight=args.pos_weight, epochs=args.epochs,
+               log=lambda m: print(m, flush=True))
     samples = va["kind"] == 0
     unstable = va["V"][samples] >= 1
-    with torch.no_grad():
-        p = torch.sigmoid(net(xv[samples]).squeeze(-1)).numpy()
+    p = unstable_probability(net, va["x"][samples])
     shipped = load_model(REPO_ROOT / "models" / "ne39")
     p_ship = shipped.unstable_score(va["x"][samples])
     fu = float(np.mean(p_ship[~unstable] > shipped.theta))
-    out = {"loss": args.loss, "pos_weight": args.pos_weight, "epochs": args.epochs,
-           "best_epoch": int(np.argmin(history)) + 1, "seconds": time.perf_counter() - t0,
+    out = {"loss": args.loss, "pos_weight": args.pos_weight, "epochs": args.epochs, **info,
            "train_points": int(len(y)), **scores(p, unstable, fu),
            "shipped": scores(p_ship, unstable, fu)}
     print(json.dumps(out, indent=2))
