@@ -1,6 +1,6 @@
 """One round of active learning for the NE39 classifier, against the same number of random labels.
 
-``python experiments/ne39/active_learning.py --mode uncertain|random [--add 20000]``
+``python experiments/ne39/active_learning.py --mode uncertain|random [--add 20000] [--rounds R] [--seed S]``
 
 Both modes draw a pool of 300,000 uniform states of R (seed 200) and add ``--add`` of them,
 labelled stable / unstable by Algorithm 1 (M = 250, t_max = 2,000, as stage ``ne39``), to the
@@ -8,8 +8,10 @@ labelled stable / unstable by Algorithm 1 (M = 250, t_max = 2,000, as stage ``ne
 (largest p (1 - p)), ``random`` the first ``--add`` of the pool. Then the shipped classifier's
 network is retrained from scratch (``classifier_loss.fit``: trainer ``large``'s schedule, MSE on
 the sigmoid as the app does) and scored on the validation set's uniform samples like
-``classifier_scaling.py``. Labels are cached in ``outputs/active_learning/`` (a rerun reuses
-them). Writes ``experiments/ne39/active_learning_<mode>.json``.
+``classifier_scaling.py``. ``--rounds R`` repeats it: each round scores what is left of the
+pool with the classifier just trained and adds ``--add`` more labels. Labels are cached in
+``outputs/active_learning/`` (a rerun reuses them). Writes
+``experiments/ne39/active_learning_<mode>_s<seed>_r<rounds>.json`` (round 0 = the shipped one).
 """
 
 from __future__ import annotations
@@ -35,52 +37,65 @@ DATA = REPO_ROOT / "outputs" / "datasets"
 CACHE = REPO_ROOT / "outputs" / "active_learning"
 
 
-def main() -> dict:
+def main() -> list[dict]:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--mode", choices=["uncertain", "random"], required=True)
     ap.add_argument("--add", type=int, default=20000)
     ap.add_argument("--pool", type=int, default=300000)
+    ap.add_argument("--rounds", type=int, default=1)
     ap.add_argument("--epochs", type=int, default=100)
+    ap.add_argument("--seed", type=int, default=0, help="training seed (the pool is fixed)")
     args = ap.parse_args()
-    torch.manual_seed(0)
     torch.set_num_threads(1)
     system = load_system("ne39")
     shipped = load_model(REPO_ROOT / "models" / "ne39")
     pool = sample_box(system.region, args.pool, seed=200)
-    if args.mode == "uncertain":
-        p = shipped.unstable_score(pool)
-        pick = np.argsort(-(p * (1 - p)))[: args.add]
-    else:
-        pick = np.arange(args.add)
-    CACHE.mkdir(parents=True, exist_ok=True)
-    cache = CACHE / f"{args.mode}_{args.add}_{args.pool}.npz"
-    if cache.exists():
-        new_x, new_y = np.load(cache)["x"], np.load(cache)["y"]
-    else:
-        new_x = pool[pick]
-        res = zubov_values(system, new_x, M=250.0, alpha=0.08, delta_I=1e-6, t_max=2000.0,
-                           batch_size=5000, progress=True)
-        new_y = (res.V >= 1).astype(np.float64)
-        np.savez(cache, x=new_x, y=new_y)
     gen = json.loads((REPO_ROOT / "paper_figures/metrics/ne39/generate.json").read_text())
     tr, va = np.load(DATA / gen["train_file"]), np.load(DATA / gen["val_file"])
-    x = torch.as_tensor(np.concatenate([tr["x"], new_x]))
-    y = torch.as_tensor(np.concatenate([(tr["V"] >= 1).astype(np.float64), new_y]))
     xv = torch.as_tensor(va["x"])
     yv = torch.as_tensor((va["V"] >= 1).astype(np.float64))
-    net = make_net(system)
-    info = fit(net, x, y, xv, yv, epochs=args.epochs, log=lambda m: print(m, flush=True))
     samples = va["kind"] == 0
     unstable = va["V"][samples] >= 1
     p_ship = shipped.unstable_score(va["x"][samples])
     fu = float(np.mean(p_ship[~unstable] > shipped.theta))
-    out = {"mode": args.mode, "added": int(len(new_y)), "added_unstable": int(new_y.sum()),
-           "train_points": int(len(y)), **info,
-           **scores(unstable_probability(net, va["x"][samples]), unstable, fu),
-           "shipped": scores(p_ship, unstable, fu)}
-    print(json.dumps(out, indent=2))
-    (Path(__file__).parent / f"active_learning_{args.mode}.json").write_text(json.dumps(out, indent=2) + "\n")
-    return out
+    CACHE.mkdir(parents=True, exist_ok=True)
+    score_pool = shipped.unstable_score
+    taken = np.zeros(len(pool), dtype=bool)
+    added_x, added_y, rows = [], [], [{"round": 0, "added": 0, **scores(p_ship, unstable, fu)}]
+    for r in range(1, args.rounds + 1):
+        free = np.nonzero(~taken)[0]
+        if args.mode == "uncertain":
+            p = score_pool(pool[free])
+            pick = free[np.argsort(-(p * (1 - p)))[: args.add]]
+        else:
+            pick = free[: args.add]
+        taken[pick] = True
+        # round 1 is the same for every seed; later uncertain rounds depend on the seed's model
+        tag = f"{args.mode}_{args.add}_{args.pool}" + (f"_r{r}_s{args.seed}" if r > 1 and args.mode == "uncertain"
+                                                      else f"_r{r}" if r > 1 else "")
+        cache = CACHE / f"{tag}.npz"
+        if cache.exists():
+            new_y = np.load(cache)["y"]
+        else:
+            res = zubov_values(system, pool[pick], M=250.0, alpha=0.08, delta_I=1e-6, t_max=2000.0,
+                               batch_size=5000, progress=True)
+            new_y = (res.V >= 1).astype(np.float64)
+            np.savez(cache, x=pool[pick], y=new_y)
+        added_x.append(pool[pick])
+        added_y.append(new_y)
+        torch.manual_seed(args.seed)
+        x = torch.as_tensor(np.concatenate([tr["x"], *added_x]))
+        y = torch.as_tensor(np.concatenate([(tr["V"] >= 1).astype(np.float64), *added_y]))
+        net = make_net(system)
+        info = fit(net, x, y, xv, yv, epochs=args.epochs, log=lambda m: print(m, flush=True))
+        rows.append({"round": r, "added": int(sum(len(a) for a in added_y)),
+                     "added_unstable": int(sum(a.sum() for a in added_y)), "train_points": int(len(y)),
+                     **info, **scores(unstable_probability(net, va["x"][samples]), unstable, fu)})
+        print(json.dumps(rows[-1]), flush=True)
+        score_pool = lambda z, net=net: unstable_probability(net, z)  # noqa: E731
+    out = Path(__file__).parent / f"active_learning_{args.mode}_s{args.seed}_r{args.rounds}.json"
+    out.write_text(json.dumps({"mode": args.mode, "seed": args.seed, "rounds": rows}, indent=2) + "\n")
+    return rows
 
 
 if __name__ == "__main__":
