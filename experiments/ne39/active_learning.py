@@ -70,9 +70,9 @@ def main() -> list[dict]:
         else:
             pick = free[: args.add]
         taken[pick] = True
-        # round 1 is the same for every seed; later uncertain rounds depend on the seed's model
-        tag = f"{args.mode}_{args.add}_{args.pool}" + (f"_r{r}_s{args.seed}" if r > 1 and args.mode == "uncertain"
-                                                      else f"_r{r}" if r > 1 else "")
+        tag = f"{args.mode}_{args.add}_{args.pool}"
+        if r > 1:  # later uncertain rounds depend on the last model, hence on the training seed
+            tag += f"_r{r}" + (f"_s{args.seed}" if args.mode == "uncertain" else "")
         cache = CACHE / f"{tag}.npz"
         if cache.exists():
             new_y = np.load(cache)["y"]
