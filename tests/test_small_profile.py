@@ -57,7 +57,7 @@ def test_sweeps_are_thinned_and_scaled(small):
         small.small_command("make everything")
 
 
-def test_unknown_stage_is_named(small, capsys):
+def test_unknown_stage_is_named(small):
     with pytest.raises(SystemExit, match="nostage"):
         small.main(["nostage"])
 

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from omegaconf import OmegaConf
 
 from zubov_exp import load_model, load_system
 from zubov_exp.paths import REPO_ROOT
@@ -30,10 +31,10 @@ from zubov_exp.samplers import sample_box
 from zubov_exp.solvers import zubov_values
 
 sys.path.insert(0, str(Path(__file__).parent))
+from classifier_common import load_sets, operating_point, scores  # noqa: E402
 from classifier_loss import fit, make_net, unstable_probability  # noqa: E402
-from classifier_scaling import scores  # noqa: E402
 
-DATA = REPO_ROOT / "outputs" / "datasets"
+MODEL = REPO_ROOT / "models" / "ne39"
 CACHE = REPO_ROOT / "outputs" / "active_learning"
 
 
@@ -48,20 +49,20 @@ def main() -> list[dict]:
     args = ap.parse_args()
     torch.set_num_threads(1)
     system = load_system("ne39")
-    shipped = load_model(REPO_ROOT / "models" / "ne39")
+    shipped = load_model(MODEL)
+    made = OmegaConf.load(MODEL / "config.yaml")  # label exactly as the shipped data were
+    label_kw = dict(M=made.zubov.M, alpha=made.zubov.alpha, delta_I=made.zubov.delta_I,
+                    t_max=made.solver.t_max)
     pool = sample_box(system.region, args.pool, seed=200)
-    gen = json.loads((REPO_ROOT / "paper_figures/metrics/ne39/generate.json").read_text())
-    tr, va = np.load(DATA / gen["train_file"]), np.load(DATA / gen["val_file"])
+    tr, va = load_sets("train", "val")
     xv = torch.as_tensor(va["x"])
     yv = torch.as_tensor((va["V"] >= 1).astype(np.float64))
-    samples = va["kind"] == 0
-    unstable = va["V"][samples] >= 1
-    p_ship = shipped.unstable_score(va["x"][samples])
-    fu = float(np.mean(p_ship[~unstable] > shipped.theta))
+    xs, unstable, ref = operating_point(shipped, va)
+    fu = ref["false_unstable_target"]
     CACHE.mkdir(parents=True, exist_ok=True)
     score_pool = shipped.unstable_score
     taken = np.zeros(len(pool), dtype=bool)
-    added_x, added_y, rows = [], [], [{"round": 0, "added": 0, **scores(p_ship, unstable, fu)}]
+    added_x, added_y, rows = [], [], [{"round": 0, "added": 0, **ref}]
     for r in range(1, args.rounds + 1):
         free = np.nonzero(~taken)[0]
         if args.mode == "uncertain":
@@ -77,8 +78,7 @@ def main() -> list[dict]:
         if cache.exists():
             new_y = np.load(cache)["y"]
         else:
-            res = zubov_values(system, pool[pick], M=250.0, alpha=0.08, delta_I=1e-6, t_max=2000.0,
-                               batch_size=5000, progress=True)
+            res = zubov_values(system, pool[pick], **label_kw, batch_size=5000, progress=True)
             new_y = (res.V >= 1).astype(np.float64)
             np.savez(cache, x=pool[pick], y=new_y)
         added_x.append(pool[pick])
@@ -86,11 +86,11 @@ def main() -> list[dict]:
         torch.manual_seed(args.seed)
         x = torch.as_tensor(np.concatenate([tr["x"], *added_x]))
         y = torch.as_tensor(np.concatenate([(tr["V"] >= 1).astype(np.float64), *added_y]))
-        net = make_net(system)
+        net = make_net(shipped)
         info = fit(net, x, y, xv, yv, epochs=args.epochs, log=lambda m: print(m, flush=True))
         rows.append({"round": r, "added": int(sum(len(a) for a in added_y)),
                      "added_unstable": int(sum(a.sum() for a in added_y)), "train_points": int(len(y)),
-                     **info, **scores(unstable_probability(net, va["x"][samples]), unstable, fu)})
+                     **info, **scores(unstable_probability(net, xs), unstable, fu)})
         print(json.dumps(rows[-1]), flush=True)
         score_pool = lambda z, net=net: unstable_probability(net, z)  # noqa: E731
     out = Path(__file__).parent / f"active_learning_{args.mode}_s{args.seed}_r{args.rounds}.json"

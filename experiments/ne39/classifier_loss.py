@@ -22,24 +22,20 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from omegaconf import OmegaConf
 
-from zubov_exp import load_model, load_system
-from zubov_exp.models import NetworkConfig
+from zubov_exp import load_model
 from zubov_exp.models.network import ZubovNet
-from zubov_exp.paths import CONF_DIR, REPO_ROOT
+from zubov_exp.paths import REPO_ROOT
 
 sys.path.insert(0, str(Path(__file__).parent))
-from classifier_scaling import scores  # noqa: E402
-
-DATA = REPO_ROOT / "outputs" / "datasets"
+from classifier_common import load_sets, operating_point, scores  # noqa: E402
 
 
-def make_net(system) -> ZubovNet:
-    """The shipped classifier's network (conf/network/trig.yaml) with a linear (logit) output."""
-    cfg = NetworkConfig(**OmegaConf.to_container(OmegaConf.load(CONF_DIR / "network" / "trig.yaml")))
-    return ZubovNet(system.dim, dataclasses.replace(cfg, output="linear"),
-                    system.region.low, system.region.high)
+def make_net(shipped) -> ZubovNet:
+    """A fresh net of the shipped classifier's architecture and input box, logit output."""
+    clf = shipped.classifier
+    return ZubovNet(clf.dim, dataclasses.replace(clf.network, output="linear"),
+                    clf.region_low, clf.region_high)
 
 
 def fit(net, x, y, xv, yv, *, loss: str = "mse", pos_weight: float = 1.0, epochs: int = 100,
@@ -92,27 +88,22 @@ def main() -> dict:
     ap.add_argument("--epochs", type=int, default=100)
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
-    torch.manual_seed(args.seed)
     torch.set_num_threads(1)
-    gen = json.loads((REPO_ROOT / "paper_figures/metrics/ne39/generate.json").read_text())
-    tr, va = np.load(DATA / gen["train_file"]), np.load(DATA / gen["val_file"])
-    system = load_system("ne39")
-    net = make_net(system)
+    tr, va = load_sets("train", "val")
+    shipped = load_model(REPO_ROOT / "models" / "ne39")
+    torch.manual_seed(args.seed)  # after loading, which draws initial weights too
+    net = make_net(shipped)
     x = torch.as_tensor(tr["x"])
     y = torch.as_tensor((tr["V"] >= 1).astype(np.float64))
     xv = torch.as_tensor(va["x"])
     yv = torch.as_tensor((va["V"] >= 1).astype(np.float64))
     info = fit(net, x, y, xv, yv, loss=args.loss, pos_weight=args.pos_weight, epochs=args.epochs,
                log=lambda m: print(m, flush=True))
-    samples = va["kind"] == 0
-    unstable = va["V"][samples] >= 1
-    p = unstable_probability(net, va["x"][samples])
-    shipped = load_model(REPO_ROOT / "models" / "ne39")
-    p_ship = shipped.unstable_score(va["x"][samples])
-    fu = float(np.mean(p_ship[~unstable] > shipped.theta))
+    xs, unstable, ref = operating_point(shipped, va)
     out = {"loss": args.loss, "pos_weight": args.pos_weight, "epochs": args.epochs, **info,
-           "train_points": int(len(y)), **scores(p, unstable, fu),
-           "shipped": scores(p_ship, unstable, fu)}
+           "train_points": int(len(y)),
+           **scores(unstable_probability(net, xs), unstable, ref["false_unstable_target"]),
+           "shipped": ref}
     print(json.dumps(out, indent=2))
     path = Path(__file__).parent / f"classifier_loss_{args.loss}_pw{args.pos_weight:g}.json"
     path.write_text(json.dumps(out, indent=2) + "\n")

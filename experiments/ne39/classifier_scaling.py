@@ -16,35 +16,18 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
-from omegaconf import OmegaConf
-from scipy.stats import rankdata
 
-from zubov_exp import load_model, load_system
-from zubov_exp.models import NetworkConfig, TrainerConfig, train_model
-from zubov_exp.paths import CONF_DIR, REPO_ROOT
+from zubov_exp import load_model
+from zubov_exp.models import TrainerConfig, train_model
+from zubov_exp.paths import REPO_ROOT
 
-DATA = REPO_ROOT / "outputs" / "datasets"
-
-
-def roc_auc(score_pos: np.ndarray, score_neg: np.ndarray) -> float:
-    """P(score of a random positive > score of a random negative) (Mann-Whitney U / n1 n0)."""
-    r = rankdata(np.concatenate([score_pos, score_neg]))
-    n1, n0 = len(score_pos), len(score_neg)
-    return float((r[:n1].sum() - n1 * (n1 + 1) / 2) / (n1 * n0))
-
-
-def scores(p_unstable: np.ndarray, unstable: np.ndarray, fu_target: float) -> dict:
-    """Verdict errors of ``p > theta`` = unstable, at 0.5 and at a given false-unstable rate."""
-    pu, ps = p_unstable[unstable], p_unstable[~unstable]
-    theta_fu = float(np.quantile(ps, 1.0 - fu_target))  # this fraction of stable points above it
-    return {"auc": roc_auc(pu, ps),
-            "false_stable_at_0.5": float(np.mean(pu <= 0.5)),
-            "false_unstable_at_0.5": float(np.mean(ps > 0.5)),
-            "false_unstable_target": fu_target,
-            "false_stable_at_target": float(np.mean(pu <= theta_fu))}
+sys.path.insert(0, str(Path(__file__).parent))
+from classifier_common import load_sets, operating_point, scores  # noqa: E402
 
 
 def main() -> list[dict]:
@@ -53,20 +36,11 @@ def main() -> list[dict]:
     ap.add_argument("--model", default=str(REPO_ROOT / "models" / "ne39"))
     ap.add_argument("--out", default=str(REPO_ROOT / "outputs" / "classifier_scaling"))
     args = ap.parse_args()
-    gen = json.loads((REPO_ROOT / "paper_figures/metrics/ne39/generate.json").read_text())
-    tr = dict(np.load(DATA / gen["train_file"]))
-    va = dict(np.load(DATA / gen["val_file"]))
+    tr, va = load_sets("train", "val")
     shipped = load_model(args.model)
-    cfg = OmegaConf.load(f"{args.model}/config.yaml")
-    system = load_system("ne39")
-    clf_name = cfg.model.get("classifier_network") or cfg.network.name
-    net = NetworkConfig(**OmegaConf.to_container(OmegaConf.load(CONF_DIR / "network" / f"{clf_name}.yaml")))
-    net = dataclasses.replace(net, output="sigmoid")
-    base = TrainerConfig(**OmegaConf.to_container(cfg.trainer))
-    samples = va["kind"] == 0
-    xs, unstable = va["x"][samples], va["V"][samples] >= 1
-    p_full = shipped.unstable_score(xs)
-    ref = scores(p_full, unstable, float(np.mean(p_full[~unstable] > shipped.theta)))
+    clf0 = shipped.classifier  # retrained with its own network, trainer and input box
+    base = TrainerConfig(**clf0.trainer)
+    xs, unstable, ref = operating_point(shipped, va)
     fu = ref["false_unstable_target"]
     rows = [{"fraction": 1.0, "train_points": len(tr["V"]), "seconds": None, **ref}]
     label = lambda d: {"x": d["x"], "V": (d["V"] >= 1).astype(np.float64), "kind": d["kind"]}  # noqa: E731
@@ -77,8 +51,8 @@ def main() -> list[dict]:
         trainer = dataclasses.replace(base, max_epochs=int(round(base.max_epochs / frac)),
                                       early_stopping_patience=int(round(base.early_stopping_patience / frac)))
         t0 = time.perf_counter()
-        clf, _ = train_model(label(sub), label(va), network=net, trainer=trainer,
-                             region_low=system.region.low, region_high=system.region.high,
+        clf, _ = train_model(label(sub), label(va), network=clf0.network, trainer=trainer,
+                             region_low=clf0.region_low, region_high=clf0.region_high,
                              out_dir=f"{args.out}/f{frac:g}", progress=False)
         rows.append({"fraction": frac, "train_points": len(idx), "seconds": time.perf_counter() - t0,
                      **scores(clf(xs), unstable, fu)})

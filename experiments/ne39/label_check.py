@@ -13,13 +13,17 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from collections import Counter
+from pathlib import Path
 
 import numpy as np
 
 from zubov_exp import load_system
-from zubov_exp.paths import REPO_ROOT
 from zubov_exp.solvers import Status, zubov_values
+
+sys.path.insert(0, str(Path(__file__).parent))
+from classifier_common import load_sets  # noqa: E402
 
 
 def main() -> dict:
@@ -27,8 +31,7 @@ def main() -> dict:
     ap.add_argument("--M", type=float, default=1e5)
     ap.add_argument("--t-max", type=float, default=3000.0)
     args = ap.parse_args()
-    gen = json.loads((REPO_ROOT / "paper_figures/metrics/ne39/generate.json").read_text())
-    va = np.load(REPO_ROOT / "outputs" / "datasets" / gen["val_file"])
+    va, = load_sets("val")
     unstable = (va["kind"] == 0) & (va["V"] >= 1)
     res = zubov_values(load_system("ne39"), va["x"][unstable], M=args.M, alpha=0.08,
                        t_max=args.t_max, progress=True)
