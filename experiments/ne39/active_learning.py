@@ -23,18 +23,16 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from omegaconf import OmegaConf
 
 from zubov_exp import load_model, load_system
 from zubov_exp.paths import REPO_ROOT
 from zubov_exp.samplers import sample_box
-from zubov_exp.solvers import zubov_values
 
 sys.path.insert(0, str(Path(__file__).parent))
-from classifier_common import load_sets, operating_point, scores  # noqa: E402
-from classifier_loss import fit, make_net, unstable_probability  # noqa: E402
+from classifier_common import (  # noqa: E402
+    MODEL, label_verdicts, load_sets, operating_point, scores, unstable_labels, write_result)
+from classifier_loss import retrain, unstable_probability  # noqa: E402
 
-MODEL = REPO_ROOT / "models" / "ne39"
 CACHE = REPO_ROOT / "outputs" / "active_learning"
 
 
@@ -50,13 +48,8 @@ def main() -> list[dict]:
     torch.set_num_threads(1)
     system = load_system("ne39")
     shipped = load_model(MODEL)
-    made = OmegaConf.load(MODEL / "config.yaml")  # label exactly as the shipped data were
-    label_kw = dict(M=made.zubov.M, alpha=made.zubov.alpha, delta_I=made.zubov.delta_I,
-                    t_max=made.solver.t_max)
     pool = sample_box(system.region, args.pool, seed=200)
     tr, va = load_sets("train", "val")
-    xv = torch.as_tensor(va["x"])
-    yv = torch.as_tensor((va["V"] >= 1).astype(np.float64))
     xs, unstable, ref = operating_point(shipped, va)
     fu = ref["false_unstable_target"]
     CACHE.mkdir(parents=True, exist_ok=True)
@@ -78,23 +71,20 @@ def main() -> list[dict]:
         if cache.exists():
             new_y = np.load(cache)["y"]
         else:
-            res = zubov_values(system, pool[pick], **label_kw, batch_size=5000, progress=True)
-            new_y = (res.V >= 1).astype(np.float64)
+            new_y = label_verdicts(system, pool[pick])
             np.savez(cache, x=pool[pick], y=new_y)
         added_x.append(pool[pick])
         added_y.append(new_y)
-        torch.manual_seed(args.seed)
-        x = torch.as_tensor(np.concatenate([tr["x"], *added_x]))
-        y = torch.as_tensor(np.concatenate([(tr["V"] >= 1).astype(np.float64), *added_y]))
-        net = make_net(shipped)
-        info = fit(net, x, y, xv, yv, epochs=args.epochs, log=lambda m: print(m, flush=True))
+        y = np.concatenate([unstable_labels(tr), *added_y])
+        net, info = retrain(shipped, np.concatenate([tr["x"], *added_x]), y, va, seed=args.seed,
+                            epochs=args.epochs)
         rows.append({"round": r, "added": int(sum(len(a) for a in added_y)),
                      "added_unstable": int(sum(a.sum() for a in added_y)), "train_points": int(len(y)),
                      **info, **scores(unstable_probability(net, xs), unstable, fu)})
         print(json.dumps(rows[-1]), flush=True)
         score_pool = lambda z, net=net: unstable_probability(net, z)  # noqa: E731
-    out = Path(__file__).parent / f"active_learning_{args.mode}_s{args.seed}_r{args.rounds}.json"
-    out.write_text(json.dumps({"mode": args.mode, "seed": args.seed, "rounds": rows}, indent=2) + "\n")
+    write_result(f"active_learning_{args.mode}_s{args.seed}_r{args.rounds}.json",
+                 {"mode": args.mode, "seed": args.seed, "rounds": rows})
     return rows
 
 

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import sys
 import time
 from pathlib import Path
@@ -25,10 +24,9 @@ import torch
 
 from zubov_exp import load_model
 from zubov_exp.models.network import ZubovNet
-from zubov_exp.paths import REPO_ROOT
 
 sys.path.insert(0, str(Path(__file__).parent))
-from classifier_common import load_sets, operating_point, scores  # noqa: E402
+from classifier_common import MODEL, load_sets, operating_point, scores, unstable_labels, write_result  # noqa: E402
 
 
 def make_net(shipped) -> ZubovNet:
@@ -76,6 +74,18 @@ def fit(net, x, y, xv, yv, *, loss: str = "mse", pos_weight: float = 1.0, epochs
     return {"best_epoch": int(np.argmin(history)) + 1, "seconds": time.perf_counter() - t0}
 
 
+def retrain(shipped, x: np.ndarray, y: np.ndarray, va: dict, *, seed: int, epochs: int,
+            log=None, **fit_kw) -> tuple[ZubovNet, dict]:
+    """A fresh net of the shipped classifier's architecture (:func:`make_net`, seeded by
+    ``seed``) trained by :func:`fit` on ``(x, y)``, the validation set ``va`` choosing its epoch."""
+    torch.manual_seed(seed)
+    net = make_net(shipped)
+    info = fit(net, torch.as_tensor(x), torch.as_tensor(y), torch.as_tensor(va["x"]),
+               torch.as_tensor(unstable_labels(va)), epochs=epochs,
+               log=log or (lambda m: print(m, flush=True)), **fit_kw)
+    return net, info
+
+
 def unstable_probability(net, x) -> np.ndarray:
     with torch.no_grad():
         return torch.sigmoid(net(torch.as_tensor(x)).squeeze(-1)).numpy()
@@ -90,23 +100,15 @@ def main() -> dict:
     args = ap.parse_args()
     torch.set_num_threads(1)
     tr, va = load_sets("train", "val")
-    shipped = load_model(REPO_ROOT / "models" / "ne39")
-    torch.manual_seed(args.seed)  # after loading, which draws initial weights too
-    net = make_net(shipped)
-    x = torch.as_tensor(tr["x"])
-    y = torch.as_tensor((tr["V"] >= 1).astype(np.float64))
-    xv = torch.as_tensor(va["x"])
-    yv = torch.as_tensor((va["V"] >= 1).astype(np.float64))
-    info = fit(net, x, y, xv, yv, loss=args.loss, pos_weight=args.pos_weight, epochs=args.epochs,
-               log=lambda m: print(m, flush=True))
+    shipped = load_model(MODEL)  # before seeding: loading draws initial weights too
+    net, info = retrain(shipped, tr["x"], unstable_labels(tr), va, seed=args.seed, epochs=args.epochs,
+                        loss=args.loss, pos_weight=args.pos_weight)
     xs, unstable, ref = operating_point(shipped, va)
     out = {"loss": args.loss, "pos_weight": args.pos_weight, "epochs": args.epochs, **info,
-           "train_points": int(len(y)),
+           "train_points": int(len(tr["x"])),
            **scores(unstable_probability(net, xs), unstable, ref["false_unstable_target"]),
            "shipped": ref}
-    print(json.dumps(out, indent=2))
-    path = Path(__file__).parent / f"classifier_loss_{args.loss}_pw{args.pos_weight:g}.json"
-    path.write_text(json.dumps(out, indent=2) + "\n")
+    write_result(f"classifier_loss_{args.loss}_pw{args.pos_weight:g}.json", out)
     return out
 
 

@@ -16,7 +16,6 @@ would make E an input worth adding to the classifier. Writes
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
@@ -25,7 +24,7 @@ import numpy as np
 from zubov_exp import load_system
 
 sys.path.insert(0, str(Path(__file__).parent))
-from classifier_common import load_sets, roc_auc  # noqa: E402
+from classifier_common import load_sets, roc_auc, write_result  # noqa: E402
 
 
 def energy(system, x: np.ndarray, *, conductance: bool, coi: bool) -> tuple[np.ndarray, np.ndarray]:
@@ -62,8 +61,7 @@ def main() -> list[dict]:
             auc = {name: roc_auc(v[unstable], v[~unstable])
                    for name, v in (("energy", kin + pot), ("kinetic", kin), ("potential", pot))}
             rows.append({"conductance_terms": conductance, "coi_frame": coi, "auc": auc})
-    print(json.dumps(rows, indent=2))
-    (Path(__file__).parent / "energy_feature.json").write_text(json.dumps(rows, indent=2) + "\n")
+    write_result("energy_feature.json", rows)
     return rows
 
 

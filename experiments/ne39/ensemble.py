@@ -21,7 +21,6 @@ Writes ``experiments/ne39/ensemble.json``.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -33,10 +32,9 @@ from zubov_exp.paths import REPO_ROOT
 from zubov_exp.samplers import sample_box
 
 sys.path.insert(0, str(Path(__file__).parent))
-from classifier_common import load_sets, operating_point, scores  # noqa: E402
-from classifier_loss import fit, make_net, unstable_probability  # noqa: E402
+from classifier_common import MODEL, load_sets, operating_point, scores, unstable_labels, write_result  # noqa: E402
+from classifier_loss import retrain, unstable_probability  # noqa: E402
 
-MODEL = REPO_ROOT / "models" / "ne39"
 CACHE = REPO_ROOT / "outputs" / "ensemble"
 POOL_SEED, POOL_N = 300, 100_000
 CONFIDENT = 0.05  #: mean score below this = called stable with confidence
@@ -48,18 +46,14 @@ def train(seeds: list[int], epochs: int) -> None:
     shipped = load_model(MODEL)
     xs, _, _ = operating_point(shipped, va)
     pool = sample_box(load_system("ne39").region, POOL_N, seed=POOL_SEED)
-    x = torch.as_tensor(tr["x"])
-    y = torch.as_tensor((tr["V"] >= 1).astype(np.float64))
-    xv = torch.as_tensor(va["x"])
-    yv = torch.as_tensor((va["V"] >= 1).astype(np.float64))
+    y = unstable_labels(tr)
     CACHE.mkdir(parents=True, exist_ok=True)
     for seed in seeds:
         out = CACHE / f"member_s{seed}_e{epochs}.npz"
         if out.exists():
             continue
-        torch.manual_seed(seed)
-        net = make_net(shipped)
-        info = fit(net, x, y, xv, yv, epochs=epochs, log=lambda m: print(f"seed {seed}: {m}", flush=True))
+        net, info = retrain(shipped, tr["x"], y, va, seed=seed, epochs=epochs,
+                            log=lambda m: print(f"seed {seed}: {m}", flush=True))
         np.savez(out, val=unstable_probability(net, xs), pool=unstable_probability(net, pool),
                  best_epoch=info["best_epoch"], seconds=info["seconds"])
 
@@ -94,8 +88,7 @@ def report(epochs: int) -> dict:
            "unstable_flagged_by_p(1-p)": int(unstable[by_pq].sum()),
            "n_unstable": int(unstable.sum()),
            "pool_spread_quantiles": np.quantile(pp.std(0), [0.5, 0.9, 0.99]).tolist()}
-    print(json.dumps(out, indent=2))
-    (Path(__file__).parent / "ensemble.json").write_text(json.dumps(out, indent=2) + "\n")
+    write_result("ensemble.json", out)
     return out
 
 

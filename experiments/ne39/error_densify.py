@@ -19,23 +19,20 @@ with about as many labels. The new labels are cached in ``outputs/error_densify/
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
 import numpy as np
 import torch
-from omegaconf import OmegaConf
 
 from zubov_exp import load_model, load_system
 from zubov_exp.paths import REPO_ROOT
-from zubov_exp.solvers import zubov_values
 
 sys.path.insert(0, str(Path(__file__).parent))
 from active_learning import CACHE as PROBE_CACHE  # noqa: E402
-from active_learning import MODEL  # noqa: E402
-from classifier_common import load_sets, operating_point, scores  # noqa: E402
-from classifier_loss import fit, make_net, unstable_probability  # noqa: E402
+from classifier_common import (  # noqa: E402
+    MODEL, label_verdicts, load_sets, operating_point, scores, unstable_labels, write_result)
+from classifier_loss import retrain, unstable_probability  # noqa: E402
 
 CACHE = REPO_ROOT / "outputs" / "error_densify"
 PERTURB_SEED = 400
@@ -65,9 +62,6 @@ def main() -> dict:
     torch.set_num_threads(1)
     system = load_system("ne39")
     shipped = load_model(MODEL)
-    made = OmegaConf.load(MODEL / "config.yaml")  # label exactly as the shipped data were
-    label_kw = dict(M=made.zubov.M, alpha=made.zubov.alpha, delta_I=made.zubov.delta_I,
-                    t_max=made.solver.t_max)
     probes = np.load(probe_file)
     px, py = probes["x"], probes["y"]
     wrong = (shipped.unstable_score(px) > shipped.theta) != (py == 1)
@@ -79,17 +73,13 @@ def main() -> dict:
     else:
         nx = perturb(px[wrong], args.per_error, args.sigma, system.region.low, system.region.high,
                      PERTURB_SEED)
-        res = zubov_values(system, nx, **label_kw, batch_size=5000, progress=True)
-        ny = (res.V >= 1).astype(np.float64)
+        ny = label_verdicts(system, nx)
         np.savez(cache, x=nx, y=ny)
     tr, va = load_sets("train", "val")
     xs, unstable, ref = operating_point(shipped, va)
-    torch.manual_seed(args.seed)
-    x = torch.as_tensor(np.concatenate([tr["x"], px, nx]))
-    y = torch.as_tensor(np.concatenate([(tr["V"] >= 1).astype(np.float64), py, ny]))
-    net = make_net(shipped)
-    info = fit(net, x, y, torch.as_tensor(va["x"]), torch.as_tensor((va["V"] >= 1).astype(np.float64)),
-               epochs=args.epochs, log=lambda m: print(m, flush=True))
+    y = np.concatenate([unstable_labels(tr), py, ny])
+    net, info = retrain(shipped, np.concatenate([tr["x"], px, nx]), y, va, seed=args.seed,
+                        epochs=args.epochs)
     centre_unstable = np.repeat(py[wrong], args.per_error)
     out = {"per_error": args.per_error, "sigma": args.sigma, "seed": args.seed,
            "probes": int(len(py)), "probes_wrong": int(wrong.sum()),
@@ -99,9 +89,7 @@ def main() -> dict:
            "train_points": int(len(y)), **info,
            **scores(unstable_probability(net, xs), unstable, ref["false_unstable_target"]),
            "shipped": ref}
-    print(json.dumps(out, indent=2))
-    name = f"error_densify_n{args.per_error}_sig{args.sigma:g}_s{args.seed}.json"
-    (Path(__file__).parent / name).write_text(json.dumps(out, indent=2) + "\n")
+    write_result(f"error_densify_n{args.per_error}_sig{args.sigma:g}_s{args.seed}.json", out)
     return out
 
 

@@ -22,7 +22,6 @@ set's uniform samples like ``classifier_scaling.py``. The points are cached in
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
@@ -35,10 +34,10 @@ from zubov_exp.paths import REPO_ROOT
 from zubov_exp.solvers import zubov_values
 
 sys.path.insert(0, str(Path(__file__).parent))
-from classifier_common import load_sets, operating_point, scores  # noqa: E402
-from classifier_loss import fit, make_net, unstable_probability  # noqa: E402
+from classifier_common import (  # noqa: E402
+    MODEL, load_sets, operating_point, scores, unstable_labels, write_result)
+from classifier_loss import retrain, unstable_probability  # noqa: E402
 
-MODEL = REPO_ROOT / "models" / "ne39"
 CACHE = REPO_ROOT / "outputs" / "flow_augment"
 LABELLED = (0, 3)  #: rows with their own Algorithm 1 verdict: samples of S_0, bisection points
 
@@ -69,7 +68,7 @@ def main() -> dict:
     tr, va = load_sets("train", "val")
     shipped = load_model(MODEL)
     labelled = np.isin(tr["kind"], LABELLED)
-    x0, y0 = tr["x"][labelled], (tr["V"][labelled] >= 1).astype(np.float64)
+    x0, y0 = tr["x"][labelled], unstable_labels(tr)[labelled]
     tag = "_".join(f"{t:g}" for t in times)
     CACHE.mkdir(parents=True, exist_ok=True)
     cache = CACHE / f"{tr['x'].shape[0]}_{tag}.npz"
@@ -84,22 +83,16 @@ def main() -> dict:
     ya = y0[src]
     if args.which == "unstable":
         xa, ya = xa[ya == 1], ya[ya == 1]
-    torch.manual_seed(args.seed)
-    x = torch.as_tensor(np.concatenate([tr["x"], xa]))
-    y = torch.as_tensor(np.concatenate([(tr["V"] >= 1).astype(np.float64), ya]))
-    xv = torch.as_tensor(va["x"])
-    yv = torch.as_tensor((va["V"] >= 1).astype(np.float64))
-    net = make_net(shipped)
-    info = fit(net, x, y, xv, yv, epochs=args.epochs, log=lambda m: print(m, flush=True))
+    y = np.concatenate([unstable_labels(tr), ya])
+    net, info = retrain(shipped, np.concatenate([tr["x"], xa]), y, va, seed=args.seed,
+                        epochs=args.epochs)
     xs, unstable, ref = operating_point(shipped, va)
     out = {"times": times.tolist(), "which": args.which, "seed": args.seed,
            "epochs": args.epochs, "flow_seconds": flow_s, "added": int(len(ya)),
            "added_unstable": int(ya.sum()), "train_points": int(len(y)), **info,
            **scores(unstable_probability(net, xs), unstable, ref["false_unstable_target"]),
            "shipped": ref}
-    print(json.dumps(out, indent=2))
-    path = Path(__file__).parent / f"flow_augment_{args.which}_{tag}_s{args.seed}.json"
-    path.write_text(json.dumps(out, indent=2) + "\n")
+    write_result(f"flow_augment_{args.which}_{tag}_s{args.seed}.json", out)
     return out
 
 

@@ -11,18 +11,16 @@ the samples that the 6-member ensemble mean calls unstable (p > 0.5), the ones i
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from zubov_exp import load_model, load_system
-from zubov_exp.paths import REPO_ROOT
 from zubov_exp.solvers import zubov_values
 
 sys.path.insert(0, str(Path(__file__).parent))
-from classifier_common import load_sets, operating_point  # noqa: E402
+from classifier_common import MODEL, load_sets, operating_point, write_result  # noqa: E402
 from ensemble import CACHE, CONFIDENT  # noqa: E402
 
 T_END, N_T = 60.0, 1201
@@ -50,7 +48,7 @@ def summary(t: np.ndarray) -> dict:
 
 def main() -> dict:
     va, = load_sets("val")
-    xs, unstable, _ = operating_point(load_model(REPO_ROOT / "models" / "ne39"), va)
+    xs, unstable, _ = operating_point(load_model(MODEL), va)
     members = sorted(CACHE.glob("member_s*_e100.npz"))
     if len(members) < 2:
         raise SystemExit(f"run ensemble.py --train first: {len(members)} members in {CACHE}")
@@ -59,8 +57,7 @@ def main() -> dict:
     groups = {"caught (p > 0.5)": p > 0.5, "missed (p <= 0.5)": p <= 0.5,
               f"missed with confidence (p < {CONFIDENT})": p < CONFIDENT}
     out = {"members": len(members), **{k: summary(t[m]) for k, m in groups.items()}}
-    print(json.dumps(out, indent=2))
-    (Path(__file__).parent / "miss_anatomy.json").write_text(json.dumps(out, indent=2) + "\n")
+    write_result("miss_anatomy.json", out)
     return out
 
 

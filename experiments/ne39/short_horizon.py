@@ -9,7 +9,6 @@ state). Writes ``experiments/ne39/short_horizon.json``.
 
 from __future__ import annotations
 
-import json
 import sys
 import time
 from pathlib import Path
@@ -20,7 +19,7 @@ from zubov_exp import load_system
 from zubov_exp.solvers import zubov_values
 
 sys.path.insert(0, str(Path(__file__).parent))
-from classifier_common import load_sets, roc_auc  # noqa: E402
+from classifier_common import load_sets, roc_auc, write_result  # noqa: E402
 
 TIMES = np.array([0.25, 0.5, 1.0, 2.0, 4.0, 8.0])
 
@@ -37,8 +36,7 @@ def main() -> dict:
     out = {"n": int(len(x)), "seconds": seconds, "seconds_per_state": seconds / len(x),
            "auc_of_z": {f"{t:g}": roc_auc(res.z_eval[unstable, k], res.z_eval[~unstable, k])
                         for k, t in enumerate(TIMES)}}
-    print(json.dumps(out, indent=2))
-    (Path(__file__).parent / "short_horizon.json").write_text(json.dumps(out, indent=2) + "\n")
+    write_result("short_horizon.json", out)
     return out
 
 
