@@ -17,7 +17,6 @@ for exploring options quickly.
 from __future__ import annotations
 
 import argparse
-import glob
 import json
 import time
 
