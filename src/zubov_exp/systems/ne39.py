@@ -244,6 +244,53 @@ def electrical_power(delta: np.ndarray, E: np.ndarray, G: np.ndarray, B: np.ndar
     return np.real(Ec * np.conj((G + 1j * B) @ Ec))
 
 
+def _as_kind(a, like):
+    """``a`` as an array of ``like``'s kind (numpy, or torch on its device and dtype)."""
+    xp = xp_of(like)
+    if xp is np:
+        return np.asarray(a, dtype=np.float64)
+    return xp.as_tensor(a, dtype=like.dtype, device=like.device)
+
+
+def coi_angle(delta, H):
+    """Inertia-weighted centre of angle :math:`\delta_{coi} = \sum_i H_i \delta_i / \sum_i H_i`.
+
+    ``delta``: ``(..., m)`` machine angles (numpy or torch), ``H``: ``(m,)`` inertias.
+    Returns ``(...)``.
+    """
+    w = _as_kind(H, delta)
+    return (delta * w).sum(-1) / w.sum()
+
+
+def coi_relative(delta, H):
+    """Angles measured from the centre of angle: ``delta - coi_angle(delta, H)``, ``(..., m)``."""
+    return delta - coi_angle(delta, H)[..., None]
+
+
+def angle_drift(x, H, delta_eq):
+    """COI-relative angles of the states ``x`` minus those of the equilibrium, ``(..., m)``.
+
+    ``x``: ``(..., 2m)`` states in the interleaved order ``[omega_1, delta_1, ...]``,
+    angles unwrapped; ``delta_eq``: ``(m,)`` equilibrium angles. Invariant under a common
+    shift of all angles (the COI removes it), so it is zero on the whole equilibrium line.
+    """
+    return coi_relative(x[..., 1::2] - _as_kind(delta_eq, x), H)
+
+
+def pole_slipped(x, H, delta_eq, limit: float = 2.0 * np.pi):
+    """The time-domain loss-of-synchronism test: some COI-relative angle has drifted more
+    than ``limit`` (default :math:`2\pi`) from its equilibrium value. Bool ``(...)`` mask."""
+    a = abs(angle_drift(x, H, delta_eq))
+    return (a.max(-1) if xp_of(x) is np else a.amax(-1)) > limit
+
+
+def coi_drift_matrix(H) -> np.ndarray:
+    """``Q`` with ``angle_drift(x, H, d_eq) = (x[..., 1::2] - d_eq) @ Q``: ``Q = I - w 1^T``,
+    ``w = H / sum(H)`` (``(m, m)``; its null space is the common shift)."""
+    H = np.asarray(H, dtype=np.float64).reshape(-1)
+    return np.eye(H.size) - (H / H.sum())[:, None]
+
+
 def _check_D(D: Any) -> np.ndarray:
     try:
         arr = np.asarray(D, dtype=np.float64).reshape(-1)
