@@ -16,6 +16,7 @@ from omegaconf import MISSING, DictConfig, OmegaConf
 from zubov_exp.checks import require_positive
 from zubov_exp.errors import ConfigError
 from zubov_exp.models.config import NetworkConfig, TrainerConfig
+from zubov_exp.models.io import DEFAULT_LEVEL
 from zubov_exp.paths import CONF_DIR, REPO_ROOT
 
 
@@ -219,7 +220,7 @@ class ModelConfig:
 class EvaluateConfig:
     """Verdict level: V_NN < level is called stable (0.99 = the paper's outer level curve)."""
 
-    level: float = 0.99
+    level: float = DEFAULT_LEVEL
     export: Optional[str] = None  # copy the trained model here (e.g. models/ne39)
 
     def __post_init__(self) -> None:

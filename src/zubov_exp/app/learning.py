@@ -16,7 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
+from zubov_exp.app.algorithm1 import algorithm1
 from zubov_exp.app.context import Context
+from zubov_exp.app.registry import stage
 from zubov_exp.data.generate import KIND_SAMPLE, KIND_STABLE_TRAJ, KIND_UNSTABLE_TRAJ, build_dataset
 from zubov_exp.data.boundary import KIND_BOUNDARY
 from zubov_exp.data.shards import config_key
@@ -88,6 +90,7 @@ def dataset_hash(data: dict) -> str:
     return h.hexdigest()[:16]
 
 
+@stage("generate")
 def run_generate(ctx: Context) -> dict:
     """Training, validation (and test) sets, generated independently with their own seeds."""
     from zubov_exp.plotting.training import plot_V_histogram
@@ -176,6 +179,7 @@ def _subset(data: dict, mask: np.ndarray | None = None) -> dict:
     return {k: data[k][mask] for k in ("x", "V", "kind")}
 
 
+@stage("train")
 def run_train(ctx: Context) -> dict:
     from zubov_exp.models import count_parameters, train_model
     from zubov_exp.plotting.training import plot_learning_curves, plot_network_diagram
@@ -284,6 +288,7 @@ def evaluate_split(model, data: dict, level: float) -> dict:
     return out, pred
 
 
+@stage("evaluate")
 def run_evaluate(ctx: Context) -> dict:
     from zubov_exp.models import load_model
     from zubov_exp.plotting.training import plot_error_hist_box
@@ -313,7 +318,6 @@ def run_evaluate(ctx: Context) -> dict:
 
 def _levelcurves_nn(ctx: Context, model) -> dict:
     """For 2-D systems: level curves of V_NN beside those of Algorithm 1 on the same grid."""
-    from zubov_exp.app.stages import algorithm1
     from zubov_exp.plotting.zubov import plot_levelcurves_pair
     from zubov_exp.samplers import grid_2d
 

@@ -6,7 +6,10 @@ import logging
 
 from omegaconf import DictConfig
 
+import zubov_exp.app.learning  # noqa: F401  (the @stage functions of these two modules
+import zubov_exp.app.stages  # noqa: F401  fill the stage registry)
 from zubov_exp.app.context import Context
+from zubov_exp.app.registry import stage_functions
 from zubov_exp.config import validate
 from zubov_exp.systems.registry import build_system
 from zubov_exp.tracking import tracking_run
@@ -19,8 +22,7 @@ def run(cfg: DictConfig, overrides: list[str] | None = None) -> dict:
 
     Raises :class:`zubov_exp.config.ConfigError` / ``ValueError`` on bad config before any work.
     """
-    from zubov_exp.app.stages import STAGE_FUNCTIONS
-
+    functions = stage_functions()
     typed = validate(cfg)
     system = build_system(cfg.system)
     results = {}
@@ -29,5 +31,5 @@ def run(cfg: DictConfig, overrides: list[str] | None = None) -> dict:
         ctx.outputs.mkdir(parents=True, exist_ok=True)
         for stage in typed.stages:
             log.info("stage %s", stage)
-            results[stage] = STAGE_FUNCTIONS[stage](ctx)
+            results[stage] = functions[stage](ctx)
     return results

@@ -1,5 +1,6 @@
 """Stages of the app. Each takes a :class:`Context`, writes its figures and metrics, and
-returns its metrics dict. Long computations go through :func:`run_sharded` (resumable)."""
+returns its metrics dict; ``@stage`` puts it in the registry (``app/registry.py``). Long
+computations go through :func:`~zubov_exp.app.algorithm1.algorithm1` (resumable)."""
 
 from __future__ import annotations
 
@@ -8,36 +9,17 @@ import logging
 import numpy as np
 
 from zubov_exp.analysis import inside_curve, polyline_distance, suggest_M
+from zubov_exp.app.algorithm1 import algorithm1, status_counts
 from zubov_exp.app.context import Context
-from zubov_exp.data.shards import config_key, run_sharded
+from zubov_exp.app.registry import stage
 from zubov_exp.plotting.zubov import plot_ivalues, plot_levelcurves, plot_tanh
 from zubov_exp.samplers import grid_2d, sample_box
-from zubov_exp.solvers import Status, zubov_values
+from zubov_exp.solvers import Status
 
 log = logging.getLogger(__name__)
 
 
-def algorithm1(ctx: Context, x: np.ndarray, tag: str) -> dict:
-    """Algorithm 1 on ``x`` with the configured solver, resumable under ``outputs/<name>/tag``."""
-    kw = ctx.solver_kwargs()
-    batch = kw.pop("batch_size")
-
-    def compute(rows, update, _start):
-        res = zubov_values(ctx.system, rows, batch_size=batch, progress=update or False, **kw)
-        return {"x": rows, "V": res.V, "I": res.I, "z": res.z, "status": res.status,
-                "t_final": res.t_final, "n_steps": res.n_steps,
-                "wall_time": np.full(len(rows), res.wall_time / max(len(rows), 1))}
-
-    key = config_key(ctx.system.describe(), kw, x)
-    # the key in the folder name lets runs with other settings keep their own shards
-    return run_sharded(x, compute, ctx.outputs / f"{tag}-{key[:10]}", key, shard_size=ctx.cfg.shard_size,
-                       progress=ctx.cfg.progress, desc=f"Algorithm 1 [{ctx.system.name}:{tag}]")
-
-
-def status_counts(status: np.ndarray) -> dict:
-    return {f"n_{s.name.lower()}": int((status == s).sum()) for s in Status}
-
-
+@stage("ivalues")
 def run_ivalues(ctx: Context) -> dict:
     """Sample the region, run Algorithm 1, draw the I-value plot and suggest M from its gap."""
     cfg = ctx.cfg
@@ -74,6 +56,7 @@ def run_ivalues(ctx: Context) -> dict:
     return metrics
 
 
+@stage("topology")
 def run_topology(ctx: Context) -> dict:
     """Paper Fig. "New England 10-generator 39-bus System", drawn from the network data."""
     network = getattr(ctx.system, "network", None)
@@ -89,6 +72,7 @@ def run_topology(ctx: Context) -> dict:
     return metrics
 
 
+@stage("dags")
 def run_dags(ctx: Context) -> dict:
     """Paper Figs. "layered DAG" of f and of the augmented system (compositional structure)."""
     if not hasattr(ctx.system, "E"):
@@ -102,6 +86,7 @@ def run_dags(ctx: Context) -> dict:
     return metrics
 
 
+@stage("tanh")
 def run_tanh(ctx: Context) -> dict:
     fig = plot_tanh(ctx.figure("tanh"))
     ctx.tracker.artifact(fig, "figures")
@@ -110,6 +95,7 @@ def run_tanh(ctx: Context) -> dict:
     return metrics
 
 
+@stage("levelcurves")
 def run_levelcurves(ctx: Context) -> dict:
     """V on a fine grid of a 2-D system, its level curves, and the check against the exact
     DOA boundary where the system provides one (``limit_cycle``)."""
@@ -141,17 +127,3 @@ def run_levelcurves(ctx: Context) -> dict:
     ctx.tracker.artifact(fig, "figures")
     ctx.write_metrics("levelcurves", metrics)
     return metrics
-
-
-def _learning(name):
-    def stage(ctx):
-        from zubov_exp.app import learning
-
-        return getattr(learning, f"run_{name}")(ctx)
-
-    return stage
-
-
-STAGE_FUNCTIONS = {"ivalues": run_ivalues, "tanh": run_tanh, "levelcurves": run_levelcurves,
-                   "topology": run_topology, "dags": run_dags, "generate": _learning("generate"),
-                   "train": _learning("train"), "evaluate": _learning("evaluate")}

@@ -4,15 +4,16 @@
   ``conf/trainer``)
 - :class:`ZubovNet` -- the MLP; :func:`count_parameters`
 - :func:`train_model` -- Lightning training (+ optional L-BFGS), saves the model
-- :class:`ZubovModel`, :func:`save_model`, :func:`load_model` -- a trained model on numpy
-  arrays, and its folder format
+- :class:`ZubovModel`, :func:`save_model` -- a trained model on numpy arrays, and its folder
+  format; :func:`load_model` reads it or a classifier + regressor pair (``composite``)
 
 ``train_model`` (and Lightning with it) is imported on first use, so loading and evaluating
 a saved model does not import Lightning.
 """
 
 from zubov_exp.models.config import NetworkConfig, TrainerConfig
-from zubov_exp.models.io import ZubovModel, load_model, save_model
+from zubov_exp.models.composite import load_model
+from zubov_exp.models.io import ZubovModel, save_model
 from zubov_exp.models.network import ZubovNet, count_parameters
 
 __all__ = [

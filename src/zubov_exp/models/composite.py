@@ -4,7 +4,8 @@
 threshold ``theta``, and the regressor's value (clipped to [0, 1]) elsewhere. ``theta`` is
 calibrated on a separate data set so that at most a target fraction of its unstable samples
 score below it (false stable, the dangerous error). Saved as a folder with ``composite.json``
-and the two models in ``classifier/`` and ``regressor/``; :func:`load_model` reads either kind.
+and the two models in ``classifier/`` and ``regressor/``; :func:`load_model` reads either kind
+(this module builds on :mod:`zubov_exp.models.io`, never the other way round).
 """
 
 from __future__ import annotations
@@ -14,6 +15,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from zubov_exp.models.io import DEFAULT_LEVEL, ZubovModel, load_zubov_model, save_model
 
 COMPOSITE_FILE = "composite.json"
 
@@ -44,7 +47,7 @@ class CompositeModel:
         v = np.clip(self.regressor(x, batch_size=batch_size), 0.0, 1.0)
         return np.where(self.classifier(x, batch_size=batch_size) > self.theta, 1.0, v)
 
-    def predict_doa(self, x: Any, level: float = 0.99) -> np.ndarray:
+    def predict_doa(self, x: Any, level: float = DEFAULT_LEVEL) -> np.ndarray:
         if not 0 < level <= 1:
             raise ValueError(f"level must lie in (0, 1], got {level}")
         return self(x) < level
@@ -65,8 +68,6 @@ def calibrate_threshold(score_unstable: np.ndarray, target: float) -> float:
 
 
 def save_composite(model: CompositeModel, folder: str | Path) -> Path:
-    from zubov_exp.models.io import save_model
-
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     save_model(model.classifier, folder / "classifier")
@@ -77,10 +78,16 @@ def save_composite(model: CompositeModel, folder: str | Path) -> Path:
 
 
 def load_composite(folder: str | Path, device: str = "cpu") -> CompositeModel:
-    from zubov_exp.models.io import load_model
-
     folder = Path(folder)
     meta = json.loads((folder / COMPOSITE_FILE).read_text())
     theta = meta.pop("theta")
-    return CompositeModel(load_model(folder / "classifier", device),
-                          load_model(folder / "regressor", device), theta, meta)
+    return CompositeModel(load_zubov_model(folder / "classifier", device),
+                          load_zubov_model(folder / "regressor", device), theta, meta)
+
+
+def load_model(folder: str | Path, device: str = "cpu") -> ZubovModel | CompositeModel:
+    """A saved model from ``folder`` alone: a :class:`CompositeModel` where the folder holds
+    ``composite.json``, else a :class:`~zubov_exp.models.io.ZubovModel` (same interface)."""
+    if (Path(folder) / COMPOSITE_FILE).is_file():
+        return load_composite(folder, device)
+    return load_zubov_model(folder, device)

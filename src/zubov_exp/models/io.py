@@ -6,7 +6,7 @@ A saved model is a folder with two small files:
 * ``model.json`` -- everything needed to rebuild it (architecture, region, dim, state names,
   system name, alpha, M, training config), in plain JSON types and no paths,
 
-so :func:`load_model` works on a copy of the folder anywhere (a fresh clone, a DVC cache).
+so :func:`load_zubov_model` works on a copy of the folder anywhere (a fresh clone, a DVC cache).
 """
 
 from __future__ import annotations
@@ -159,17 +159,13 @@ def _plain(obj: Any):
     raise TypeError(f"model metadata must be plain JSON types; got {type(obj).__name__}: {obj!r}")
 
 
-def load_model(folder: str | Path, device: str = "cpu") -> ZubovModel:
+def load_zubov_model(folder: str | Path, device: str = "cpu") -> ZubovModel:
     """Rebuild a :class:`ZubovModel` saved by :func:`save_model` from ``folder`` alone.
 
-    A folder with ``composite.json`` holds a classifier + regressor pair and gives a
-    :class:`~zubov_exp.models.composite.CompositeModel` (same interface).
+    :func:`zubov_exp.models.load_model` reads this kind and the classifier + regressor pair
+    (:mod:`zubov_exp.models.composite`).
     """
     folder = Path(folder)
-    from zubov_exp.models.composite import COMPOSITE_FILE, load_composite
-
-    if (folder / COMPOSITE_FILE).is_file():
-        return load_composite(folder, device)
     missing = [n for n in (WEIGHTS_FILE, META_FILE) if not (folder / n).is_file()]
     if missing:
         raise FileNotFoundError(
