@@ -7,6 +7,7 @@ defaults:
   - solver: batched
   - network: paper
   - trainer: paper
+  - override hydra/help: zubov   # `--help`: experiments and main keys (conf/hydra/help/)
   - _self_
 
 name: default

@@ -1,31 +1,120 @@
-"""``python -m zubov_exp +experiment=NAME [overrides]``: the Hydra entry point."""
+"""``python -m zubov_exp +experiment=NAME [overrides]``: the Hydra entry point.
+
+Every user error (a misspelt key, an unknown group option, an override that does not parse,
+a value of the wrong type or out of range) ends with one line on stderr,
+``zubov_exp: error: ...``, and exit code :data:`USER_ERROR` (2). ``ZUBOV_DEBUG=1`` (or
+Hydra's own ``HYDRA_FULL_ERROR=1``) shows the full traceback instead. ``--help`` lists the
+experiments and the main keys (``conf/hydra/help/zubov.yaml``).
+"""
 
 from __future__ import annotations
 
+import os
 import sys
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
-from omegaconf import DictConfig
+from hydra.errors import HydraException, MissingConfigException, OverrideParseException
+from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
 
 from zubov_exp.config import register
 from zubov_exp.paths import CONF_DIR
 
+USER_ERROR = 2
+PREFIX = "zubov_exp: error: "
+
 register()
 
 
+def experiments_help(width: int = 100) -> str:
+    """``conf/experiment/*.yaml``, one line each: the name and its comment's first sentence."""
+    lines = []
+    for path in sorted((CONF_DIR / "experiment").glob("*.yaml"), key=lambda p: p.stem.lower()):
+        comment = []
+        for ln in path.read_text().splitlines():
+            if not ln.startswith("#"):
+                break
+            if "@package" not in ln:
+                comment.append(ln.lstrip("# ").strip())
+        text = " ".join(comment)
+        end = text.find(". ")
+        text = text[: end + 1] if end > 0 else text
+        if len(text) > width - 18:
+            text = text[: width - 21].rstrip() + "..."
+        lines.append(f"  {path.stem:<16}{text}")
+    return "\n".join(lines).replace("$", "$$")  # the help template goes through string.Template
+
+
+OmegaConf.register_new_resolver("zubov_experiments", experiments_help, replace=True)
+
+
+#: read once, before :func:`main` sets HYDRA_FULL_ERROR for its own use
+DEBUG = os.environ.get("ZUBOV_DEBUG", "") not in ("", "0") or os.environ.get("HYDRA_FULL_ERROR") == "1"
+
+
+def _first_line(text: str) -> str:
+    return next((ln.strip() for ln in str(text).splitlines() if ln.strip()), "")
+
+
+def describe_error(exc: BaseException) -> str | None:
+    """One line for a user error raised while Hydra composes the config; None for a bug."""
+    if isinstance(exc, OverrideParseException):
+        return f"cannot parse override {exc.override!r}: {_first_line(exc.message)}"
+    if isinstance(exc, MissingConfigException):
+        group, _, name = (exc.missing_cfg_file or "").rpartition("/")
+        if exc.options:
+            return (f"unknown {group or 'config'} {name!r}; expected one of "
+                    f"[{', '.join(exc.options)}]")
+        return _first_line(exc)
+    cause = exc.__cause__
+    if isinstance(cause, OmegaConfBaseException):
+        key = getattr(cause, "full_key", None)
+        msg = _first_line(getattr(cause, "msg", None) or cause)
+        parent = getattr(cause, "parent_node", None)
+        if msg.startswith("Key ") and isinstance(parent, DictConfig) and key:
+            choices = ", ".join(str(k) for k in parent.keys())
+            return f"unknown key {key!r}; expected one of [{choices}]"
+        return f"bad value for {key!r}: {msg}" if key else msg
+    if isinstance(exc, HydraException):
+        lines = [ln.strip() for ln in str(exc).splitlines()
+                 if ln.strip() and not ln.startswith("To append")]
+        return "; ".join(lines[:2])
+    if isinstance(exc, ValueError):  # includes zubov_exp.errors.ConfigError
+        return _first_line(exc)
+    return None
+
+
+def fail(message: str) -> None:
+    print(PREFIX + message, file=sys.stderr)
+    sys.exit(USER_ERROR)
+
+
 @hydra.main(version_base="1.3", config_path=str(CONF_DIR), config_name="config")
-def main(cfg: DictConfig) -> float | None:
+def app(cfg: DictConfig) -> float | None:
     from zubov_exp.app.main import run
 
     try:
         results = run(cfg, list(HydraConfig.get().overrides.task))
-    except ValueError as exc:  # bad config or input: a clear message, no traceback
-        print(f"zubov_exp: error: {exc}", file=sys.stderr)
-        sys.exit(2)
+    except ValueError as exc:  # bad config or input: one line, no traceback
+        if DEBUG:
+            raise
+        fail(describe_error(exc))
     last = next(reversed(results.values()), {}) if results else {}
     value = last.get("stable_fraction")
     return float(value) if value is not None else None
+
+
+def main() -> None:
+    """Run the app; Hydra raises its errors to us (HYDRA_FULL_ERROR) and we report them."""
+    os.environ["HYDRA_FULL_ERROR"] = "1"
+    try:
+        app()
+    except Exception as exc:
+        message = None if DEBUG else describe_error(exc)
+        if message is None:
+            raise
+        fail(message)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,100 @@
+"""``python -m zubov_exp``: every user error is one line and exit 2, Hydra's included; --help
+lists the experiments and the main keys."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+from hydra import compose, initialize_config_dir
+
+from zubov_exp.__main__ import USER_ERROR, describe_error, experiments_help
+from zubov_exp.paths import CONF_DIR, REPO_ROOT
+
+EXPERIMENTS = sorted(p.stem for p in (CONF_DIR / "experiment").glob("*.yaml"))
+
+
+def _cli(*args, **env):
+    full = {k: v for k, v in os.environ.items() if k not in ("HYDRA_FULL_ERROR", "ZUBOV_DEBUG")}
+    return subprocess.run([sys.executable, "-m", "zubov_exp", *args], capture_output=True,
+                          text=True, cwd=REPO_ROOT, env={**full, **env}, timeout=180)
+
+
+def _compose_error(*overrides):
+    from zubov_exp.config import register
+
+    register()
+    with pytest.raises(Exception) as info:
+        with initialize_config_dir(str(CONF_DIR), version_base="1.3"):
+            compose("config", overrides=["+experiment=vdp", *overrides])
+    return describe_error(info.value)
+
+
+@pytest.mark.parametrize("override, expected", [
+    ("zubov.MM=3", "unknown key 'zubov.MM'; expected one of [M, alpha, delta_I]"),
+    ("system.muu=2", "unknown key 'system.muu'; expected one of [_target_, mu, box]"),
+    ("system=vdpp", "unknown system 'vdpp'; expected one of [ne39, ne39_paper, vdp]"),
+    ("solver=rk99", "unknown solver 'rk99'; expected one of [batched, scipy]"),
+    ("zubov.M=[1", "cannot parse override 'zubov.M=[1': "),
+    ("sampler.n=many", "bad value for 'sampler.n': Value 'many' of type 'str' could not be "
+                       "converted to Integer"),
+])
+def test_hydra_errors_become_one_line_naming_the_key(override, expected):
+    msg = _compose_error(override)
+    assert msg.startswith(expected), msg
+    assert "\n" not in msg and "HYDRA_FULL_ERROR" not in msg and "append" not in msg
+
+
+def test_unknown_experiment_lists_every_experiment():
+    msg = _compose_error("+experiment=nope")
+    assert msg == f"unknown experiment 'nope'; expected one of [{', '.join(EXPERIMENTS)}]"
+
+
+def test_a_bug_is_not_called_a_user_error():
+    assert describe_error(KeyError("x")) is None
+
+
+@pytest.mark.parametrize("args, must", [
+    (["+experiment=vdp", "zubov.MM=3"], "unknown key 'zubov.MM'; expected one of [M, alpha, delta_I]"),
+    (["+experiment=vdpp"], "unknown experiment 'vdpp'"),
+])  # the app's own range checks (exit 2, one line): tests/test_app.py
+def test_cli_user_errors_exit_2_with_one_line(args, must):
+    p = _cli(*args)
+    assert p.returncode == USER_ERROR == 2, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert lines == [lines[0]] and lines[0].startswith("zubov_exp: error: "), p.stderr
+    assert must in lines[0]
+    assert "HYDRA_FULL_ERROR" not in p.stderr and "Traceback" not in p.stderr
+
+
+def test_debug_switch_shows_the_traceback():
+    p = _cli("+experiment=vdp", "zubov.MM=3", ZUBOV_DEBUG="1")
+    assert p.returncode != 0
+    assert "Traceback" in p.stderr and "ConfigCompositionException" in p.stderr
+
+
+def test_help_lists_experiments_and_main_keys():
+    p = _cli("--help")
+    assert p.returncode == 0, p.stderr
+    lines = p.stdout.splitlines()
+    for name in EXPERIMENTS:  # each with the start of its comment
+        assert any(ln.split()[:1] == [name] and len(ln.split()) > 2 for ln in lines), name
+    for key in ("zubov.M=200.0", "sampler.n=3000", "paths.figures=", "tracking.enabled=", "+profile=small"):
+        assert key in p.stdout, key
+    assert "Powered by Hydra" not in p.stdout and len(lines) < 60
+
+
+@pytest.mark.slow
+def test_help_shows_an_experiments_values():
+    p = _cli("+experiment=ne39_ivalues", "--help")
+    assert p.returncode == 0, p.stderr
+    assert "zubov.M=250.0" in p.stdout and "sampler.n=6000" in p.stdout
+
+
+def test_experiments_help_reads_the_first_sentence():
+    text = experiments_help()
+    assert "  ne39_damping    How the stable fraction of R depends on the damping D (the paper " \
+           "gives none)." in text.splitlines()
+    assert len(text.splitlines()) == len(EXPERIMENTS)

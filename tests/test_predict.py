@@ -1,0 +1,105 @@
+"""The predict CLI: header matching, malformed input and closed pipes end in one line."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from zubov_exp.paths import REPO_ROOT
+from zubov_exp.predict import main
+
+MODEL = REPO_ROOT / "models" / "vdp"
+pytestmark = pytest.mark.skipif(not (MODEL / "model.json").exists(),
+                                reason="models/vdp not exported (python -m zubov_exp +experiment=vdp_nn)")
+X = np.array([[0.0, 0.1], [2.9, 2.9], [-0.5, 0.5], [1.5, -2.0]])
+
+
+@pytest.fixture(scope="module")
+def model():
+    from zubov_exp.models import load_model
+
+    return load_model(MODEL)
+
+
+def _out(capsys):
+    text = capsys.readouterr().out.splitlines()
+    assert text[0] == "V_nn,inside_doa"
+    return np.array([[float(v) for v in ln.split(",")] for ln in text[1:]])
+
+
+def _one_error_line(capsys, *must):
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert err[0].startswith("python -m zubov_exp.predict: error: ")
+    for m in must:
+        assert m in err[0], err[0]
+    return err[0]
+
+
+def test_header_in_another_order_is_reordered(tmp_path, model, capsys):
+    (tmp_path / "perm.csv").write_text("x2,x1\n" + "".join(f"{b},{a}\n" for a, b in X))
+    assert main([str(MODEL), str(tmp_path / "perm.csv")]) == 0
+    out = _out(capsys)
+    np.testing.assert_allclose(out[:, 0], model(X), rtol=1e-7)
+    np.testing.assert_array_equal(out[:, 1], model.predict_doa(X).astype(int))
+    assert out[0, 1] == 1 and out[1, 1] == 0  # origin inside, far corner outside
+
+
+def test_header_in_order_and_no_header_agree(tmp_path, capsys):
+    np.savetxt(tmp_path / "plain.csv", X, delimiter=",")
+    np.savetxt(tmp_path / "named.csv", X, delimiter=",", header="x1, x2", comments="")
+    assert main([str(MODEL), str(tmp_path / "plain.csv")]) == 0
+    plain = _out(capsys)
+    assert main([str(MODEL), str(tmp_path / "named.csv")]) == 0
+    np.testing.assert_array_equal(_out(capsys), plain)
+
+
+@pytest.mark.parametrize("text, must", [
+    ("x1,foo\n0,1\n", ["unknown column(s) ['foo']", "missing state(s) ['x2']", "['x1', 'x2']"]),
+    ("x1,x1\n0,1\n", ["repeated column(s) ['x1']", "missing state(s) ['x2']"]),
+    ("", ["holds no states (empty file)"]),
+    ("\n\n", ["holds no states"]),
+    ("x1,x2\n", ["header but no rows"]),
+    ("0,1\n1,abc\n", ["line 2", "'abc' (x2) is not a number"]),
+    ("0,1\n1,nan\n", ["line 2", "x2 is nan", "finite"]),
+    ("0,1\ninf,1\n", ["line 2", "x1 is inf"]),
+    ("0,1\n1,2,3\n", ["line 2", "3 values, expected 2"]),
+    ("0\n", ["line 1", "1 values, expected 2"]),
+])
+def test_malformed_csv_is_one_line_and_exit_2(tmp_path, capsys, text, must):
+    (tmp_path / "in.csv").write_text(text)
+    assert main([str(MODEL), str(tmp_path / "in.csv")]) == 2
+    _one_error_line(capsys, *must)
+
+
+@pytest.mark.parametrize("arr, must", [
+    (np.zeros((3, 3)), "shape (3, 3)"),
+    (np.zeros((0, 2)), "shape (0, 2)"),
+    (np.array([[0.0, np.nan]]), "row 0, x2 is nan"),
+])
+def test_malformed_npy_is_one_line_and_exit_2(tmp_path, capsys, arr, must):
+    np.save(tmp_path / "in.npy", arr)
+    assert main([str(MODEL), str(tmp_path / "in.npy")]) == 2
+    _one_error_line(capsys, must)
+
+
+def test_missing_file_and_wrong_suffix(tmp_path, capsys):
+    assert main([str(MODEL), str(tmp_path / "nope.csv")]) == 2
+    _one_error_line(capsys, "nope.csv")
+    (tmp_path / "x.txt").write_text("0,1\n")
+    assert main([str(MODEL), str(tmp_path / "x.txt")]) == 2
+    _one_error_line(capsys, ".npy or .csv")
+
+
+def test_closed_pipe_is_one_line_no_traceback(tmp_path):
+    np.savetxt(tmp_path / "many.csv", np.random.default_rng(0).uniform(-3, 3, (20000, 2)), delimiter=",")
+    cmd = f"{sys.executable} -m zubov_exp.predict {MODEL} {tmp_path / 'many.csv'} | head -1"
+    p = subprocess.run(["bash", "-c", "set -o pipefail; " + cmd], capture_output=True, text=True,
+                       cwd=REPO_ROOT, timeout=120)
+    assert p.stdout == "V_nn,inside_doa\n"
+    assert p.returncode == 1
+    assert p.stderr.strip().splitlines() == [
+        "python -m zubov_exp.predict: output closed early (broken pipe): not all of the 20000 rows were written"]
