@@ -8,6 +8,8 @@ Public API (stable; documented in the README):
 - :class:`ZubovResult` -- what ``zubov_values`` returns
 - :class:`System`, :class:`Box` -- to write a system of your own
 - :func:`load_model` -- a trained V_NN (:class:`ZubovModel`): ``model(x)``, ``model.predict_doa(x)``
+- :func:`critical_clearing_time` -- the CCT of an NE39 fault (:class:`CCTResult`), by time
+  domain, Algorithm 1 or V_NN
 """
 
 from zubov_exp.systems import Box, System, available_systems, load_system
@@ -22,3 +24,7 @@ __all__ += ["Status", "ZubovParams", "ZubovResult", "zubov_values"]
 from zubov_exp.models import ZubovModel, load_model  # noqa: E402
 
 __all__ += ["ZubovModel", "load_model"]
+
+from zubov_exp.transient import CCTResult, critical_clearing_time  # noqa: E402
+
+__all__ += ["CCTResult", "critical_clearing_time"]

@@ -1,0 +1,257 @@
+"""Critical clearing time (CCT) of an NE39 fault, three ways.
+
+The CCT is the largest clearing time ``t_c`` whose post-fault trajectory from the state at
+clearing :math:`x_f(t_c)` is stable in the no-slip sense (:mod:`.criterion`). Each method
+brackets it between a stable and an unstable ``t_c`` and returns the bracket's midpoint
+once the bracket is no wider than ``tol``:
+
+- ``"time_domain"`` (the reference): bisection; each ``t_c`` is one fault-on run
+  (:func:`~zubov_exp.systems.ne39_fault.simulate_fault`) and one post-fault run judged by
+  :func:`~zubov_exp.transient.criterion.no_slip_verdict` (scipy DOP853).
+- ``"zubov"``: Algorithm 1 in the no-slip notion on the post-fault states of a whole grid
+  of ``n_grid`` clearing times in one batched :func:`~zubov_exp.zubov_values` call
+  (stable = ``Status.CONVERGED``), then a grid of ``n_grid`` inside the bracket, and so on
+  (one call per level).
+- ``"nn"``: a trained ``V_NN``'s verdict ``model.predict_doa(x, level)`` on the states
+  of the fault-on trajectory (its dense output), on the same refined grids; only for a
+  post-fault system the model was trained on (no trip, same system name and dimension).
+  ``details`` counts the states outside the model's training region (its verdict there is
+  an extrapolation).
+
+The search assumes one stable-to-unstable switch in ``t_range``; every method reports in
+``details`` the grid points (or runs) that contradict it.
+"""
+
+from __future__ import annotations
+
+import numbers
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from zubov_exp.transient.criterion import STABLE, UNDECIDED, UNSTABLE, no_slip_verdict
+from zubov_exp.transient.faults import FaultCase, fault_case
+
+METHODS = ("time_domain", "zubov", "nn")
+#: ``status``: found, or why not.
+OK, UNSTABLE_AT_START, STABLE_AT_END, UNDECIDED_RUN = ("ok", "unstable_at_start",
+                                                       "stable_at_end", "undecided")
+
+
+@dataclass
+class CCTResult:
+    """A CCT and how it was found.
+
+    ``cct`` (s) is the midpoint of ``bracket = (last stable t_c, first unstable t_c)``, NaN
+    unless ``status == "ok"``: ``"unstable_at_start"`` (already unstable at
+    ``t_range[0]``), ``"stable_at_end"`` (still stable at ``t_range[1]``) or
+    ``"undecided"`` (a time-domain run stayed undecided; ``details["undecided_t"]``).
+    ``n_runs``: post-fault simulations (``time_domain``), Algorithm 1 samples (``zubov``)
+    or ``V_NN`` evaluations (``nn``); ``n_calls``: batched calls (``zubov``: one per level).
+    ``wall_time`` (s) covers everything, fault-on trajectory included; ``details`` splits
+    it where that helps (``seconds_fault_on``).
+    """
+
+    cct: float
+    bracket: tuple[float, float]
+    status: str
+    method: str
+    fault_bus: int
+    tripped_line: tuple[int, int] | None
+    tol: float
+    n_runs: int
+    n_calls: int
+    wall_time: float
+    details: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        out = asdict(self)
+        out["bracket"] = list(self.bracket)
+        out["tripped_line"] = None if self.tripped_line is None else list(self.tripped_line)
+        return out
+
+
+def _check_range(t_range, tol) -> tuple[float, float, float]:
+    try:
+        lo, hi = (float(v) for v in t_range)
+    except (TypeError, ValueError):
+        raise ValueError(f"t_range must be two clearing times (lo, hi) in s, got {t_range!r}") from None
+    if not (np.isfinite(lo) and np.isfinite(hi)) or lo <= 0:
+        raise ValueError(f"t_range must be finite clearing times with 0 < lo < hi s, got {t_range!r}")
+    if hi <= lo:
+        raise ValueError(f"t_range is empty: need lo < hi, got {t_range!r}")
+    if isinstance(tol, bool) or not isinstance(tol, numbers.Real) or not 0 < tol < hi - lo:
+        raise ValueError(f"tol must be a number of seconds in (0, {hi - lo:g}) (the range's "
+                         f"width), got {tol!r}")
+    return lo, hi, float(tol)
+
+
+def critical_clearing_time(system, fault_bus, tripped_line=None, method: str = "time_domain",
+                           model=None, tol: float = 1e-3, *, t_range=(0.01, 2.0),
+                           level: float = 0.99, n_grid: int = 16, M: float = 250.0,
+                           alpha: float | None = 0.08, delta_I: float = 1e-6,
+                           solver_kwargs: dict | None = None, settle: float = 1e-3,
+                           t_max: float = 200.0) -> CCTResult:
+    """The CCT of a bolted fault at ``fault_bus`` cleared with or without ``tripped_line``.
+
+    Parameters
+    ----------
+    system : NE39
+        The pre-fault system at its equilibrium (its ``D``; its stability notion is
+        ignored: the CCT is always judged in the no-slip notion).
+    fault_bus : int
+        Bus number 1..39. ``tripped_line``: ``(a, b)``, a branch at that bus, opened at
+        clearing (``None``: the post-fault network is the pre-fault one).
+    method : {"time_domain", "zubov", "nn"}
+    model : V_NN (``zx.load_model(folder)``) or a model folder, for ``method="nn"``.
+    tol : float
+        Width of the final bracket (s).
+    t_range : (lo, hi)
+        Clearing times searched, ``0 < lo < hi``.
+    level : float
+        ``nn``: the verdict level of ``model.predict_doa``.
+    n_grid : int
+        ``zubov``, ``nn``: clearing times per level (one batched Algorithm 1 or V_NN call).
+    M, alpha, delta_I, solver_kwargs
+        ``zubov``: Algorithm 1's parameters and extra :func:`~zubov_exp.zubov_values`
+        keyword arguments.
+    settle, t_max
+        ``time_domain``: the verdict's return ball and the longest post-fault run (s).
+    """
+    if not isinstance(method, str) or method not in METHODS:
+        raise ValueError(f"method must be one of {list(METHODS)}, got {method!r}")
+    lo, hi, tol = _check_range(t_range, tol)
+    if isinstance(n_grid, bool) or not isinstance(n_grid, numbers.Integral) or n_grid < 2:
+        raise ValueError(f"n_grid must be an integer >= 2, got {n_grid!r}")
+    n_grid = int(n_grid)
+    case = fault_case(system, fault_bus, tripped_line)
+    start = time.perf_counter()
+    if method == "time_domain":
+        found = _time_domain(case, lo, hi, tol, settle=settle, t_max=t_max)
+    elif method == "zubov":
+        found = _zubov(case, lo, hi, tol, n_grid, dict(M=M, alpha=alpha, delta_I=delta_I,
+                                                       **(solver_kwargs or {})))
+    else:
+        found = _nn(case, _check_model(model, case), lo, hi, tol, level, n_grid)
+    bracket, status, n_runs, n_calls, details = found
+    cct = 0.5 * (bracket[0] + bracket[1]) if status == OK else float("nan")
+    return CCTResult(float(cct), (float(bracket[0]), float(bracket[1])), status, method,
+                     case.bus, case.tripped_line, tol, int(n_runs), int(n_calls),
+                     time.perf_counter() - start, details)
+
+
+def _time_domain(case: FaultCase, lo, hi, tol, *, settle, t_max):
+    from zubov_exp.systems.ne39_fault import simulate_fault
+
+    post = case.post("no_slip")
+    runs = []
+
+    def verdict(tc):
+        x = FaultCase.cleared(post, simulate_fault(case.system, case.bus, tc), tc)
+        v = no_slip_verdict(post, x, settle=settle, t_max=t_max)
+        runs.append({"t_clear": tc, "verdict": v.verdict, "reason": v.reason, "t": v.t})
+        return v.verdict
+
+    def done(bracket, status, **extra):
+        return bracket, status, len(runs), len(runs), {"runs": runs, **extra}
+
+    for tc, bad in ((lo, UNSTABLE), (hi, STABLE)):
+        v = verdict(tc)
+        if v == UNDECIDED:
+            return done((lo, hi), UNDECIDED_RUN, undecided_t=tc)
+        if v == bad:
+            return done((lo, hi), UNSTABLE_AT_START if bad == UNSTABLE else STABLE_AT_END)
+    a, b = lo, hi
+    while b - a > tol:
+        mid = 0.5 * (a + b)
+        v = verdict(mid)
+        if v == UNDECIDED:
+            return done((a, b), UNDECIDED_RUN, undecided_t=mid)
+        a, b = (mid, b) if v == STABLE else (a, mid)
+    return done((a, b), OK)
+
+
+def _grid_search(judge, lo, hi, tol, n_grid):
+    """Bracket the switch on grids: ``n_grid`` points on ``[lo, hi]``, then ``n_grid``
+    inside the bracket found, until it is no wider than ``tol``. ``judge(t)`` returns the
+    stable mask of the clearing times ``t`` (one call per level) and a dict to record.
+    Returns ``(bracket, status, n_points, levels)``; a level records the stable points
+    beyond its first unstable one as ``contradictions``."""
+    levels, n_points = [], 0
+    t = np.linspace(lo, hi, n_grid)
+    a, b = lo, hi
+    while True:
+        stable, info = judge(t)
+        n_points += len(t)
+        levels.append({"t_clear": t.tolist(), **info})
+        if len(levels) > 1:  # the known ends of the bracket join the grid
+            t, stable = np.concatenate([[a], t, [b]]), np.concatenate([[True], stable, [False]])
+        bad = np.nonzero(~stable)[0]
+        if bad.size == 0:
+            return (a, b), STABLE_AT_END, n_points, levels
+        j = int(bad[0])
+        contra = t[j:][stable[j:]]
+        if contra.size:
+            levels[-1]["contradictions"] = contra.tolist()
+        if j == 0:
+            return (a, b), UNSTABLE_AT_START, n_points, levels
+        a, b = float(t[j - 1]), float(t[j])
+        if b - a <= tol:
+            return (a, b), OK, n_points, levels
+        t = np.linspace(a, b, n_grid + 2)[1:-1]
+
+
+def _zubov(case: FaultCase, lo, hi, tol, n_grid, zkw):
+    from zubov_exp.solvers import Status, zubov_values
+
+    t0 = time.perf_counter()
+    post = case.post("no_slip")
+    traj = case.fault_on(hi)
+    t_fault = time.perf_counter() - t0
+
+    def judge(t):
+        res = zubov_values(post, FaultCase.cleared(post, traj(t), t), **zkw)
+        status = np.asarray(res.status)
+        return status == Status.CONVERGED, {
+            "V": np.asarray(res.V).tolist(), "status": [Status(int(v)).name for v in status]}
+
+    bracket, status, n, levels = _grid_search(judge, lo, hi, tol, n_grid)
+    return bracket, status, n, len(levels), {"levels": levels, "seconds_fault_on": t_fault}
+
+
+def _check_model(model, case: FaultCase):
+    if model is None:
+        raise ValueError("method='nn' needs model= (zx.load_model(folder) or a model folder)")
+    if isinstance(model, (str, Path)):
+        from zubov_exp.models import load_model
+
+        model = load_model(model)
+    if case.tripped_line is not None:
+        raise ValueError(f"method='nn' judges the post-fault system the model was trained on; "
+                         f"tripping {case.tripped_line} changes it (use 'zubov' or 'time_domain')")
+    name, dim = getattr(model, "system", None), getattr(model, "dim", None)
+    if name != case.system.name or dim != case.system.dim:
+        raise ValueError(f"method='nn': the model was trained on system {name!r} (dim {dim}), "
+                         f"not on {case.system.name!r} (dim {case.system.dim})")
+    return model
+
+
+def _nn(case: FaultCase, model, lo, hi, tol, level, n_grid):
+    t0 = time.perf_counter()
+    traj = case.fault_on(hi)
+    t_fault = time.perf_counter() - t0
+    net = getattr(model, "regressor", model)  # a classifier + regressor pair: the regressor's
+    low, high = getattr(net, "region_low", None), getattr(net, "region_high", None)
+
+    def judge(t):
+        x = traj(t)
+        info = {"V_NN": np.asarray(model(x), dtype=float).tolist()}
+        if low is not None and high is not None:
+            info["outside_model_region"] = int((~np.all((x >= low) & (x <= high), -1)).sum())
+        return np.asarray(model.predict_doa(x, level), dtype=bool), info
+
+    bracket, status, n, levels = _grid_search(judge, lo, hi, tol, n_grid)
+    return bracket, status, n, len(levels), {"levels": levels, "seconds_fault_on": t_fault,
+                                              "level": level}

@@ -1,0 +1,215 @@
+"""Post-fault NE39 systems (COI-relative, rotating frame) and critical clearing times."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import zubov_exp as zx
+from zubov_exp.solvers import Status
+from zubov_exp.systems.ne39 import OMEGA0, swing_params, swing_rhs
+from zubov_exp.systems.ne39_fault import find_branch, simulate_fault, switched_admittance
+from zubov_exp.transient import PostFaultNE39, no_slip_verdict, post_fault_system
+
+TRIPS = [(16, 17), (21, 22)]
+SIX_TRIPS = [(16, (16, 17)), (4, (4, 14)), (21, (21, 22)), (26, (26, 29)), (15, (15, 16)),
+             (2, (2, 3))]
+
+
+@pytest.fixture(scope="module")
+def ne39():
+    return zx.load_system("ne39")
+
+
+@pytest.fixture(scope="module", params=TRIPS, ids=lambda l: f"trip{l[0]}-{l[1]}")
+def post(ne39, request):
+    return post_fault_system(ne39, request.param, stability="no_slip")
+
+
+def absolute_params(ne39, line):
+    """The tripped network in the non-rotating frame, built from the pieces: fixed Pm."""
+    Y = switched_admittance(None, find_branch(ne39, line))
+    return swing_params(ne39.E, ne39.Pm, ne39.H, ne39.D, Y.real, Y.imag)
+
+
+def integrate(p, x0, t0, t1):
+    sol = solve_ivp(lambda _t, y: swing_rhs(y, p), (t0, t1), x0, method="DOP853",
+                    rtol=1e-11, atol=1e-11)
+    assert sol.success
+    return sol.y[:, -1]
+
+
+def test_post_fault_equilibrium_is_a_fixed_point_in_the_rotating_frame(post):
+    assert isinstance(post, PostFaultNE39) and post.stability == "no_slip"
+    F = post.f(post.equilibrium[None])[0]
+    assert np.abs(F).max() < 1e-10
+    assert abs(post.freq_offset) > 1e-3  # the trip leaves a steady frequency offset
+
+
+def test_absolute_system_drifts_at_the_offset(ne39, post):
+    """In the non-rotating frame (fixed Pm, the tripped network) the point is no fixed
+    point: its trajectory is the equilibrium rotating at freq_offset."""
+    p = absolute_params(ne39, post.tripped_line)
+    x_abs = post.to_absolute(post.equilibrium, 0.0)
+    F = swing_rhs(x_abs, p)
+    np.testing.assert_allclose(F[1::2], post.freq_offset, rtol=1e-12)  # delta' = Delta
+    assert np.abs(F[0::2]).max() < 1e-9
+    np.testing.assert_allclose(integrate(p, x_abs, 0.0, 5.0), post.to_absolute(post.equilibrium, 5.0),
+                               atol=1e-8)
+
+
+def test_coi_of_the_post_fault_equilibrium_is_the_pre_fault_one(ne39, post):
+    w = ne39.H / ne39.H.sum()
+    assert abs(w @ post.delta0 - w @ ne39.delta0) < 1e-12
+    assert np.abs(post.delta0 - ne39.delta0).max() > 1e-3  # but the angles moved
+
+
+def test_jacobian_stable_apart_from_the_shift(post):
+    ev, vec = np.linalg.eig(post.jacobian(post.equilibrium))
+    order = np.argsort(-ev.real)
+    assert abs(ev[order[0]]) < 1e-8
+    v = np.real(vec[:, order[0]])
+    v /= v[1]
+    np.testing.assert_allclose(v[1::2], 1.0, atol=1e-8)  # the common angle shift
+    np.testing.assert_allclose(v[0::2], 0.0, atol=1e-8)
+    assert ev[order[1:]].real.max() < -0.1
+
+
+def test_mapping_commutes_with_the_flow(ne39, post):
+    """x_f(t_c) mapped into the rotating frame and flown there = flown in the absolute
+    frame and mapped afterwards."""
+    tc, T = 0.1, 3.0
+    x_abs = simulate_fault(ne39, post.tripped_line[0], tc)
+    end_abs = integrate(absolute_params(ne39, post.tripped_line), x_abs, tc, tc + T)
+    end_rel = integrate(post.params_for(x_abs), post.from_absolute(x_abs, tc), 0.0, T)
+    np.testing.assert_allclose(post.from_absolute(end_abs, tc + T), end_rel, atol=1e-7)
+    np.testing.assert_allclose(post.to_absolute(post.from_absolute(x_abs, tc), tc), x_abs,
+                               atol=1e-13)
+    batch = np.stack([x_abs, x_abs])
+    np.testing.assert_allclose(post.from_absolute(batch, np.array([tc, tc])),
+                               np.stack([post.from_absolute(x_abs, tc)] * 2))
+
+
+def test_algorithm1_converges_near_the_relative_equilibrium(post):
+    rng = np.random.default_rng(1)
+    x = post.equilibrium + rng.uniform(-0.05, 0.05, (6, post.dim))
+    x[3:, 1::2] += 1.0  # a common shift changes nothing
+    res = zx.zubov_values(post, x, M=250.0, alpha=0.08)
+    assert np.all(res.status == Status.CONVERGED), res.summary()
+    assert np.all(res.V < 0.5)
+    # a 2 pi copy of the equilibrium (machines 1-9 one pole ahead of machine 10) is not it
+    copy = post.equilibrium.copy()
+    copy[1:18:2] += 2 * np.pi
+    res = zx.zubov_values(post, copy[None], M=250.0, alpha=0.08)
+    assert res.status[0] != Status.CONVERGED and res.V[0] == 1.0
+
+
+def test_no_trip_post_fault_is_the_system(ne39):
+    assert post_fault_system(ne39) is ne39
+    ns = post_fault_system(ne39, stability="no_slip")
+    assert ns.stability == "no_slip" and np.array_equal(ns.equilibrium, ne39.equilibrium)
+
+
+def test_verdicts_against_raw_runs(ne39):
+    """The time-domain CCT's bracket, checked without the verdict code: from the stable end
+    the angle differences return to the equilibrium's; from the unstable end some pair
+    drifts by more than pi."""
+    res = zx.critical_clearing_time(ne39, 16, tol=4e-3, t_range=(0.05, 1.0))
+    assert res.status == "ok" and res.bracket[1] - res.bracket[0] <= 4e-3
+    p = ne39.params_for(ne39.equilibrium)
+
+    def diff_path(tc):
+        sol = solve_ivp(lambda _t, y: swing_rhs(y, p), (0, 40), simulate_fault(ne39, 16, tc),
+                        method="DOP853", rtol=1e-10, atol=1e-10, t_eval=np.linspace(0, 40, 2001))
+        d = sol.y[1::2].T - ne39.delta0
+        return d - d[:, :1]
+
+    stable, unstable = diff_path(res.bracket[0]), diff_path(res.bracket[1])
+    assert np.abs(stable[-1]).max() < 1e-4 and np.abs(stable).max() < np.pi
+    assert np.abs(unstable).max() > np.pi
+
+
+def test_group_slip_the_coi_test_misses_is_unstable(ne39):
+    """Bus 16 cleared at 0.3 s: machines 1-9 slip a pole together against machine 10
+    (H = 500 s); no COI-relative angle drifts 2 pi, the trajectory settles on a 2 pi copy."""
+    x = simulate_fault(ne39, 16, 0.3)
+    v = no_slip_verdict(ne39, x)
+    assert (v.verdict, v.reason) == ("unstable", "resynchronised")
+    p = ne39.params_for(x)
+    end = integrate(p, x, 0.0, 60.0)
+    d = end[1::2] - ne39.delta0
+    np.testing.assert_allclose(d[:9] - d[9], 2 * np.pi, atol=1e-3)
+
+
+def test_zubov_matches_time_domain_with_a_trip(ne39):
+    kw = dict(tol=2e-3, t_range=(0.05, 1.0))
+    td = zx.critical_clearing_time(ne39, 16, (16, 17), **kw)
+    zb = zx.critical_clearing_time(ne39, 16, (16, 17), method="zubov", **kw)
+    assert td.status == zb.status == "ok"
+    assert abs(zb.cct - td.cct) <= 3e-3, (td.bracket, zb.bracket)
+    assert zb.n_calls == len(zb.details["levels"]) >= 2 and zb.n_runs == 16 * zb.n_calls
+    assert td.n_runs == len(td.details["runs"])
+    json.dumps(td.to_dict()), json.dumps(zb.to_dict())
+
+
+def test_nn_bracket_is_the_models_verdict(ne39):
+    model = zx.load_model("models/ne39")
+    res = zx.critical_clearing_time(ne39, 31, method="nn", model=model, tol=1e-3,
+                                    t_range=(0.05, 1.0))
+    assert res.status == "ok" and res.bracket[1] - res.bracket[0] <= 1e-3
+    a, b = (simulate_fault(ne39, 31, t) for t in res.bracket)
+    assert model.predict_doa(a[None])[0] and not model.predict_doa(b[None])[0]
+    json.dumps(res.to_dict())
+
+
+def test_status_outside_the_range(ne39):
+    res = zx.critical_clearing_time(ne39, 16, t_range=(0.6, 1.0), tol=0.01)
+    assert res.status == "unstable_at_start" and np.isnan(res.cct)
+    res = zx.critical_clearing_time(ne39, 16, t_range=(0.01, 0.05), tol=0.01)
+    assert res.status == "stable_at_end" and np.isnan(res.cct)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"fault_bus": 40}, "bus must be one of"),
+    ({"fault_bus": "16"}, "bus must be one of"),
+    ({"tripped_line": (1, 3)}, "no branch joins buses 1 and 3"),
+    ({"tripped_line": (4, 14)}, "does not touch the faulted bus 16"),
+    ({"fault_bus": 30, "tripped_line": (2, 30)}, "islands the network"),
+    ({"t_range": (0.5, 0.2)}, "t_range is empty"),
+    ({"t_range": (0.3, 0.3)}, "t_range is empty"),
+    ({"t_range": (0.0, 0.5)}, "0 < lo < hi"),
+    ({"t_range": (-0.1, 0.5)}, "0 < lo < hi"),
+    ({"t_range": (0.1, float("inf"))}, "0 < lo < hi"),
+    ({"t_range": 0.5}, "two clearing times"),
+    ({"tol": 0.0}, "tol must be"),
+    ({"tol": 5.0}, "tol must be"),
+    ({"method": "energy"}, "method must be one of"),
+    ({"n_grid": 1}, "n_grid must be"),
+    ({"method": "nn"}, "needs model="),
+    ({"method": "nn", "model": "models/vdp"}, "trained on system 'vdp'"),
+    ({"method": "nn", "model": "models/ne39", "tripped_line": (16, 17)}, "tripping"),
+])
+def test_bad_input(ne39, kwargs, match):
+    args = {"fault_bus": 16, **kwargs}
+    with pytest.raises(ValueError, match=match) as err:
+        zx.critical_clearing_time(ne39, **args)
+    assert "\n" not in str(err.value)
+
+
+def test_not_ne39():
+    with pytest.raises(ValueError, match="needs an NE39 system, got ReversedVanDerPol"):
+        zx.critical_clearing_time(zx.load_system("vdp"), 16)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("bus, line", [(b, None) for b in range(30, 40)] + SIX_TRIPS)
+def test_zubov_within_3ms_of_time_domain(ne39, bus, line):
+    kw = dict(tol=1e-3, t_range=(0.01, 2.0))
+    td = zx.critical_clearing_time(ne39, bus, line, **kw)
+    zb = zx.critical_clearing_time(ne39, bus, line, method="zubov", **kw)
+    assert td.status == zb.status
+    if td.status == "ok":
+        assert abs(zb.cct - td.cct) <= 3e-3, (td.bracket, zb.bracket)
