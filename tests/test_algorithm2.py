@@ -7,6 +7,10 @@ from zubov_exp import load_system, zubov_values
 from zubov_exp.data import build_dataset
 from zubov_exp.data.generate import KIND_STABLE_TRAJ, KIND_UNSTABLE_TRAJ
 
+#: a trained V_NN must at least halve the error of the best constant (the training mean), i.e.
+#: explain three quarters of the label variance
+BASELINE_FACTOR = 0.5
+
 
 @pytest.fixture(scope="module")
 def vdp_data(tmp_path_factory):
@@ -77,14 +81,21 @@ def test_pipeline_trains_logs_to_mlflow_and_exports(app_cfg, tmp_path):
     from zubov_exp.app import run
     from zubov_exp.models import load_model
 
-    cfg = app_cfg("data.n_traj=200", "trainer=tiny",
+    cfg = app_cfg("data.n_traj=200", "trainer=tiny", "trainer.max_epochs=60",
                   f"evaluate.export={tmp_path}/exported", "levelcurves.n=21",
                   experiment="vdp_nn")
     out = run(cfg, ["+experiment=vdp_nn"])
     assert out["generate"]["train_size"] > 200
     assert out["train"]["best_val_loss"] < out["train"]["initial_val_loss"]
     ev = out["evaluate"]
-    assert 0 < ev["val_rmse"] < 1 and ev["val_n"] == out["generate"]["val_size"]
+    assert ev["val_n"] == out["generate"]["val_size"]
+    # an independent baseline: the constant that fits the training labels best (their mean)
+    (train_file,) = (tmp_path / "outputs/datasets").glob("vdp-train-*.npz")
+    (val_file,) = (tmp_path / "outputs/datasets").glob("vdp-val-*.npz")
+    V_val = np.load(val_file)["V"]
+    baseline = float(np.sqrt(np.mean((V_val - np.load(train_file)["V"].mean()) ** 2)))
+    print(f"val RMSE {ev['val_rmse']:.4f}, training-mean baseline {baseline:.4f}")
+    assert ev["val_rmse"] < BASELINE_FACTOR * baseline
     model = load_model(tmp_path / "exported")
     assert model(np.zeros((3, 2))).shape == (3,)
     for stem in ("vdp_V_histogram", "vdp_learning_curves", "vdp_network", "vdp_error_hist_box",
@@ -176,7 +187,7 @@ def test_classifier_can_have_its_own_architecture(app_cfg, tmp_path):
     from zubov_exp.models import load_model
 
     cfg = app_cfg("data.n_traj=150", "trainer=tiny", "model.kind=classifier_regressor",
-                  "data.calib=true", "network=wide", "model.classifier_network=paper",
+                  "data.calib=true", "network=wide", "+network@model.classifier=paper",
                   f"evaluate.export={tmp_path}/m", "levelcurves.n=11", "tracking.enabled=false",
                   experiment="vdp_nn")
     run(cfg)
@@ -186,8 +197,46 @@ def test_classifier_can_have_its_own_architecture(app_cfg, tmp_path):
     assert (model.regressor.network.depth, model.regressor.network.width) == (6, 128)
 
 
-def test_unknown_classifier_network_is_rejected(app_cfg):
-    from zubov_exp.config import ConfigError, validate
+def test_command_line_reaches_the_classifier(app_cfg, monkeypatch):
+    """``+experiment=ne39 model.classifier.width=20``: the network the classifier is trained
+    with (what ``run_train`` hands to ``train_model``) is the composed one, and the angle
+    inputs of both networks take NE39's angle indices (a system fact)."""
+    import zubov_exp.app.learning as learning
+    import zubov_exp.models.train as train
+    from zubov_exp.app.context import Context
+    from zubov_exp.config import validate
+    from zubov_exp.systems.registry import build_system
 
-    with pytest.raises(ConfigError, match=r"classifier_network must name a file.*'papr'"):
-        validate(app_cfg("model.classifier_network=papr", experiment="vdp_nn"))
+    cfg = app_cfg("model.classifier.width=20", "model.classifier.depth=3", experiment="ne39")
+    ctx = Context(validate(cfg), build_system(cfg.system))
+    fake = {"x": np.zeros((4, 20)), "V": np.array([0.2, 0.5, 1.0, 1.0]), "kind": np.zeros(4, np.int8)}
+    monkeypatch.setattr(learning, "load_split", lambda _ctx, _split: dict(fake))
+    nets = []
+
+    class Stop(Exception):
+        pass
+
+    def no_training(train_data, val_data, *, network, **kw):
+        nets.append(network)
+        if len(nets) == 2:
+            raise Stop  # the classifier's call: enough seen
+        return type("M", (), {"net": None})(), {}
+
+    monkeypatch.setattr(train, "train_model", no_training)
+    with pytest.raises(Stop):
+        learning.run_train(ctx)
+    regressor, classifier = nets
+    angles = list(range(1, 20, 2))
+    assert (regressor.name, regressor.depth, regressor.width) == ("trig_4x80", 4, 80)
+    assert (classifier.name, classifier.depth, classifier.width) == ("trig", 3, 20)
+    assert classifier.output == "sigmoid" and regressor.output == "linear"
+    assert classifier.angle_indices == angles and regressor.angle_indices == angles
+
+
+def test_unknown_classifier_network_is_rejected(app_cfg):
+    from hydra.errors import ConfigCompositionException
+
+    with pytest.raises(ConfigCompositionException, match=r"Could not find 'network/papr'"):
+        app_cfg("network@model.classifier=papr", experiment="ne39")
+    with pytest.raises(ConfigCompositionException, match=r"Could not find 'network/papr'"):
+        app_cfg("+network@model.classifier=papr", experiment="vdp_nn")

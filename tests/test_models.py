@@ -316,7 +316,6 @@ def test_plots_write_png(trained, tmp_path):
     ({"activation": "sigmoidx"}, r"network.activation must be one of .*'sigmoidx'"),
     ({"output": "softmax"}, r"network.output .*'softmax'"),
     ({"dtype": "float16"}, r"network.dtype .*'float16'"),
-    ({"input": "angle_diff"}, r"needs network.angle_indices"),
     ({"angle_indices": [1, 1]}, r"at least 2 distinct .*\[1, 1\]"),
 ])
 def test_bad_network_config_raises(kwargs, pattern):
@@ -372,6 +371,20 @@ def test_angle_trig_features_are_periodic_and_shift_invariant():
     assert (net(moved) - base).abs().max() > 1e-6
 
 
-def test_angle_trig_needs_angle_indices():
-    with pytest.raises(ConfigError, match="angle_trig"):
-        NetworkConfig(input="angle_trig")
+@pytest.mark.parametrize("inp", ["angle_diff", "angle_trig"])
+def test_angle_inputs_need_angle_indices(inp):
+    cfg = NetworkConfig(depth=1, width=4, input=inp)  # None: to be taken from the system
+    with pytest.raises(ConfigError, match=rf"network.input='{inp}' needs network.angle_indices"):
+        ZubovNet(3, cfg, -np.ones(3), np.ones(3))
+
+
+def test_angle_indices_come_from_the_system():
+    from zubov_exp import load_system
+
+    ne39, vdp = load_system("ne39"), load_system("vdp")
+    cfg = NetworkConfig(depth=1, width=4, input="angle_trig")
+    assert cfg.for_system(ne39).angle_indices == [i for i, n in enumerate(ne39.state_names)
+                                                  if n.startswith("delta_")]
+    assert NetworkConfig(depth=1, width=4).for_system(vdp).angle_indices is None  # not needed
+    with pytest.raises(ConfigError, match=r"system 'vdp' has no angle_indices"):
+        cfg.for_system(vdp)

@@ -4,6 +4,7 @@
 # the training set uses what the measurements call for (see experiments/ne39/ALGORITHM2.md).
 defaults:
   - ne39_ivalues
+  - /network@model.classifier: trig  # classifier: 16 x 40 beat 4 x 80 (ALGORITHM2.md, section 3)
   - override /network: trig_4x80     # regressor: 4 x 80 beat 16 x 40 on the stable part
   - override /trainer: large
 
@@ -19,7 +20,6 @@ data:
   calib: true
 model:
   kind: classifier_regressor
-  classifier_network: trig   # classifier: 16 x 40 beat 4 x 80 (ALGORITHM2.md, section 3)
   threshold: 0.5             # best RMSE; the calibrated safe threshold (0.5 % false stable on
                              # the calibration set) costs far more, see experiments/ne39/ALGORITHM2.md
   false_stable_target: 0.005

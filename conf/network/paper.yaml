@@ -6,6 +6,6 @@ width: 40
 activation: tanh
 residual: false
 output: linear     # linear | sigmoid | clamp
-input: state       # state | angle_diff (needs angle_indices)
+input: state       # state | angle_diff | angle_trig (these two take the system's angle_indices)
 angle_indices: null
 dtype: float64     # float64 | float32

@@ -7,5 +7,5 @@ activation: tanh
 residual: false
 output: linear
 input: angle_trig
-angle_indices: [1, 3, 5, 7, 9, 11, 13, 15, 17, 19]
+angle_indices: null   # the system's angle_indices (NE39: delta_1..delta_10 = 1, 3, ..., 19)
 dtype: float64

@@ -17,7 +17,7 @@ from zubov_exp.checks import require_positive
 from zubov_exp.errors import ConfigError
 from zubov_exp.models.config import NetworkConfig, TrainerConfig
 from zubov_exp.models.io import DEFAULT_LEVEL
-from zubov_exp.paths import CONF_DIR, REPO_ROOT
+from zubov_exp.paths import REPO_ROOT
 
 
 def _positive(owner: str, **values: Any) -> None:
@@ -196,19 +196,15 @@ class ModelConfig:
     kind: str = "regressor"
     false_stable_target: float = 0.005
     threshold: Optional[float] = None
-    #: the classifier's architecture, a file of conf/network/ (its output is always a
-    #: sigmoid); null = the same as ``network``
-    classifier_network: Optional[str] = None
+    #: the classifier's architecture, composed from the ``network`` group (a defaults entry
+    #: ``/network@model.classifier: trig``; on the command line ``network@model.classifier=paper``
+    #: or ``model.classifier.width=20``); its output is always a sigmoid. null = ``network``
+    classifier: Optional[NetworkConfig] = None
 
     def __post_init__(self) -> None:
         if self.kind not in ("regressor", "classifier_regressor"):
             raise ConfigError(
                 f"model.kind must be 'regressor' or 'classifier_regressor', got {self.kind!r}")
-        if self.classifier_network is not None:
-            choices = sorted(p.stem for p in (CONF_DIR / "network").glob("*.yaml"))
-            if self.classifier_network not in choices:
-                raise ConfigError(f"model.classifier_network must name a file of conf/network/ "
-                                  f"({choices}), got {self.classifier_network!r}")
         if self.threshold is not None and not 0 < self.threshold < 1:
             raise ConfigError(f"model.threshold must lie in (0, 1), got {self.threshold}")
         if not 0 <= self.false_stable_target < 1:

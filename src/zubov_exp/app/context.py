@@ -17,6 +17,12 @@ class Context:
     system: System
     tracker: Tracker = field(default_factory=Tracker)
 
+    def __post_init__(self) -> None:
+        # the angle inputs of the networks read the system's angle indices (a system fact)
+        self.cfg.network = self.cfg.network.for_system(self.system)
+        if self.cfg.model.classifier is not None:
+            self.cfg.model.classifier = self.cfg.model.classifier.for_system(self.system)
+
     @property
     def figures(self) -> Path:
         return Path(self.cfg.paths.figures)

@@ -19,9 +19,11 @@ import numpy as np
 from zubov_exp.app.algorithm1 import algorithm1
 from zubov_exp.app.context import Context
 from zubov_exp.app.registry import stage
+from zubov_exp.config import AppConfig
 from zubov_exp.data.generate import KIND_SAMPLE, KIND_STABLE_TRAJ, KIND_UNSTABLE_TRAJ, build_dataset
 from zubov_exp.data.boundary import KIND_BOUNDARY
 from zubov_exp.data.shards import config_key
+from zubov_exp.models.config import NetworkConfig
 
 
 log = logging.getLogger(__name__)
@@ -207,7 +209,7 @@ def run_train(ctx: Context) -> dict:
         reg, history = train_model(_subset(train, stable_tr), _subset(val, stable_va),
                                    network=cfg.network, out_dir=out / "regressor", f_and_W=f_and_W,
                                    **common)
-        clf_net = dataclasses.replace(_classifier_network(cfg), output="sigmoid")
+        clf_net = classifier_network(cfg)
         label = lambda d: {**d, "V": (d["V"] >= 1).astype(np.float64)}  # noqa: E731
         clf, clf_history = train_model(label(_subset(train)), label(_subset(val)),
                                        network=clf_net, out_dir=out / "classifier", **common)
@@ -257,17 +259,11 @@ def run_train(ctx: Context) -> dict:
     return metrics
 
 
-def _classifier_network(cfg):
-    """``model.classifier_network`` (a conf/network/ file) or, if unset, ``network``."""
-    if cfg.model.classifier_network is None:
-        return cfg.network
-    from omegaconf import OmegaConf
-
-    from zubov_exp.models.config import NetworkConfig
-    from zubov_exp.paths import CONF_DIR
-
-    node = OmegaConf.load(CONF_DIR / "network" / f"{cfg.model.classifier_network}.yaml")
-    return NetworkConfig(**OmegaConf.to_container(node))
+def classifier_network(cfg: AppConfig) -> NetworkConfig:
+    """The classifier's network: ``model.classifier`` (composed from the ``network`` group) or,
+    if unset, ``network``; its output is always a sigmoid."""
+    net = cfg.network if cfg.model.classifier is None else cfg.model.classifier
+    return dataclasses.replace(net, output="sigmoid")
 
 
 def _config_yaml(ctx: Context) -> str:

@@ -10,7 +10,7 @@ value and what was expected.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Any, Optional
 
 from zubov_exp.errors import ConfigError
@@ -18,6 +18,8 @@ from zubov_exp.errors import ConfigError
 ACTIVATIONS = ("tanh", "relu", "silu", "gelu", "softplus")
 OUTPUTS = ("linear", "sigmoid", "clamp")
 INPUTS = ("state", "angle_diff", "angle_trig")
+#: inputs built from the angles (they need ``angle_indices``)
+ANGLE_INPUTS = ("angle_diff", "angle_trig")
 DTYPES = ("float64", "float32")
 OPTIMIZERS = ("adam", "adamw")
 SCHEDULES = ("cosine", "none")
@@ -71,8 +73,10 @@ class NetworkConfig:
         the swing equations are, so trajectories that slip a pole and settle on a shifted
         equilibrium map back into the region.
     angle_indices : list[int] or None
-        State indices of the angles (required by ``angle_diff``, e.g. ``[1, 3, ..., 19]``
-        for ``x = [omega_1, delta_1, ..., omega_10, delta_10]``).
+        State indices of the angles (needed by ``angle_diff`` and ``angle_trig``, e.g.
+        ``[1, 3, ..., 19]`` for ``x = [omega_1, delta_1, ..., omega_10, delta_10]``).
+        ``None`` (the conf/network files): the system's ``angle_indices``, see
+        :meth:`for_system`.
     dtype : str
         ``float64`` or ``float32`` for the weights; the input normalisation is float64.
     """
@@ -107,11 +111,21 @@ class NetworkConfig:
                     f"got {idx!r}"
                 )
             self.angle_indices = [int(i) for i in idx]
-        if self.input in ("angle_diff", "angle_trig") and self.angle_indices is None:
+
+    def needs_angles(self) -> bool:
+        return self.input in ANGLE_INPUTS
+
+    def for_system(self, system: Any) -> "NetworkConfig":
+        """This config with ``angle_indices`` taken from ``system.angle_indices`` (a fact of
+        the system) where the input needs them and none are set here."""
+        if not self.needs_angles() or self.angle_indices is not None:
+            return self
+        idx = getattr(system, "angle_indices", None)
+        if idx is None:
             raise ConfigError(
-                f"network.input={self.input!r} needs network.angle_indices (the state indices of "
-                "the angles), got None"
-            )
+                f"network.input={self.input!r} needs angle indices, but system "
+                f"{getattr(system, 'name', system)!r} has no angle_indices; set network.angle_indices")
+        return replace(self, angle_indices=[int(i) for i in idx])
 
     def to_dict(self) -> dict:
         """Plain-type copy (for ``model.json`` and MLflow params)."""

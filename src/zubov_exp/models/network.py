@@ -21,6 +21,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from zubov_exp.errors import ConfigError
 from zubov_exp.models.config import NetworkConfig
 
 _ACTIVATIONS = {
@@ -103,7 +104,11 @@ class ZubovNet(nn.Module):
                 f"ZubovNet: region needs finite low < high, got low={low}, high={high}")
         self.dim = int(dim)
         self.cfg = cfg
-        angles = cfg.angle_indices if cfg.input in ("angle_diff", "angle_trig") else None
+        angles = cfg.angle_indices if cfg.needs_angles() else None
+        if cfg.needs_angles() and angles is None:
+            raise ConfigError(
+                f"network.input={cfg.input!r} needs network.angle_indices (the state indices of "
+                "the angles; the app takes them from the system), got None")
         keep, is_angle, flo, fhi = feature_box(low, high, angles)
         self.trig = cfg.input == "angle_trig"
         # angle_trig: each angle difference d becomes (sin d, cos d), so V_NN is 2 pi periodic
