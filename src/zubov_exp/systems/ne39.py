@@ -325,6 +325,9 @@ class NE39(System):
     name = "ne39"
     source = ("Athay, Podmore & Virmani (1979) New England 39-bus case: network and dispatch "
               "from pypower case39, H and x'_d from andes ieee39_full.xlsx (1000 MVA base)")
+    #: state indices of the rotor angles delta_1..delta_10 (x = [omega_1, delta_1, ...]); the
+    #: angle-difference network inputs read them (NetworkConfig.for_system)
+    angle_indices = tuple(range(1, 2 * N_MACHINES, 2))
 
     def __init__(self, D: float | list[float] = 100.0, equilibrium: str = "powerflow"):
         if not isinstance(equilibrium, str) or equilibrium not in EQUILIBRIUM_CHOICES:
