@@ -10,3 +10,8 @@ D: 100.0
 # "powerflow": delta0 = internal angles of the solved flow (a true equilibrium of the data);
 # "paper": delta0 = the paper's quoted angles, Pm re-set so that they are an equilibrium.
 equilibrium: powerflow
+# What counts as stable: "resync" (the paper's: W = f'f/1000, a trajectory that slips a pole
+# and resynchronises 2 pi away converges) or "no_slip" (stopped as unstable, V = 1, at the
+# first pole slip: a COI-relative angle more than 2 pi from its equilibrium value;
+# W = |J (x - x_e)|^2 / 1000). See the NE39 class docstring.
+stability: resync

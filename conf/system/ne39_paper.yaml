@@ -5,3 +5,8 @@
 _target_: zubov_exp.systems.ne39.NE39
 D: 100.0     # damping, pu (the paper gives none; same choice as ne39.yaml)
 equilibrium: paper
+# What counts as stable: "resync" (the paper's: W = f'f/1000, a trajectory that slips a pole
+# and resynchronises 2 pi away converges) or "no_slip" (stopped as unstable, V = 1, at the
+# first pole slip: a COI-relative angle more than 2 pi from its equilibrium value;
+# W = |J (x - x_e)|^2 / 1000). See the NE39 class docstring.
+stability: resync

@@ -7,7 +7,9 @@ time and adaptive step. Its trajectory is cut into chunks of length ``dT``; at e
 does not depend on the solver's step size). After every accepted step it stops as
 *unstable* if ``z > M``, as *diverged* if ``|x - x_e|_inf > x_max`` or the state is not
 finite, and at a chunk end past ``t_max`` as *capped* (V = 1: a cap never calls a sample
-stable). Samples that stop leave the active batch, so the cost follows the slowest samples
+stable). A system that declares an unstable event (:meth:`System.unstable_event`, e.g. NE39's
+pole slip in the ``no_slip`` notion) also stops a sample as *pole slip* (V = 1) after the
+first step at which it fires; systems without one skip that check. Samples that stop leave the active batch, so the cost follows the slowest samples
 only in their number, not in the whole batch.
 """
 
@@ -53,6 +55,7 @@ def integrate_batched(
 
     rk = BatchedRK(get_tableau(method), rhs, rtol=rtol, atol=atol)
     xe = torch.as_tensor(system.equilibrium, dtype=dt, device=dev)
+    unstable_event = system.unstable_event()  # None: no such rule, no check
 
     y = torch.zeros((N, d + 1), dtype=dt, device=dev)
     y[:, :d] = torch.as_tensor(x0, dtype=dt, device=dev)
@@ -118,6 +121,9 @@ def integrate_batched(
         chunk_end = torch.where(at_chunk, chunk_end + dT, chunk_end)
         capped = at_chunk & (t >= params.t_max)
         done = diverged | exceeded | converged | capped | failed
+        if unstable_event is not None:
+            slipped = unstable_event(y[:, :d])
+            done = done | slipped
         if not done.any():
             continue
 
@@ -125,6 +131,8 @@ def integrate_batched(
         st = torch.where(capped, torch.tensor(Status.TIME_CAP, dtype=torch.int8, device=dev), st)
         st = torch.where(converged, torch.tensor(Status.CONVERGED, dtype=torch.int8, device=dev), st)
         st = torch.where(exceeded, torch.tensor(Status.EXCEEDED_M, dtype=torch.int8, device=dev), st)
+        if unstable_event is not None:
+            st = torch.where(slipped, torch.tensor(Status.POLE_SLIP, dtype=torch.int8, device=dev), st)
         st = torch.where(diverged, torch.tensor(Status.DIVERGED, dtype=torch.int8, device=dev), st)
         rows = done.nonzero().squeeze(1)
         gi = idx[rows]

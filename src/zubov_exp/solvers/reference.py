@@ -2,8 +2,10 @@
 
 Same contract and stopping rules as :mod:`zubov_exp.solvers.batched`: chunks of length
 ``dT`` with the convergence test ``W(x(k dT)) < delta_I`` at chunk ends, and the unstable
-tests ``z > M`` and ``|x - x_e|_inf > x_max`` as terminal events inside each chunk. It is the
-baseline for speed and, with DOP853 at tight tolerances, for accuracy.
+tests ``z > M`` and ``|x - x_e|_inf > x_max`` as terminal events inside each chunk, and the
+system's own unstable event (:meth:`System.unstable_event`, if it declares one) as a third
+terminal event, located by scipy's root finder on its 0/1 jump. It is the baseline for speed
+and, with DOP853 at tight tolerances, for accuracy.
 """
 
 from __future__ import annotations
@@ -33,6 +35,14 @@ def _one(system: System, x0: np.ndarray, p: ZubovParams, method: str, rtol: floa
         return p.x_max - np.max(np.abs(y[:d] - xe))
 
     above_M.terminal = diverging.terminal = True
+    events = [above_M, diverging]
+    rule = system.unstable_event()
+    if rule is not None:
+        def slipped(_t, y):  # +1 while the rule holds off, -1 once it fires
+            return -1.0 if bool(rule(y[None, :d])[0]) else 1.0
+
+        slipped.terminal = True
+        events.append(slipped)
     y = np.concatenate([x0, [0.0]])
     t, k, steps = 0.0, 0, 0
     rec = None
@@ -40,6 +50,8 @@ def _one(system: System, x0: np.ndarray, p: ZubovParams, method: str, rtol: floa
         rec = np.full((t_eval.size, d + 1), np.nan)
         if t_eval.size and t_eval[0] == 0:
             rec[0] = y
+    if rule is not None and slipped(0.0, y) < 0:  # starts beyond the rule: no crossing to find
+        return 0.0, Status.POLE_SLIP, 0.0, 0, rec
     while True:
         t1 = (k + 1) * p.dT
         inside = np.zeros(0, dtype=int)
@@ -49,15 +61,14 @@ def _one(system: System, x0: np.ndarray, p: ZubovParams, method: str, rtol: floa
         if not ts.size or ts[-1] != t1:
             ts = np.append(ts, t1)
         sol = solve_ivp(rhs, (t, t1), y, method=method, rtol=rtol, atol=atol,
-                        events=(above_M, diverging), t_eval=ts)
+                        events=events, t_eval=ts)
         steps += sol.nfev
         if rec is not None and inside.size:
             got = min(inside.size, sol.y.shape[1])
             rec[inside[:got]] = sol.y.T[:got]
         if sol.status == 1:  # a terminal event
-            exceeded = sol.t_events[0].size > 0
-            ev = 0 if exceeded else 1
-            status = Status.EXCEEDED_M if exceeded else Status.DIVERGED
+            ev = next(i for i, te in enumerate(sol.t_events) if te.size)
+            status = (Status.EXCEEDED_M, Status.DIVERGED, Status.POLE_SLIP)[ev]
             return sol.y_events[ev][0][d], status, sol.t_events[ev][0], steps, rec
         if sol.status < 0:
             return y[d], Status.STEP_FAILED, t, steps, rec

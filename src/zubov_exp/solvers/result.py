@@ -18,6 +18,7 @@ class Status(IntEnum):
     DIVERGED = 2  #: state non-finite or beyond x_max: V = 1
     TIME_CAP = 3  #: t reached t_max before either rule: V = 1 (never called stable)
     STEP_FAILED = 4  #: step size underflow / solver failure: V = 1
+    POLE_SLIP = 5  #: the system's unstable event fired (NE39 no_slip: a pole slip): V = 1
 
 
 @dataclass(frozen=True)

@@ -116,6 +116,17 @@ class System(ABC):
         """
         return self.f(x), self.W(x)
 
+    def unstable_event(self):
+        """The system's own "stop as unstable" rule, or ``None`` (the default: no rule).
+
+        A system whose stability notion ends some trajectories early (NE39 ``no_slip``: a
+        pole slip) returns a callable mapping a batch of states ``(N, dim)`` (numpy or
+        torch) to a bool mask ``(N,)``; both solvers evaluate it after every accepted step
+        and stop the samples it flags with ``Status.POLE_SLIP`` (V = 1). With ``None`` they
+        skip the check entirely. It must be cheap: it runs in the solver's hot loop.
+        """
+        return None
+
     def check_states(self, x, what: str = "x0") -> np.ndarray:
         """Validate a batch of states and return it as a float64 ``(N, dim)`` numpy array.
 

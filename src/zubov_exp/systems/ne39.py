@@ -66,6 +66,9 @@ PAPER_DELTA0 = np.array(
 #: Athay's machine data are on this base, whatever the ``Sn`` column of the xlsx says.
 MACHINE_BASE_MVA = 1000.0
 EQUILIBRIUM_CHOICES = ("powerflow", "paper")
+#: Stability notions: "resync" (the paper's: any equilibrium of the line counts, 2 pi
+#: copies included) and "no_slip" (loss of synchronism at the first pole slip).
+STABILITY_CHOICES = ("resync", "no_slip")
 
 
 @dataclass(frozen=True)
@@ -320,6 +323,40 @@ class NE39(System):
         ``"powerflow"``: :math:`\\delta_0` = internal angles of the solved flow and
         :math:`P_m` = its dispatch. ``"paper"``: :math:`\\delta_0` = the paper's quoted
         angles and :math:`P_m := P_e(\\delta_0)` so that they are an equilibrium.
+    stability : {"resync", "no_slip"}
+        What counts as stable; it decides ``W`` and the early stop.
+
+        ``"resync"`` (default, the paper's): :math:`W = f^\\top f / 1000`, which vanishes
+        on every equilibrium, so a trajectory that slips a pole and resynchronises
+        :math:`2\\pi` away converges (V < 1).
+
+        ``"no_slip"`` (transient stability as power engineers judge it): angles are
+        measured from the inertia-weighted centre of angle (COI,
+        :math:`\\delta_{coi} = \\sum_i H_i\\delta_i / \\sum_i H_i`). Algorithm 1 stops a
+        sample as unstable (``Status.POLE_SLIP``, V = 1) after the first accepted step at
+        which some COI-relative angle has drifted more than :math:`2\\pi` from its
+        equilibrium value (:func:`pole_slipped`), and
+
+        .. math::
+
+            W(x) = |J\\,(x - x_e)|^2 / 1000, \\qquad J = \\partial f/\\partial x\\,(x_e),
+
+        in unwrapped angles (no reduction modulo :math:`2\\pi`). ``J`` maps a common shift of
+        all angles to zero and nothing else: its null space is exactly that line
+        (``J e = 0`` forces :math:`\\omega = \\omega_0` from the angle rows and then
+        :math:`\\partial P_e/\\partial\\delta \\cdot e_\\delta = 0`, whose null space is the
+        common shift because the network is connected). So ``W`` is a quadratic form in
+        :math:`(\\omega - \\omega_0,` COI-relative :math:`\\delta - \\delta_0)`: continuous,
+        :math:`\\ge 0`, zero exactly on the equilibrium line
+        :math:`\\{(\\omega_0, \\delta_0 + c\\mathbf{1})\\}` and bounded below by
+        :math:`\\lambda\\,\\mathrm{dist}(x, \\text{line})^2` (``lambda`` the smallest nonzero
+        eigenvalue of :math:`J^\\top J / 1000`): positive definite with respect to the
+        equilibrium set, which is what Zubov's theorem asks of ``W``. It is invariant under
+        the common shift, like ``f``, and it equals the paper's :math:`f^\\top f / 1000` to
+        second order at the line, so ``M``, ``alpha`` and ``delta_I`` keep their meaning.
+        On the :math:`2\\pi` copies of the equilibrium it is positive, so a
+        slip-and-resync trajectory cannot converge even if the slip test were to miss it
+        (its ``z`` grows without bound).
     """
 
     name = "ne39"
@@ -329,12 +366,19 @@ class NE39(System):
     #: angle-difference network inputs read them (NetworkConfig.for_system)
     angle_indices = tuple(range(1, 2 * N_MACHINES, 2))
 
-    def __init__(self, D: float | list[float] = 100.0, equilibrium: str = "powerflow"):
+    def __init__(self, D: float | list[float] = 100.0, equilibrium: str = "powerflow",
+                 stability: str = "resync"):
         if not isinstance(equilibrium, str) or equilibrium not in EQUILIBRIUM_CHOICES:
             raise ValueError(
                 f"ne39: equilibrium must be one of {list(EQUILIBRIUM_CHOICES)}, "
                 f"got {equilibrium!r}"
             )
+        if not isinstance(stability, str) or stability not in STABILITY_CHOICES:
+            raise ValueError(
+                f"ne39: unknown stability notion {stability!r}; expected one of "
+                f"{list(STABILITY_CHOICES)}"
+            )
+        self.stability = stability
         self.D = _check_D(D)
         self.network = net = build_network()
         Yr = reduced_admittance(None)
@@ -377,13 +421,53 @@ class NE39(System):
         return swing_rhs(x, self.params_for(x), xp)
 
     def W(self, x):
-        """:math:`W(x) = f(x)^\\top f(x) / 1000` (the equilibria form a line)."""
+        """``resync``: :math:`W(x) = f(x)^\\top f(x) / 1000` (zero on every equilibrium);
+        ``no_slip``: :math:`|J (x - x_e)|^2 / 1000` (zero only on the equilibrium line)."""
+        if self.stability != "resync":
+            return self._W_no_slip(x)
         F = self.f(x)
         return (F * F).sum(-1) / 1000.0
 
     def f_and_W(self, x):
         F = self.f(x)
+        if self.stability != "resync":
+            return F, self._W_no_slip(x)
         return F, (F * F).sum(-1) / 1000.0
+
+    def _stability_arrays(self, x) -> dict[str, Any]:
+        """``no_slip`` arrays of ``x``'s kind: ``JT`` (``J(x_e)^T``), ``xe``, and ``A``, ``b``
+        with ``angle_drift(x) = x @ A - b`` (torch: cached per device and dtype)."""
+        cache = self.__dict__.setdefault("_stab_cache", {})
+        if None not in cache:
+            m = self.dim // 2
+            Q = coi_drift_matrix(self.H)
+            A = np.zeros((self.dim, m))
+            A[1::2] = Q
+            cache[None] = {"JT": self.jacobian(self.equilibrium).T.copy(), "xe": self.equilibrium,
+                           "A": A, "b": self.equilibrium[1::2] @ Q}
+        xp = xp_of(x)
+        if xp is np:
+            return cache[None]
+        key = (x.device, x.dtype)
+        if key not in cache:
+            cache[key] = {k: xp.as_tensor(v, dtype=x.dtype, device=x.device)
+                          for k, v in cache[None].items()}
+        return cache[key]
+
+    def _W_no_slip(self, x):
+        a = self._stability_arrays(x)
+        Je = (x - a["xe"]) @ a["JT"]
+        return (Je * Je).sum(-1) / 1000.0
+
+    def _pole_slip(self, x):
+        """Bool mask: :func:`pole_slipped` as one matrix product (the solvers' hot loop)."""
+        a = self._stability_arrays(x)
+        r = abs(x @ a["A"] - a["b"])
+        return (r.max(-1) if xp_of(x) is np else r.amax(-1)) > 2.0 * np.pi
+
+    def unstable_event(self):
+        """``no_slip``: the pole-slip test (see the class docstring); ``resync``: none."""
+        return self._pole_slip if self.stability == "no_slip" else None
 
     def jacobian(self, x: np.ndarray) -> np.ndarray:
         """Analytic Jacobian :math:`\\partial f / \\partial x` at one state, ``(20, 20)``.
@@ -414,4 +498,6 @@ class NE39(System):
         out = super().describe()
         out.update(D=self.D.tolist(), equilibrium_choice=self.equilibrium_choice,
                    H=self.H.tolist(), Pm=self.Pm.tolist(), E=self.E.tolist())
+        if self.stability != "resync":  # the default keeps every existing data-set key
+            out["stability"] = self.stability
         return out
