@@ -34,9 +34,12 @@ test: $(STAMP)
 test-slow: $(STAMP)
 	$(BIN)/python -m pytest -m slow -q
 
-## Speed benchmarks: ratios against baselines measured in the same process.
+## Speed benchmarks (pytest-benchmark, benchmarks/): each against its baseline timed in the
+## same process; the ratio table is printed at the end, the numbers saved in
+## benchmarks/results/bench.json. Smoke run: make bench BENCH_ARGS=--bench-small
+BENCH_ARGS ?=
 bench: $(STAMP)
-	$(BIN)/python benchmarks/bench_vdp.py
+	$(BIN)/python -m pytest benchmarks -q --benchmark-json=benchmarks/results/bench.json $(BENCH_ARGS)
 
 clean-outputs:
 	rm -rf outputs

@@ -29,6 +29,7 @@ def zubov_values(
     batch_size: int | None = None,
     t_eval=None,
     progress=False,
+    compile: bool | str = False,
 ) -> ZubovResult:
     """Algorithm 1 of Kang, Sun & Xu: ``V(x) = tanh(alpha I(x))`` at every row of ``x0``.
 
@@ -56,6 +57,12 @@ def zubov_values(
     progress : bool or callable
         ``True`` shows a progress bar (points per second, ETA); a callable is called with
         the number of samples that just finished (to drive an outer bar).
+    compile : bool or "auto"
+        ``batched`` only: the fused step of :mod:`zubov_exp.solvers.compiled`
+        (``torch.compile``-d; ``"auto"`` runs it eagerly where compilation fails). Faster,
+        equal to the default path up to round-off, not to the bit; the first call compiles
+        (one to several minutes on 2 busy cores; cached on disk for later processes). With
+        ``t_eval`` the default path runs (the fused one records no trajectories).
 
     Returns
     -------
@@ -79,7 +86,19 @@ def zubov_values(
     if batch_size is not None and batch_size < 1:
         raise ValueError(f"batch_size must be a positive integer, got {batch_size!r}")
 
-    if solver == "batched":
+    if compile not in (False, True, "auto"):
+        raise ValueError(f"compile must be False, True or 'auto', got {compile!r}")
+    if compile and solver != "batched":
+        raise ValueError(f"compile applies to solver='batched' only, got solver={solver!r}")
+
+    if compile and t_eval is None:
+        from zubov_exp.solvers.compiled import integrate_fused
+
+        def run(xb, cb):
+            return integrate_fused(system, xb, params, method=method or "dopri5",
+                                   rtol=rtol or 1e-8, atol=atol or 1e-10, device=device,
+                                   compile=compile, progress=cb)
+    elif solver == "batched":
         from zubov_exp.solvers.batched import integrate_batched
 
         def run(xb, cb):
