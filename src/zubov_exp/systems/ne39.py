@@ -256,7 +256,7 @@ def _as_kind(a, like):
 
 
 def coi_angle(delta, H):
-    """Inertia-weighted centre of angle :math:`\delta_{coi} = \sum_i H_i \delta_i / \sum_i H_i`.
+    """Inertia-weighted centre of angle :math:`\\delta_{coi} = \\sum_i H_i \\delta_i / \\sum_i H_i`.
 
     ``delta``: ``(..., m)`` machine angles (numpy or torch), ``H``: ``(m,)`` inertias.
     Returns ``(...)``.
@@ -282,7 +282,7 @@ def angle_drift(x, H, delta_eq):
 
 def pole_slipped(x, H, delta_eq, limit: float = 2.0 * np.pi):
     """The time-domain loss-of-synchronism test: some COI-relative angle has drifted more
-    than ``limit`` (default :math:`2\pi`) from its equilibrium value. Bool ``(...)`` mask."""
+    than ``limit`` (default :math:`2\\pi`) from its equilibrium value. Bool ``(...)`` mask."""
     a = abs(angle_drift(x, H, delta_eq))
     return (a.max(-1) if xp_of(x) is np else a.amax(-1)) > limit
 
