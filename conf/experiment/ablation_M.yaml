@@ -7,25 +7,12 @@
 # Expected time on 2 busy CPU cores: ~12 min alone, ~20-25 min beside another training run
 # (10 members x [~30 s data + <= 30 s training + ~10 s start-up]; larger M integrates the
 # unstable samples a little longer).
-# Base: the paper's recipe (ne39_recipe: one regressor, MSE) with ne39's angle-difference
-# input (network trig) and a short trainer; validation 2,000 trajectories, training 3,000.
+# Base: ablation_base (the shared centre point).
 defaults:
-  - ne39_recipe
-  - override /network: trig
-  - override /trainer: ablation
+  - ablation_base
 
 name: abl_M_${zubov.M}_alpha_${zubov.alpha}
-stages: [generate, train, evaluate]
 zubov:
-  M: 250.0
-  alpha: null
-data:
-  n_traj: 2000
-  n_traj_train: 3000
-  k: 4
-model:
-  kind: regressor      # one network for V, as in the paper
-evaluate:
-  export: null
+  alpha: null         # alpha = 20 / M (the paper's rule); the sweep adds 0.08
 tracking:
   experiment: ablation_M

@@ -10,25 +10,10 @@
 # 16 x 40, at most 150 epochs: <= ~4 min; ~10 s start-up per member).
 # The trainer is the same for every n (150 epochs at most, batch 512), so small n also get
 # fewer optimiser steps: the summary records epochs_run and the training-set size.
-# Base: the paper's recipe (ne39_recipe: one regressor, MSE) with ne39's angle-difference
-# input (network trig) and a short trainer; validation 2,000 trajectories, training 3,000.
+# Base: ablation_base (the shared centre point).
 defaults:
-  - ne39_recipe
-  - override /network: trig
-  - override /trainer: ablation
+  - ablation_base
 
 name: abl_data_n${data.n_traj_train}
-stages: [generate, train, evaluate]
-zubov:
-  M: 250.0
-  alpha: 0.08
-data:
-  n_traj: 2000
-  n_traj_train: 3000
-  k: 4
-model:
-  kind: regressor      # one network for V, as in the paper
-evaluate:
-  export: null
 tracking:
   experiment: ablation_data

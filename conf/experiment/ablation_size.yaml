@@ -6,25 +6,10 @@
 # Expected time on 2 busy CPU cores: ~8 min alone, ~15 min beside another training run
 # (data once ~30 s; training scales with depth x width^2, the 16 x 80 member is the longest,
 # ~1.5 min; ~10 s start-up per member).
-# Base: the paper's recipe (ne39_recipe: one regressor, MSE) with ne39's angle-difference
-# input (network trig) and a short trainer; validation 2,000 trajectories, training 3,000.
+# Base: ablation_base (the shared centre point).
 defaults:
-  - ne39_recipe
-  - override /network: trig
-  - override /trainer: ablation
+  - ablation_base
 
 name: abl_size_d${network.depth}_w${network.width}
-stages: [generate, train, evaluate]
-zubov:
-  M: 250.0
-  alpha: 0.08
-data:
-  n_traj: 2000
-  n_traj_train: 3000
-  k: 4
-model:
-  kind: regressor      # one network for V, as in the paper
-evaluate:
-  export: null
 tracking:
   experiment: ablation_size
