@@ -5,7 +5,9 @@ import pytest
 
 from zubov_exp import load_system, zubov_values
 from zubov_exp.data import build_dataset
-from zubov_exp.data.generate import KIND_STABLE_TRAJ, KIND_UNSTABLE_TRAJ
+from zubov_exp.point_kinds import PointKind
+
+KIND_STABLE_TRAJ, KIND_UNSTABLE_TRAJ = PointKind.STABLE_TRAJ, PointKind.UNSTABLE_TRAJ
 
 #: a trained V_NN must at least halve the error of the best constant (the training mean), i.e.
 #: explain three quarters of the label variance
@@ -35,7 +37,7 @@ def test_trajectory_labels_equal_algorithm1_at_those_points(vdp_data):
 def test_labels_spread_below_the_start_value(vdp_data):
     _, d = vdp_data
     traj = d["kind"] == KIND_STABLE_TRAJ
-    V0 = d["V"][d["kind"] == 0][d["traj"][traj]]  # sample rows are S_0 in order
+    V0 = d["V"][d["kind"] == PointKind.SAMPLE][d["traj"][traj]]  # sample rows are S_0 in order
     assert np.all(d["V"][traj] < V0 + 1e-12)
     per = np.bincount(d["traj"][traj])
     assert per.max() == 4

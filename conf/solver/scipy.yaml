@@ -1,8 +1,9 @@
-# Reference: scipy solve_ivp, one sample at a time (zubov_exp.solvers.reference).
+# Reference: scipy solve_ivp, one sample at a time (zubov_exp.solvers.reference); method and
+# tolerances are the solver's defaults (zubov_exp.solvers.choices.SOLVERS: DOP853, 1e-12, 1e-12).
 name: scipy
-method: DOP853
-rtol: 1.0e-12
-atol: 1.0e-12
+method: ${solver_default:scipy,method}
+rtol: ${solver_default:scipy,rtol}
+atol: ${solver_default:scipy,atol}
 device: cpu
 batch_size: null
 dT: 1.0

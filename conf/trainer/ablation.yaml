@@ -16,6 +16,5 @@ early_stopping_patience: 20
 seed: 0
 loss: mse
 pde_weight: 0.0
-num_threads: 1
 log_every_n_steps: 50
 accelerator: cpu

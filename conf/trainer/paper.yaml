@@ -14,6 +14,5 @@ early_stopping_patience: 50
 seed: 0
 loss: mse
 pde_weight: 0.0
-num_threads: 1       # 2 threads ran 35x slower (17 s vs 0.5 s per epoch) while another process held a core
 log_every_n_steps: 50
 accelerator: cpu     # cpu | gpu | auto (gpu/auto fall back to the CPU without CUDA)

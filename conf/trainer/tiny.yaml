@@ -13,6 +13,5 @@ early_stopping_patience: null
 seed: 0
 loss: mse
 pde_weight: 0.0
-num_threads: 1
 log_every_n_steps: 10
 accelerator: cpu

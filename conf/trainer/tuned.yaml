@@ -14,6 +14,5 @@ early_stopping_patience: 100
 seed: 0
 loss: mse
 pde_weight: 0.0
-num_threads: 1       # see paper.yaml
 log_every_n_steps: 50
 accelerator: auto

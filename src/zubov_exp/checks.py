@@ -17,6 +17,12 @@ def require_positive(label: str, value: Any, error: type[Exception] = ValueError
         raise error(f"{label} must be a positive finite number{note}, got {value!r}")
 
 
+def choices_text(choices) -> str:
+    """``'a' or 'b'`` / ``'a', 'b' or 'c'``: the accepted names, for an error message."""
+    names = [repr(c) for c in choices]
+    return names[0] if len(names) == 1 else f"{', '.join(names[:-1])} or {names[-1]}"
+
+
 def state_batch(x: Any, dim: int, names: Sequence[str], what: str, owner: str) -> np.ndarray:
     """``x`` as a float64 ``(N, dim)`` array; a single state ``(dim,)`` becomes ``(1, dim)``.
 

@@ -13,11 +13,13 @@ from typing import Any, Optional
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
-from zubov_exp.checks import require_positive
+from zubov_exp.checks import choices_text, require_positive
 from zubov_exp.errors import ConfigError
 from zubov_exp.models.config import NetworkConfig, TrainerConfig
 from zubov_exp.models.io import DEFAULT_LEVEL
 from zubov_exp.paths import REPO_ROOT
+from zubov_exp.samplers import SAMPLERS
+from zubov_exp.solvers.choices import SOLVERS
 
 
 def _positive(owner: str, **values: Any) -> None:
@@ -26,9 +28,15 @@ def _positive(owner: str, **values: Any) -> None:
             require_positive(f"{owner}.{key}", v, ConfigError)
 
 
+def _one_of(key: str, value: Any, choices) -> None:
+    if value not in choices:
+        raise ConfigError(f"{key} must be {choices_text(choices)}, got {value!r}")
+
+
 @dataclass
 class SamplerConfig:
-    """Initial states: ``uniform`` or ``sobol`` in a box (default: the system's region)."""
+    """Initial states in a box (default: the system's region); ``kind`` names one of
+    :data:`zubov_exp.samplers.SAMPLERS` (``uniform``, ``sobol``)."""
 
     kind: str = "uniform"
     n: int = 3000
@@ -37,8 +45,7 @@ class SamplerConfig:
     high: Optional[list[float]] = None
 
     def __post_init__(self) -> None:
-        if self.kind not in ("uniform", "sobol"):
-            raise ConfigError(f"sampler.kind must be 'uniform' or 'sobol', got {self.kind!r}")
+        _one_of("sampler.kind", self.kind, SAMPLERS)
         if self.n < 1:
             raise ConfigError(f"sampler.n must be >= 1, got {self.n}")
         if (self.low is None) != (self.high is None):
@@ -57,7 +64,10 @@ class SamplerConfig:
 
 @dataclass
 class SolverConfig:
-    """Algorithm 1 solver: ``batched`` (ours, torch) or ``scipy`` (solve_ivp per sample)."""
+    """Algorithm 1 solver: ``name`` is one of :data:`zubov_exp.solvers.choices.SOLVERS`
+    (``batched``: ours, torch; ``scipy``: solve_ivp per sample); ``method``, ``rtol`` and
+    ``atol`` default to that solver's (``conf/solver/*.yaml`` reads them with the
+    ``solver_default`` resolver)."""
 
     name: str = "batched"
     method: Optional[str] = None
@@ -70,8 +80,7 @@ class SolverConfig:
     x_max: float = 1.0e6
 
     def __post_init__(self) -> None:
-        if self.name not in ("batched", "scipy"):
-            raise ConfigError(f"solver.name must be 'batched' or 'scipy', got {self.name!r}")
+        _one_of("solver.name", self.name, SOLVERS)
         _positive("solver", rtol=self.rtol, atol=self.atol, dT=self.dT, t_max=self.t_max,
                   x_max=self.x_max, batch_size=self.batch_size)
 
@@ -164,8 +173,7 @@ class DataConfig:
             v = getattr(self, key)
             if v is not None and v < 0:
                 raise ConfigError(f"data.{key} must be >= 0, got {v}")
-        if self.sampler not in ("uniform", "sobol"):
-            raise ConfigError(f"data.sampler must be 'uniform' or 'sobol', got {self.sampler!r}")
+        _one_of("data.sampler", self.sampler, SAMPLERS)
         if len({self.train_seed, self.val_seed, self.test_seed, self.calib_seed}) < 4:
             raise ConfigError("data.train_seed, val_seed, test_seed and calib_seed must differ "
                               "(independent sets)")
@@ -259,9 +267,17 @@ class AppConfig:
             raise ConfigError(f"unknown stage(s) {bad}; expected a list from {list(STAGES)}")
 
 
+def _solver_default(name: str, key: str):
+    if name not in SOLVERS:
+        raise ConfigError(f"solver_default: solver must be {choices_text(SOLVERS)}, got {name!r}")
+    return getattr(SOLVERS[name], key)
+
+
 def register() -> None:
-    """Put the schema in Hydra's ConfigStore (``conf/config.yaml`` lists it first)."""
+    """Put the schema in Hydra's ConfigStore (``conf/config.yaml`` lists it first) and the
+    ``solver_default`` resolver (``${solver_default:batched,rtol}``) in OmegaConf."""
     ConfigStore.instance().store(name="app_schema", node=AppConfig)
+    OmegaConf.register_new_resolver("solver_default", _solver_default, replace=True)
 
 
 def validate(cfg: DictConfig) -> AppConfig:

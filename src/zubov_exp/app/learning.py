@@ -20,10 +20,10 @@ from zubov_exp.app.algorithm1 import algorithm1
 from zubov_exp.app.context import Context
 from zubov_exp.app.registry import stage
 from zubov_exp.config import AppConfig
-from zubov_exp.data.generate import KIND_SAMPLE, KIND_STABLE_TRAJ, KIND_UNSTABLE_TRAJ, build_dataset
-from zubov_exp.data.boundary import KIND_BOUNDARY
+from zubov_exp.data.generate import build_dataset
 from zubov_exp.data.shards import config_key
 from zubov_exp.models.config import NetworkConfig
+from zubov_exp.point_kinds import PointKind
 
 
 log = logging.getLogger(__name__)
@@ -123,14 +123,14 @@ def run_generate(ctx: Context) -> dict:
                 data = _add_boundary_points(ctx, data, bopts["pairs"], bopts["steps"], path, opts)
                 _save_npz(path, data)
         seconds = time.perf_counter() - t0
-        n_stable = int((data["V"][data["kind"] == KIND_SAMPLE] < 1).sum())
+        n_stable = int((data["V"][data["kind"] == PointKind.SAMPLE] < 1).sum())
         info = {
             "size": int(len(data["V"])),
             "n_traj": opts["n_traj"],
             "n_stable_traj": n_stable,
-            "n_traj_points": int((data["kind"] == KIND_STABLE_TRAJ).sum()),
-            "n_unstable_traj_points": int((data["kind"] == KIND_UNSTABLE_TRAJ).sum()),
-            "n_boundary_points": int((data["kind"] == KIND_BOUNDARY).sum()),
+            "n_traj_points": int((data["kind"] == PointKind.STABLE_TRAJ).sum()),
+            "n_unstable_traj_points": int((data["kind"] == PointKind.UNSTABLE_TRAJ).sum()),
+            "n_boundary_points": int((data["kind"] == PointKind.BOUNDARY).sum()),
             "n_V_equal_1": int((data["V"] >= 1).sum()),
             "k": opts["k"],
             "seed": opts["seed"],
@@ -154,7 +154,7 @@ def _add_boundary_points(ctx: Context, data: dict, pairs: int, steps: int, path:
     """Bisection points between stable and unstable samples of this split (training)."""
     from zubov_exp.data.boundary import bisect_boundary, pair_up
 
-    sample = data["kind"] == KIND_SAMPLE
+    sample = data["kind"] == PointKind.SAMPLE
     xs, V = data["x"][sample], data["V"][sample]
     if not (V < 1).any() or not (V >= 1).any():
         return data
@@ -214,7 +214,7 @@ def run_train(ctx: Context) -> dict:
         clf, clf_history = train_model(label(_subset(train)), label(_subset(val)),
                                        network=clf_net, out_dir=out / "classifier", **common)
         calib = load_split(ctx, "calib")
-        unstable = (calib["kind"] == KIND_SAMPLE) & (calib["V"] >= 1)
+        unstable = (calib["kind"] == PointKind.SAMPLE) & (calib["V"] >= 1)
         score = clf(calib["x"][unstable])
         calibrated = calibrate_threshold(score, cfg.model.false_stable_target)
         theta = calibrated if cfg.model.threshold is None else cfg.model.threshold

@@ -4,7 +4,7 @@ For pairs ``(s, u)`` of a stable and an unstable state (each unstable sample pai
 stable one close to it in the region-normalised metric), ``steps`` bisection steps on the
 segment ``s + a (u - s)`` keep a stable end and an unstable end, so the last points lie within
 ``2^-steps |u - s|`` of the boundary on both sides. Every state evaluated on the way is a
-labelled point (Algorithm 1's V), kind 3. The segment may cross the boundary more than once;
+labelled point (Algorithm 1's V), of kind ``PointKind.BOUNDARY``. The segment may cross the boundary more than once;
 bisection then still ends at one crossing.
 """
 
@@ -12,10 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from zubov_exp.point_kinds import PointKind
 from zubov_exp.solvers import zubov_values
 from zubov_exp.systems.base import Box, System
-
-KIND_BOUNDARY = 3
 
 
 def pair_up(x_stable: np.ndarray, x_unstable: np.ndarray, box: Box, n_pairs: int,
@@ -61,5 +60,5 @@ def bisect_boundary(system: System, s: np.ndarray, u: np.ndarray, steps: int,
             os.replace(tmp, state_path)
     x = np.concatenate(xs) if xs else np.zeros((0, system.dim))
     V = np.concatenate(Vs) if Vs else np.zeros(0)
-    return {"x": x, "V": V, "kind": np.full(len(V), KIND_BOUNDARY, np.int8),
+    return {"x": x, "V": V, "kind": np.full(len(V), PointKind.BOUNDARY, np.int8),
             "width": np.linalg.norm(u - s, axis=1) * (a_hi - a_lo)}

@@ -11,8 +11,8 @@ The ``k`` times are chosen so that the labels spread over ``(0, V(x))``: stratif
 trajectory. Optionally (``unstable_points``) points along unstable trajectories are added
 with the label 1 -- the complement of the DOA is invariant, so the label is exact too.
 
-Rows carry ``kind``: 0 = a sample of ``S_0``, 1 = a point on a stable trajectory, 2 = a point
-on an unstable trajectory.
+Rows carry ``kind`` (:class:`~zubov_exp.point_kinds.PointKind`): a sample of ``S_0``, a point
+on a stable trajectory, a point on an unstable trajectory.
 """
 
 from __future__ import annotations
@@ -20,11 +20,14 @@ from __future__ import annotations
 import numpy as np
 
 from zubov_exp.data.shards import config_key, run_sharded
+from zubov_exp.point_kinds import PointKind
 from zubov_exp.samplers import sample_box
 from zubov_exp.solvers import Status, zubov_values
 from zubov_exp.systems.base import Box, System
 
-KIND_SAMPLE, KIND_STABLE_TRAJ, KIND_UNSTABLE_TRAJ = 0, 1, 2
+#: aliases of the PointKind members (older imports)
+KIND_SAMPLE, KIND_STABLE_TRAJ, KIND_UNSTABLE_TRAJ = (PointKind.SAMPLE, PointKind.STABLE_TRAJ,
+                                                     PointKind.UNSTABLE_TRAJ)
 
 
 def record_times(t_end: float, n: int) -> np.ndarray:
@@ -55,7 +58,7 @@ def label_trajectories(res, alpha: float, k: int, rng: np.random.Generator,
         for j in picked:
             xs.append(res.x_eval[i, cand[j]])
             Vs.append(V_path[j])
-            kinds.append(KIND_STABLE_TRAJ)
+            kinds.append(PointKind.STABLE_TRAJ)
             ids.append(i)
             ts.append(res.t_eval[cand[j]])
     if unstable_points:
@@ -64,7 +67,7 @@ def label_trajectories(res, alpha: float, k: int, rng: np.random.Generator,
             for j in rng.choice(ok, size=min(unstable_points, ok.size), replace=False):
                 xs.append(res.x_eval[i, j])
                 Vs.append(1.0)
-                kinds.append(KIND_UNSTABLE_TRAJ)
+                kinds.append(PointKind.UNSTABLE_TRAJ)
                 ids.append(i)
                 ts.append(res.t_eval[j])
     return {
@@ -92,7 +95,7 @@ def generate_rows(system: System, x0: np.ndarray, *, alpha: float, k: int, seed:
     return {
         "x": np.concatenate([x0, extra["x"]]),
         "V": np.concatenate([res.V, extra["V"]]),
-        "kind": np.concatenate([np.zeros(n, np.int8), extra["kind"]]),
+        "kind": np.concatenate([np.full(n, PointKind.SAMPLE, np.int8), extra["kind"]]),
         "traj": np.concatenate([np.arange(n), extra["traj"]]),
         "t": np.concatenate([np.zeros(n), extra["t"]]),
         "status": np.concatenate([res.status, np.full(len(extra["V"]), -1, np.int8)]),

@@ -7,6 +7,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from zubov_exp.point_kinds import PointKind
+
+#: the point kinds that :func:`split_rmse` splits by (those of a validation set)
+SPLIT_KINDS = (PointKind.SAMPLE, PointKind.STABLE_TRAJ)
+
 
 def _pair(pred, true, names=("pred", "true")) -> tuple[np.ndarray, np.ndarray]:
     p = np.asarray(pred, dtype=np.float64)
@@ -114,7 +119,8 @@ def split_rmse(pred, true, kind, inner_level: float = 0.95) -> dict:
     pred, true : (N,) array_like
         ``V_NN(x)`` and ``V(x)``.
     kind : (N,) array_like of int
-        0 = uniform sample of the region, 1 = point along a stable trajectory.
+        :class:`~zubov_exp.point_kinds.PointKind`: ``SAMPLE`` (a uniform sample of the region)
+        or ``STABLE_TRAJ`` (a point along a stable trajectory), as in a validation set.
     inner_level : float
         Splits the points into ``true < inner_level`` (inner) and the rest (outer, near or
         outside the DOA boundary).
@@ -129,15 +135,16 @@ def split_rmse(pred, true, kind, inner_level: float = 0.95) -> dict:
     k = np.asarray(kind)
     if k.shape != p.shape:
         raise ValueError(f"kind must have shape {p.shape} like pred, got {np.shape(kind)}")
-    bad = ~np.isin(k, (0, 1))
+    bad = ~np.isin(k, SPLIT_KINDS)
     if bad.any():
         i = int(np.nonzero(bad)[0][0])
-        raise ValueError(f"kind must be 0 (uniform) or 1 (trajectory); entry {i} is {k[i]}")
+        raise ValueError(f"kind must be {' or '.join(f'{int(c)} ({c.name})' for c in SPLIT_KINDS)}; "
+                         f"entry {i} is {k[i]}")
     err = p - t
     masks = {
         "all": np.ones(p.shape, dtype=bool),
-        "uniform": k == 0,
-        "trajectory": k == 1,
+        "uniform": k == PointKind.SAMPLE,
+        "trajectory": k == PointKind.STABLE_TRAJ,
         "inner": t < inner_level,
         "outer": t >= inner_level,
     }

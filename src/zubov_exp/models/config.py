@@ -167,7 +167,9 @@ class TrainerConfig:
         Weight of the Zubov-residual term ``(grad V . f + alpha W (1 - V^2))^2`` on the
         points with label ``V < 1`` (0 = pure regression, the paper).
     num_threads : int
-        ``torch.set_num_threads`` during training (restored afterwards).
+        ``torch.set_num_threads`` during training (restored afterwards). 1 (the conf/trainer
+        files leave it to this default): 2 threads ran 35x slower (17 s vs 0.5 s per epoch)
+        while another process held a core.
     log_every_n_steps : int
         Passed to ``lightning.Trainer``.
     accelerator : str
@@ -188,7 +190,7 @@ class TrainerConfig:
     seed: int = 0
     loss: str = "mse"
     pde_weight: float = 0.0
-    num_threads: int = 2
+    num_threads: int = 1
     log_every_n_steps: int = 50
     accelerator: str = "cpu"
 

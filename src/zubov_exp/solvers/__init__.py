@@ -5,10 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from zubov_exp.checks import require_positive
+from zubov_exp.solvers.choices import SOLVERS
 from zubov_exp.solvers.result import Status, ZubovParams, ZubovResult
 from zubov_exp.systems.base import System
-
-SOLVERS = ("batched", "scipy")
 
 
 def zubov_values(
@@ -45,7 +44,8 @@ def zubov_values(
     solver : {"batched", "scipy"}
         ``batched``: all samples at once in torch float64 (``method`` "dopri5" or "tsit5",
         default rtol 1e-8, atol 1e-10). ``scipy``: ``solve_ivp`` per sample (``method``
-        default "DOP853", rtol = atol = 1e-12).
+        default "DOP853", rtol = atol = 1e-12). The defaults live in
+        :data:`zubov_exp.solvers.choices.SOLVERS`.
     dT, t_max, x_max : float
         Chunk length of Algorithm 1, time cap (V = 1 when hit), divergence bound.
     device : str
@@ -91,26 +91,28 @@ def zubov_values(
     if compile and solver != "batched":
         raise ValueError(f"compile applies to solver='batched' only, got solver={solver!r}")
 
+    spec = SOLVERS[solver]
+    method, rtol, atol = method or spec.method, rtol or spec.rtol, atol or spec.atol
     if compile and t_eval is None:
         from zubov_exp.solvers.compiled import integrate_fused
 
         def run(xb, cb):
-            return integrate_fused(system, xb, params, method=method or "dopri5",
-                                   rtol=rtol or 1e-8, atol=atol or 1e-10, device=device,
+            return integrate_fused(system, xb, params, method=method,
+                                   rtol=rtol, atol=atol, device=device,
                                    compile=compile, progress=cb)
     elif solver == "batched":
         from zubov_exp.solvers.batched import integrate_batched
 
         def run(xb, cb):
-            return integrate_batched(system, xb, params, method=method or "dopri5",
-                                     rtol=rtol or 1e-8, atol=atol or 1e-10, device=device,
+            return integrate_batched(system, xb, params, method=method,
+                                     rtol=rtol, atol=atol, device=device,
                                      t_eval=t_eval, progress=cb)
     else:
         from zubov_exp.solvers.reference import integrate_reference
 
         def run(xb, cb):
-            return integrate_reference(system, xb, params, method=method or "DOP853",
-                                       rtol=rtol or 1e-12, atol=atol or 1e-12, t_eval=t_eval,
+            return integrate_reference(system, xb, params, method=method,
+                                       rtol=rtol, atol=atol, t_eval=t_eval,
                                        progress=cb)
 
     bar = None
