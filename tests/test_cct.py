@@ -10,7 +10,7 @@ from scipy.integrate import solve_ivp
 
 import zubov_exp as zx
 from zubov_exp.solvers import Status
-from zubov_exp.systems.ne39 import OMEGA0, swing_params, swing_rhs
+from zubov_exp.systems.ne39 import swing_params, swing_rhs
 from zubov_exp.systems.ne39_fault import find_branch, simulate_fault, switched_admittance
 from zubov_exp.transient import PostFaultNE39, no_slip_verdict, post_fault_system
 
@@ -117,7 +117,7 @@ def test_verdicts_against_raw_runs(ne39):
     """The time-domain CCT's bracket, checked without the verdict code: from the stable end
     the angle differences return to the equilibrium's; from the unstable end some pair
     drifts by more than pi."""
-    res = zx.critical_clearing_time(ne39, 16, tol=4e-3, t_range=(0.05, 1.0))
+    res = zx.critical_clearing_time(ne39, 16, tol=4e-3, t_range=(0.2, 0.4), n_grid=4)
     assert res.status == "ok" and res.bracket[1] - res.bracket[0] <= 4e-3
     p = ne39.params_for(ne39.equilibrium)
 
@@ -145,12 +145,12 @@ def test_group_slip_the_coi_test_misses_is_unstable(ne39):
 
 
 def test_zubov_matches_time_domain_with_a_trip(ne39):
-    kw = dict(tol=2e-3, t_range=(0.05, 1.0))
+    kw = dict(tol=2e-3, t_range=(0.15, 0.4), n_grid=8)
     td = zx.critical_clearing_time(ne39, 16, (16, 17), **kw)
     zb = zx.critical_clearing_time(ne39, 16, (16, 17), method="zubov", **kw)
     assert td.status == zb.status == "ok"
     assert abs(zb.cct - td.cct) <= 3e-3, (td.bracket, zb.bracket)
-    assert zb.n_calls == len(zb.details["levels"]) >= 2 and zb.n_runs == 16 * zb.n_calls
+    assert zb.n_calls == len(zb.details["levels"]) >= 2 and zb.n_runs == 8 * zb.n_calls
     assert td.n_runs == len(td.details["runs"])
     json.dumps(td.to_dict()), json.dumps(zb.to_dict())
 
@@ -168,7 +168,7 @@ def test_nn_bracket_is_the_models_verdict(ne39):
 def test_status_outside_the_range(ne39):
     res = zx.critical_clearing_time(ne39, 16, t_range=(0.6, 1.0), tol=0.01)
     assert res.status == "unstable_at_start" and np.isnan(res.cct)
-    res = zx.critical_clearing_time(ne39, 16, t_range=(0.01, 0.05), tol=0.01)
+    res = zx.critical_clearing_time(ne39, 16, t_range=(0.01, 0.05), tol=0.01, n_grid=2)
     assert res.status == "stable_at_end" and np.isnan(res.cct)
 
 
@@ -213,3 +213,54 @@ def test_zubov_within_3ms_of_time_domain(ne39, bus, line):
     assert td.status == zb.status
     if td.status == "ok":
         assert abs(zb.cct - td.cct) <= 3e-3, (td.bracket, zb.bracket)
+
+
+def test_time_domain_finds_the_first_switch_when_stability_is_not_monotone(ne39):
+    """Bus 39: unstable for t_c in about (1.33, 1.8) s, stable again at 2 s. A bisection
+    between the ends would call both stable; the scan finds the first switch."""
+    ends = [no_slip_verdict(ne39, simulate_fault(ne39, 39, t)).verdict for t in (1.2, 1.6, 2.0)]
+    assert ends == ["stable", "unstable", "stable"]
+    res = zx.critical_clearing_time(ne39, 39, t_range=(1.2, 2.0), tol=0.02)
+    assert res.status == "ok" and 1.2 < res.bracket[0] < res.bracket[1] < 1.6
+    assert res.bracket[1] - res.bracket[0] <= 0.02
+
+
+def _fake_result(method, cct, wall, fault_on=0.0):
+    return {"cct": cct, "status": "ok", "wall_time": wall, "seconds_fault_on": fault_on,
+            "method": method}
+
+
+def test_study_summary_and_figures(tmp_path):
+    from zubov_exp.transient import study
+
+    rows = [
+        {"case": "30", "time_domain": _fake_result("time_domain", 0.300, 4.0),
+         "zubov": _fake_result("zubov", 0.302, 8.0), "nn": _fake_result("nn", 0.330, 0.5, 0.4),
+         "zubov_error_ms": 2.0, "nn_error_ms": 30.0},
+        {"case": "16 / 16-17", "time_domain": _fake_result("time_domain", 0.250, 6.0),
+         "zubov": _fake_result("zubov", 0.254, 10.0), "nn": None,
+         "zubov_error_ms": 4.0, "nn_error_ms": None},
+    ]
+    s = study.summarize(rows)
+    assert s["seconds_per_cct_time_domain"] == pytest.approx(5.0)
+    assert s["seconds_per_cct_zubov"] == pytest.approx(9.0)
+    assert s["ratio_zubov_to_time_domain"] == pytest.approx(9.0 / 5.0)
+    assert s["ratio_time_domain_to_nn"] == pytest.approx(4.0 / 0.5)  # the nn cases only
+    assert s["ratio_time_domain_to_nn_without_fault_on"] == pytest.approx(4.0 / 0.1)
+    assert (s["zubov_within_3ms"], s["zubov_cases"], s["zubov_max_error_ms"]) == (1, 2, 4.0)
+    assert (s["nn_within_20ms"], s["nn_cases"]) == (0, 1)
+    bars = study.plot_bars(rows, tmp_path / "bars.png")
+    curve = {"case": "30", "t_clear": [0.1, 0.2, 0.3, 0.4], "V": [0.1, 0.3, 0.9, 1.0],
+             "V_NN": [0.1, 0.2, 0.5, 1.0], "time_domain": 0.3, "zubov": 0.302, "nn": None}
+    figv = study.plot_v_curves([curve] * 4, tmp_path / "v.png")
+    for p in (bars, figv):
+        assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 10_000
+
+
+def test_undecided_is_reported_not_guessed(ne39):
+    x = simulate_fault(ne39, 16, 0.1)
+    v = no_slip_verdict(ne39, x, t_max=0.5, t_chunk=0.2)
+    assert (v.verdict, v.reason, v.t) == ("undecided", "t_max", 0.5)
+    res = zx.critical_clearing_time(ne39, 16, t_range=(0.05, 1.0), t_max=0.5)
+    assert res.status == "undecided" and np.isnan(res.cct)
+    assert res.details["undecided_t"] == pytest.approx(0.05)

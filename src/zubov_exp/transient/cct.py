@@ -5,9 +5,13 @@ clearing :math:`x_f(t_c)` is stable in the no-slip sense (:mod:`.criterion`). Ea
 brackets it between a stable and an unstable ``t_c`` and returns the bracket's midpoint
 once the bracket is no wider than ``tol``:
 
-- ``"time_domain"`` (the reference): bisection; each ``t_c`` is one fault-on run
+- ``"time_domain"`` (the reference): each ``t_c`` is one fault-on run
   (:func:`~zubov_exp.systems.ne39_fault.simulate_fault`) and one post-fault run judged by
-  :func:`~zubov_exp.transient.criterion.no_slip_verdict` (scipy DOP853).
+  :func:`~zubov_exp.transient.criterion.no_slip_verdict` (scipy DOP853); the ``n_grid``
+  clearing times of ``t_range`` are tried upward until the first unstable one, then the
+  bracket is bisected. The scan matters: stability need not be monotone in ``t_c`` (a fault
+  at bus 39 is unstable for t_c in about (1.33, 1.8) s and stable again at 2 s), and the
+  CCT is the first switch.
 - ``"zubov"``: Algorithm 1 in the no-slip notion on the post-fault states of a whole grid
   of ``n_grid`` clearing times in one batched :func:`~zubov_exp.zubov_values` call
   (stable = ``Status.CONVERGED``), then a grid of ``n_grid`` inside the bracket, and so on
@@ -18,8 +22,8 @@ once the bracket is no wider than ``tol``:
   ``details`` counts the states outside the model's training region (its verdict there is
   an extrapolation).
 
-The search assumes one stable-to-unstable switch in ``t_range``; every method reports in
-``details`` the grid points (or runs) that contradict it.
+Every method looks for the first stable-to-unstable switch; ``zubov`` and ``nn`` record in
+``details`` the grid points beyond it that are stable again (``contradictions``).
 """
 
 from __future__ import annotations
@@ -35,6 +39,8 @@ from zubov_exp.transient.criterion import STABLE, UNDECIDED, UNSTABLE, no_slip_v
 from zubov_exp.transient.faults import FaultCase, fault_case
 
 METHODS = ("time_domain", "zubov", "nn")
+#: Algorithm 1's settings for ``zubov``: those of the shipped NE39 study (conf/experiment/ne39).
+DEFAULT_M, DEFAULT_ALPHA = 250.0, 0.08
 #: ``status``: found, or why not.
 OK, UNSTABLE_AT_START, STABLE_AT_END, UNDECIDED_RUN = ("ok", "unstable_at_start",
                                                        "stable_at_end", "undecided")
@@ -90,8 +96,8 @@ def _check_range(t_range, tol) -> tuple[float, float, float]:
 
 def critical_clearing_time(system, fault_bus, tripped_line=None, method: str = "time_domain",
                            model=None, tol: float = 1e-3, *, t_range=(0.01, 2.0),
-                           level: float = 0.99, n_grid: int = 16, M: float = 250.0,
-                           alpha: float | None = 0.08, delta_I: float = 1e-6,
+                           level: float = 0.99, n_grid: int = 16, M: float = DEFAULT_M,
+                           alpha: float | None = DEFAULT_ALPHA, delta_I: float = 1e-6,
                            solver_kwargs: dict | None = None, settle: float = 1e-3,
                            t_max: float = 200.0) -> CCTResult:
     """The CCT of a bolted fault at ``fault_bus`` cleared with or without ``tripped_line``.
@@ -113,7 +119,8 @@ def critical_clearing_time(system, fault_bus, tripped_line=None, method: str = "
     level : float
         ``nn``: the verdict level of ``model.predict_doa``.
     n_grid : int
-        ``zubov``, ``nn``: clearing times per level (one batched Algorithm 1 or V_NN call).
+        Clearing times per level (``zubov``, ``nn``: one batched Algorithm 1 or V_NN call
+        per level; ``time_domain``: the first level's grid, scanned upward).
     M, alpha, delta_I, solver_kwargs
         ``zubov``: Algorithm 1's parameters and extra :func:`~zubov_exp.zubov_values`
         keyword arguments.
@@ -129,7 +136,7 @@ def critical_clearing_time(system, fault_bus, tripped_line=None, method: str = "
     case = fault_case(system, fault_bus, tripped_line)
     start = time.perf_counter()
     if method == "time_domain":
-        found = _time_domain(case, lo, hi, tol, settle=settle, t_max=t_max)
+        found = _time_domain(case, lo, hi, tol, n_grid, settle=settle, t_max=t_max)
     elif method == "zubov":
         found = _zubov(case, lo, hi, tol, n_grid, dict(M=M, alpha=alpha, delta_I=delta_I,
                                                        **(solver_kwargs or {})))
@@ -142,7 +149,7 @@ def critical_clearing_time(system, fault_bus, tripped_line=None, method: str = "
                      time.perf_counter() - start, details)
 
 
-def _time_domain(case: FaultCase, lo, hi, tol, *, settle, t_max):
+def _time_domain(case: FaultCase, lo, hi, tol, n_grid, *, settle, t_max):
     from zubov_exp.systems.ne39_fault import simulate_fault
 
     post = case.post("no_slip")
@@ -157,13 +164,20 @@ def _time_domain(case: FaultCase, lo, hi, tol, *, settle, t_max):
     def done(bracket, status, **extra):
         return bracket, status, len(runs), len(runs), {"runs": runs, **extra}
 
-    for tc, bad in ((lo, UNSTABLE), (hi, STABLE)):
-        v = verdict(tc)
+    # scan the zubov method's first grid upward to the first unstable t_c, then bisect
+    a = None
+    for tc in np.linspace(lo, hi, n_grid):
+        v = verdict(float(tc))
         if v == UNDECIDED:
-            return done((lo, hi), UNDECIDED_RUN, undecided_t=tc)
-        if v == bad:
-            return done((lo, hi), UNSTABLE_AT_START if bad == UNSTABLE else STABLE_AT_END)
-    a, b = lo, hi
+            return done((lo, hi) if a is None else (a, float(tc)), UNDECIDED_RUN, undecided_t=float(tc))
+        if v == UNSTABLE:
+            break
+        a = float(tc)
+    else:
+        return done((lo, hi), STABLE_AT_END)
+    if a is None:
+        return done((lo, hi), UNSTABLE_AT_START)
+    b = float(tc)
     while b - a > tol:
         mid = 0.5 * (a + b)
         v = verdict(mid)
@@ -247,10 +261,11 @@ def _nn(case: FaultCase, model, lo, hi, tol, level, n_grid):
 
     def judge(t):
         x = traj(t)
-        info = {"V_NN": np.asarray(model(x), dtype=float).tolist()}
+        stable = np.asarray(model.predict_doa(x, level), dtype=bool)
+        info = {"stable": stable.tolist()}
         if low is not None and high is not None:
             info["outside_model_region"] = int((~np.all((x >= low) & (x <= high), -1)).sum())
-        return np.asarray(model.predict_doa(x, level), dtype=bool), info
+        return stable, info
 
     bracket, status, n, levels = _grid_search(judge, lo, hi, tol, n_grid)
     return bracket, status, n, len(levels), {"levels": levels, "seconds_fault_on": t_fault,
