@@ -1,0 +1,218 @@
+"""The NE39 CCT study: 16 fault cases, three methods, one JSON table and two figures.
+
+``python -m zubov_exp.transient.study --out paper_figures/metrics/ne39_cct/cct.json
+--figures paper_figures [--model models/ne39]``
+
+Cases: a fault at each generator bus 30-39 cleared without a trip, and six faults cleared by
+opening a branch at the bus. Each case gets a CCT by ``time_domain`` (the reference),
+``zubov`` and, without a trip, ``nn`` (the model's own system only); the table holds each
+CCT, its bracket and cost, ``|zubov - time_domain|`` and ``|nn - time_domain|`` in ms, and
+the seconds per CCT of each method (``nn`` with and without its fault-on trajectory). The
+JSON is rewritten after every case and a rerun with the same settings skips the cases it
+already holds. Figures: ``ne39_cct_V.png`` (V of Algorithm 1 and V_NN of ``x_f(t_c)``
+against ``t_c`` for four cases, CCTs marked) and ``ne39_cct_bars.png`` (CCT by case and
+method).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from zubov_exp.transient.cct import DEFAULT_ALPHA, DEFAULT_M
+
+CASES = [(b, None) for b in range(30, 40)] + [
+    (16, (16, 17)), (4, (4, 14)), (21, (21, 22)), (26, (26, 29)), (15, (15, 16)), (2, (2, 3))]
+FIGURE_CASES = [(31, None), (34, None), (38, None), (16, (16, 17))]
+METHODS = ("time_domain", "zubov", "nn")
+LINES = {"time_domain": {"color": "k", "ls": "-"}, "zubov": {"color": "C0", "ls": ":"},
+         "nn": {"color": "C1", "ls": "-."}}
+
+
+def case_label(bus: int, line) -> str:
+    return f"{bus}" if line is None else f"{bus} / {line[0]}-{line[1]}"
+
+
+def _row(res) -> dict:
+    """The table's entry for one CCTResult (the per-run details stay out, but their size)."""
+    keep = {k: v for k, v in res.to_dict().items() if k != "details"}
+    d = res.details
+    keep["seconds_fault_on"] = d.get("seconds_fault_on")
+    if "levels" in d:
+        keep["contradictions"] = sum(len(lv.get("contradictions", [])) for lv in d["levels"])
+        if res.method == "nn":
+            keep["outside_model_region"] = sum(lv.get("outside_model_region", 0) for lv in d["levels"])
+    if "runs" in d:
+        keep["reasons"] = sorted({r["reason"] for r in d["runs"]})
+    return keep
+
+
+def run_case(system, bus, line, model, settings: dict) -> dict:
+    from zubov_exp.transient import critical_clearing_time
+
+    kw = {"tol": settings["tol"], "t_range": tuple(settings["t_range"])}
+    row = {"case": case_label(bus, line), "bus": bus, "tripped_line": None if line is None else list(line)}
+    for method in METHODS:
+        if method == "nn" and (model is None or line is not None):
+            row[method] = None
+            continue
+        res = critical_clearing_time(system, bus, line, method=method,
+                                     model=model if method == "nn" else None, **kw)
+        row[method] = _row(res)
+    td = row["time_domain"]["cct"]
+    for method in ("zubov", "nn"):
+        r = row[method]
+        row[f"{method}_error_ms"] = (abs(r["cct"] - td) * 1e3
+                                     if r is not None and r["status"] == "ok" and np.isfinite(td) else None)
+    return row
+
+
+def summarize(rows: list[dict]) -> dict:
+    out = {}
+    for method in METHODS:
+        walls = [r[method]["wall_time"] for r in rows if r[method] is not None]
+        out[f"seconds_per_cct_{method}"] = float(np.mean(walls)) if walls else None
+    nn = [r["nn"] for r in rows if r["nn"] is not None]
+    if nn:
+        out["seconds_per_cct_nn_without_fault_on"] = float(np.mean(
+            [r["wall_time"] - r["seconds_fault_on"] for r in nn]))
+    td, zb, nnt = (out[f"seconds_per_cct_{m}"] for m in METHODS)
+    out["ratio_zubov_to_time_domain"] = zb / td if td and zb else None
+    # the same cases on both sides of the nn ratio: those nn ran on
+    td_nn = [r["time_domain"]["wall_time"] for r in rows if r["nn"] is not None]
+    out["ratio_time_domain_to_nn"] = float(np.mean(td_nn)) / nnt if nnt else None
+    if nn:
+        out["ratio_time_domain_to_nn_without_fault_on"] = (
+            float(np.mean(td_nn)) / out["seconds_per_cct_nn_without_fault_on"])
+    for method, limit in (("zubov", 3.0), ("nn", 20.0)):
+        errs = [r[f"{method}_error_ms"] for r in rows if r[method] is not None]
+        ok = [e for e in errs if e is not None]
+        out[f"{method}_cases"] = len(errs)
+        out[f"{method}_within_{limit:g}ms"] = sum(e <= limit for e in ok)
+        out[f"{method}_max_error_ms"] = max(ok) if ok else None
+        out[f"{method}_status_differs"] = sum(
+            r[method]["status"] != r["time_domain"]["status"] for r in rows if r[method] is not None)
+    return out
+
+
+def v_curves(system, bus, line, model, t_range, n: int, zkw: dict) -> dict:
+    """V (Algorithm 1, no-slip) and V_NN of ``x_f(t_c)`` on ``n`` clearing times."""
+    from zubov_exp.solvers import zubov_values
+    from zubov_exp.transient.faults import FaultCase, fault_case
+
+    case = fault_case(system, bus, line)
+    post = case.post("no_slip")
+    t = np.linspace(*t_range, n)
+    x = case.fault_on(t_range[1])(t)
+    out = {"t_clear": t.tolist(),
+           "V": np.asarray(zubov_values(post, FaultCase.cleared(post, x, t), **zkw).V).tolist()}
+    if model is not None and line is None:
+        out["V_NN"] = np.asarray(model(x), dtype=float).tolist()
+    return out
+
+
+def plot_v_curves(curves: list[dict], path):
+    from zubov_exp.plotting.style import new_figure, save
+
+    fig, axes = new_figure(nrows=2, ncols=2, figsize=(10, 7), sharey=True)
+    for ax, c in zip(axes.ravel(), curves):
+        ax.plot(c["t_clear"], c["V"], "o-", ms=3, label="V (Algorithm 1, no-slip)")
+        if "V_NN" in c:
+            ax.plot(c["t_clear"], c["V_NN"], "s--", ms=3, label="V_NN (models/ne39, paper notion)")
+        for key, style in LINES.items():
+            if c.get(key) is not None and np.isfinite(c[key]):
+                ax.axvline(c[key], **style, label=f"CCT {key} {c[key]:.3f} s")
+        ax.set_title(f"fault at bus {c['case']}")
+        ax.set_xlabel("clearing time t_c (s)")
+        ax.set_ylabel("V(x_f(t_c))")
+        ax.legend(fontsize=7, loc="center right")
+    fig.tight_layout()
+    return save(fig, path)
+
+
+def plot_bars(rows: list[dict], path):
+    """Grouped bars; a method that found no switch in the range gets a mark saying so."""
+    from zubov_exp.plotting.style import new_figure, save
+
+    fig, ax = new_figure(figsize=(11, 4.5))
+    x = np.arange(len(rows))
+    for k, method in enumerate(METHODS):
+        v = [np.nan if r[method] is None else r[method]["cct"] for r in rows]
+        bars = ax.bar(x + (k - 1) * 0.27, v, 0.27, label=method)
+        for xi, r in zip(x, rows):
+            if r[method] is not None and r[method]["status"] != "ok":
+                ax.text(xi + (k - 1) * 0.27, 0.02, r[method]["status"].replace("_", " "),
+                        rotation=90, ha="center", va="bottom", fontsize=7,
+                        color=bars.patches[0].get_facecolor())
+    ax.set_xticks(x, [r["case"] for r in rows], rotation=45, ha="right")
+    ax.set_xlabel("faulted bus / tripped branch")
+    ax.set_ylabel("critical clearing time (s)")
+    ax.legend()
+    return save(fig, path)
+
+
+def main(argv=None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--out", required=True, help="the JSON table")
+    ap.add_argument("--figures", help="folder for ne39_cct_V.png and ne39_cct_bars.png")
+    ap.add_argument("--model", default="models/ne39", help="V_NN folder ('' for none)")
+    ap.add_argument("--tol", type=float, default=1e-3)
+    ap.add_argument("--t-range", type=float, nargs=2, default=(0.01, 2.0))
+    ap.add_argument("--D", type=float, default=100.0)
+    ap.add_argument("--cases", type=int, default=len(CASES), help="the first N cases only")
+    ap.add_argument("--curve-points", type=int, default=40)
+    args = ap.parse_args(argv)
+
+    import torch
+
+    import zubov_exp as zx
+
+    torch.set_num_threads(1)
+    settings = {"tol": args.tol, "t_range": list(args.t_range), "D": args.D,
+                "model": args.model or None, "method_defaults": "critical_clearing_time"}
+    system = zx.load_system("ne39", D=args.D)
+    model = zx.load_model(args.model) if args.model else None
+    out = Path(args.out)
+    table = json.loads(out.read_text()) if out.is_file() else {}
+    if table.get("settings") != settings:
+        table = {"settings": settings, "cases": []}
+    done = {r["case"] for r in table["cases"]}
+    for bus, line in CASES[: args.cases]:
+        if case_label(bus, line) in done:
+            continue
+        row = run_case(system, bus, line, model, settings)
+        table["cases"].append(row)
+        table["summary"] = summarize(table["cases"])
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(table, indent=1) + "\n")
+        print(f"{row['case']:>10}: " + ", ".join(
+            f"{m} {row[m]['cct']:.4f} s ({row[m]['wall_time']:.3g} s)" for m in METHODS
+            if row[m] is not None), flush=True)
+    table["summary"] = summarize(table["cases"])
+    out.write_text(json.dumps(table, indent=1) + "\n")
+    if args.figures:
+        by_case = {r["case"]: r for r in table["cases"]}
+        curves = []
+        for bus, line in FIGURE_CASES:
+            row = by_case.get(case_label(bus, line))
+            if row is None:
+                continue
+            td = row["time_domain"]["cct"]
+            hi = min(args.t_range[1], 2.0 * td) if np.isfinite(td) else args.t_range[1]
+            c = v_curves(system, bus, line, model, (args.t_range[0], hi), args.curve_points,
+                         {"M": DEFAULT_M, "alpha": DEFAULT_ALPHA})
+            c.update(case=row["case"], **{m: None if row[m] is None else row[m]["cct"]
+                                          for m in METHODS})
+            curves.append(c)
+        fig = Path(args.figures)
+        plot_v_curves(curves, fig / "ne39_cct_V.png")
+        plot_bars(table["cases"], fig / "ne39_cct_bars.png")
+    print(json.dumps(table["summary"], indent=1))
+    return table
+
+
+if __name__ == "__main__":
+    main()
