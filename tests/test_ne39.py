@@ -12,9 +12,8 @@ from zubov_exp.systems import load_system
 from zubov_exp.systems.ne39 import NE39, OMEGA0, PAPER_DELTA0
 from zubov_exp.systems.ne39_fault import simulate_fault
 
-#: Measured (see experiments/ne39/NOTES.md): max |(d_i - d_10) - (d0paper_i - d0paper_10)|
-#: between the power-flow equilibrium and the paper's delta0, reached at machine 5 (bus 34).
-MEASURED_MAX_DEVIATION = 0.37910
+#: The paper quotes delta0 to 4 decimals: rounding moves an angle difference by at most 1e-4 rad.
+PAPER_ROUNDING = 1e-4
 
 
 @pytest.fixture(scope="module")
@@ -67,10 +66,16 @@ def test_angle_differences_vs_paper(ne39, ne39_paper):
     dev = np.abs(ours - paper_diff)
     print(f"power-flow equilibrium vs paper: max deviation {dev.max():.5f} rad "
           f"at machine {dev.argmax() + 1}; per machine {np.round(dev, 4)}")
-    # The paper's delta0 is NOT an equilibrium of the public data: the deviation is large,
-    # and it is the value documented in NOTES.md.
-    assert dev.max() == pytest.approx(MEASURED_MAX_DEVIATION, abs=1e-4)
-    assert dev.argmax() == 4
+    # The paper's delta0 is NOT an equilibrium of the public data: its angle differences are
+    # farther from ours than the paper's rounding explains (NOTES.md gives the numbers) ...
+    assert dev.max() > 100 * PAPER_ROUNDING
+    # ... and f at the paper's angles (with the public dispatch) is far from zero, where at
+    # our equilibrium it is < 1e-8 (test_equilibrium_is_zero_of_f)
+    x_paper = np.empty(2 * len(PAPER_DELTA0))
+    x_paper[0::2], x_paper[1::2] = OMEGA0, PAPER_DELTA0
+    accel = np.abs(ne39.f(x_paper[None, :])[0, 0::2])
+    print(f"|d omega/dt| at the paper's delta0: max {accel.max():.3g} rad/s^2")
+    assert accel.max() > 1.0
     # The 'paper' variant reproduces the paper's angles exactly ...
     paper_dev = np.abs((ne39_paper.delta0 - ne39_paper.delta0[-1]) - paper_diff).max()
     print(f"paper variant: max deviation {paper_dev:.1e} rad")

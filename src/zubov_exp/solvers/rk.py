@@ -4,7 +4,7 @@ Why hand-written: Algorithm 1 needs every sample to carry its own time, its own 
 and its own stopping rule, with finished samples leaving the batch. ``torchdiffeq`` and
 ``torchode`` either share one step size across the batch or offer no per-sample events;
 scipy integrates one sample at a time. This module is only the stepping (stages, error
-estimate, step-size control); the Zubov stopping rules live in :mod:`zubov_exp.solvers.zubov`.
+estimate, step-size control); the Zubov stopping rules live in :mod:`zubov_exp.solvers.batched`.
 """
 
 from __future__ import annotations
