@@ -128,3 +128,15 @@ def test_cli_typo_names_the_key():
 def test_conf_tree_is_where_the_app_looks():
     assert (CONF_DIR / "config.yaml").is_file()
     assert OmegaConf.load(CONF_DIR / "experiment" / "vdp.yaml").name == "vdp"
+
+
+def test_one_stage_registry_covers_the_declared_stages():
+    """zubov_exp.config.STAGES (what the config validates against) is exactly the set of
+    stages registered by app/stages.py and app/learning.py; a stray name cannot register."""
+    from zubov_exp.app.main import stage_functions
+    from zubov_exp.app.registry import stage
+    from zubov_exp.config import STAGES
+
+    assert sorted(stage_functions()) == sorted(STAGES)
+    with pytest.raises(ValueError, match=r"stage 'plot' is not declared"):
+        stage("plot")

@@ -63,3 +63,13 @@ def test_suggest_M_ignores_gaps_inside_the_cluster():
     assert s["gap_low"] >= stragglers[-6]
     assert s["n_above"] <= 5
     assert s["gap_low"] < s["M"] < s["gap_high"]
+
+
+def test_bisection_progress_names_its_round(vdp, capsys):
+    from zubov_exp.data.boundary import bisect_boundary
+
+    s = np.array([[0.0, 0.1], [0.1, 0.0]])  # stable, near the origin
+    u = np.array([[2.9, 2.9], [-2.9, -2.9]])  # outside the limit cycle
+    bisect_boundary(vdp, s, u, 2, M=200.0, progress=True)
+    err = capsys.readouterr().err
+    assert "bisection round 1/2 [vdp]" in err and "bisection round 2/2 [vdp]" in err

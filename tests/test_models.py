@@ -388,3 +388,20 @@ def test_angle_indices_come_from_the_system():
     assert NetworkConfig(depth=1, width=4).for_system(vdp).angle_indices is None  # not needed
     with pytest.raises(ConfigError, match=r"system 'vdp' has no angle_indices"):
         cfg.for_system(vdp)
+
+
+def test_training_log_carries_no_advertisements(tmp_path, caplog):
+    """Lightning's "Tip: try installing litlogger / litmodels" lines are dropped; its other
+    messages (here the accelerator report) still reach the log."""
+    import logging
+
+    rng = np.random.default_rng(0)
+    x = rng.uniform(-1, 1, (64, 2))
+    data = {"x": x, "V": np.tanh((x ** 2).sum(1)), "kind": np.zeros(64, np.int8)}
+    with caplog.at_level(logging.INFO):
+        train_model(data, data, network=NetworkConfig(depth=1, width=4),
+                    trainer=TrainerConfig(max_epochs=1, **FAST), region_low=-np.ones(2),
+                    region_high=np.ones(2), out_dir=tmp_path, progress=True)
+    text = "\n".join(r.getMessage() for r in caplog.records)
+    assert "GPU available" in text
+    assert "litlogger" not in text and "litmodels" not in text and "Tip:" not in text

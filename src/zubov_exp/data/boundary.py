@@ -46,10 +46,10 @@ def bisect_boundary(system: System, s: np.ndarray, u: np.ndarray, steps: int,
         if st["s"].shape == s.shape and np.array_equal(st["s"], s) and np.array_equal(st["u"], u):
             a_lo, a_hi = st["a_lo"], st["a_hi"]
             xs, Vs = list(st["xs"]), list(st["Vs"])
-    for _ in range(steps - len(xs)):
+    for step in range(len(xs), steps):
         a = 0.5 * (a_lo + a_hi)
         x = s + a[:, None] * (u - s)
-        res = zubov_values(system, x, progress=progress, **solver_kw)
+        res = _round(system, x, step, steps, progress, solver_kw)
         xs.append(x)
         Vs.append(res.V)
         a_lo = np.where(res.converged, a, a_lo)
@@ -62,3 +62,13 @@ def bisect_boundary(system: System, s: np.ndarray, u: np.ndarray, steps: int,
     V = np.concatenate(Vs) if Vs else np.zeros(0)
     return {"x": x, "V": V, "kind": np.full(len(V), PointKind.BOUNDARY, np.int8),
             "width": np.linalg.norm(u - s, axis=1) * (a_hi - a_lo)}
+
+
+def _round(system: System, x: np.ndarray, step: int, steps: int, progress, solver_kw: dict):
+    """One bisection round; ``progress=True`` shows a bar that names the round."""
+    if progress is not True:
+        return zubov_values(system, x, progress=progress, **solver_kw)
+    from tqdm.auto import tqdm
+
+    with tqdm(total=len(x), unit="pt", desc=f"bisection round {step + 1}/{steps} [{system.name}]") as bar:
+        return zubov_values(system, x, progress=bar.update, **solver_kw)

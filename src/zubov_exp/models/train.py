@@ -32,6 +32,21 @@ HISTORY_FILE = "history.json"
 CHECKPOINT_DIR = "checkpoints"
 
 
+class NoAdvertisements(logging.Filter):
+    """Drops Lightning's promotions ("Tip: ... try installing litlogger / litmodels ...") from
+    the training log; every other message passes."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        msg = record.getMessage()
+        return not ("Tip:" in msg and ("litlogger" in msg or "litmodels" in msg))
+
+
+#: the logger behind lightning's rank_zero_info, which prints the promotions
+_RANK_ZERO_LOG = logging.getLogger("lightning.pytorch.utilities.rank_zero")
+if not any(isinstance(f, NoAdvertisements) for f in _RANK_ZERO_LOG.filters):
+    _RANK_ZERO_LOG.addFilter(NoAdvertisements())
+
+
 class HistoryCallback(pl.Callback):
     """Collects the per-epoch metrics into lists (``epoch`` counts finished epochs, from 1)."""
 
