@@ -13,6 +13,7 @@ from zubov_exp.solvers import Status
 from zubov_exp.systems.ne39 import swing_params, swing_rhs
 from zubov_exp.systems.ne39_fault import find_branch, simulate_fault, switched_admittance
 from zubov_exp.transient import PostFaultNE39, no_slip_verdict, post_fault_system
+from zubov_exp.transient.cct import two_level_grid
 
 TRIPS = [(16, 17), (21, 22)]
 SIX_TRIPS = [(16, (16, 17)), (4, (4, 14)), (21, (21, 22)), (26, (26, 29)), (15, (15, 16)),
@@ -145,14 +146,23 @@ def test_group_slip_the_coi_test_misses_is_unstable(ne39):
 
 
 def test_zubov_matches_time_domain_with_a_trip(ne39):
-    kw = dict(tol=2e-3, t_range=(0.15, 0.4), n_grid=8)
+    kw = dict(tol=2e-3, t_range=(0.15, 0.4))
     td = zx.critical_clearing_time(ne39, 16, (16, 17), **kw)
     zb = zx.critical_clearing_time(ne39, 16, (16, 17), method="zubov", **kw)
     assert td.status == zb.status == "ok"
     assert abs(zb.cct - td.cct) <= 3e-3, (td.bracket, zb.bracket)
-    assert zb.n_calls == len(zb.details["levels"]) >= 2 and zb.n_runs == 8 * zb.n_calls
+    n = two_level_grid(0.15, 0.4, 2e-3)
+    assert zb.n_calls == len(zb.details["levels"]) == 2 and zb.n_runs == 2 * n
     assert td.n_runs == len(td.details["runs"])
     json.dumps(td.to_dict()), json.dumps(zb.to_dict())
+
+
+@pytest.mark.parametrize("lo, hi, tol", [(0.01, 2.0, 1e-3), (0.1, 0.2, 1e-3), (0.0, 1.0, 0.3)])
+def test_two_level_grid_reaches_tol(lo, hi, tol):
+    n = two_level_grid(lo, hi, tol)
+    assert (hi - lo) / (n - 1) / (n + 1) <= tol  # level 0 spacing, then n inside a bracket
+    m = n - 1  # one point fewer would need a third level somewhere
+    assert (hi - lo) / (m - 1) / (m + 1) > tol or m < 2
 
 
 def test_nn_bracket_is_the_models_verdict(ne39):

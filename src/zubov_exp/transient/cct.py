@@ -41,6 +41,8 @@ from zubov_exp.transient.faults import FaultCase, fault_case
 METHODS = ("time_domain", "zubov", "nn")
 #: Algorithm 1's settings for ``zubov``: those of the shipped NE39 study (conf/experiment/ne39).
 DEFAULT_M, DEFAULT_ALPHA = 250.0, 0.08
+#: ``time_domain``: clearing times of the first scan (runs stop at the first unstable one).
+TIME_DOMAIN_GRID = 16
 #: ``status``: found, or why not.
 OK, UNSTABLE_AT_START, STABLE_AT_END, UNDECIDED_RUN = ("ok", "unstable_at_start",
                                                        "stable_at_end", "undecided")
@@ -79,6 +81,17 @@ class CCTResult:
         return out
 
 
+def two_level_grid(lo: float, hi: float, tol: float) -> int:
+    """The fewest points per level for which two levels bring ``[lo, hi]`` down to ``tol``:
+    level 0 has spacing ``w / (n - 1)``, level 1 puts ``n`` points inside that bracket,
+    spacing ``w / ((n - 1)(n + 1))``; so ``n^2 - 1 >= w / tol``."""
+    w = hi - lo
+    n = max(2, int(np.ceil(np.sqrt(w / tol + 1.0))))
+    while w / ((n - 1) * (n + 1)) > tol:  # guard the float rounding of the square root
+        n += 1
+    return n
+
+
 def _check_range(t_range, tol) -> tuple[float, float, float]:
     try:
         lo, hi = (float(v) for v in t_range)
@@ -96,7 +109,7 @@ def _check_range(t_range, tol) -> tuple[float, float, float]:
 
 def critical_clearing_time(system, fault_bus, tripped_line=None, method: str = "time_domain",
                            model=None, tol: float = 1e-3, *, t_range=(0.01, 2.0),
-                           level: float = 0.99, n_grid: int = 16, M: float = DEFAULT_M,
+                           level: float = 0.99, n_grid: int | None = None, M: float = DEFAULT_M,
                            alpha: float | None = DEFAULT_ALPHA, delta_I: float = 1e-6,
                            solver_kwargs: dict | None = None, settle: float = 1e-3,
                            t_max: float = 200.0) -> CCTResult:
@@ -118,9 +131,12 @@ def critical_clearing_time(system, fault_bus, tripped_line=None, method: str = "
         Clearing times searched, ``0 < lo < hi``.
     level : float
         ``nn``: the verdict level of ``model.predict_doa``.
-    n_grid : int
+    n_grid : int, optional
         Clearing times per level (``zubov``, ``nn``: one batched Algorithm 1 or V_NN call
-        per level; ``time_domain``: the first level's grid, scanned upward).
+        per level; ``time_domain``: the first level's grid, scanned upward). Default:
+        ``zubov`` and ``nn`` the smallest grid that reaches ``tol`` in two levels
+        (:func:`two_level_grid`: 45 for the default range),
+        ``time_domain`` 16.
     M, alpha, delta_I, solver_kwargs
         ``zubov``: Algorithm 1's parameters and extra :func:`~zubov_exp.zubov_values`
         keyword arguments.
@@ -130,6 +146,8 @@ def critical_clearing_time(system, fault_bus, tripped_line=None, method: str = "
     if not isinstance(method, str) or method not in METHODS:
         raise ValueError(f"method must be one of {list(METHODS)}, got {method!r}")
     lo, hi, tol = _check_range(t_range, tol)
+    if n_grid is None:
+        n_grid = TIME_DOMAIN_GRID if method == "time_domain" else two_level_grid(lo, hi, tol)
     if isinstance(n_grid, bool) or not isinstance(n_grid, numbers.Integral) or n_grid < 2:
         raise ValueError(f"n_grid must be an integer >= 2, got {n_grid!r}")
     n_grid = int(n_grid)
