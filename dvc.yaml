@@ -10,7 +10,12 @@
 # here as a params file (whole file: any value change reruns the stage, comments do not).
 # Outputs are committed to git (cache: false); fixed paths only (hydra.run.dir is fixed in
 # conf/config.yaml, long computations resume from outputs/, which is not tracked).
-# src/zubov_exp is hashed as a folder: a .dvcignore with `__pycache__/` keeps byte-code out.
+# Code deps: each stage lists exactly the files of src/zubov_exp its commands can run (the
+# import closure of its entry module, of the app stages its config selects and of its system
+# class; tests/test_dvc.py checks it, `python tests/test_dvc.py` rewrites those lists), so a
+# change stales only the stages that run the changed file. Data sets under outputs/ are no
+# deps (a fresh clone has none): a stage reading another's data depends on the metrics file
+# that names it (paper_figures/metrics/ne39/generate.json).
 # Run times: experiments/ablations/README.md and the comments below (2 CPU cores).
 stages:
 
@@ -19,7 +24,56 @@ stages:
   vdp:
     cmd: .venv/bin/python -m zubov_exp +experiment=vdp
     deps:
-      - src/zubov_exp
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/__main__.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/app/__init__.py
+      - src/zubov_exp/app/algorithm1.py
+      - src/zubov_exp/app/context.py
+      - src/zubov_exp/app/main.py
+      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/app/stages.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/config.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting/__init__.py
+      - src/zubov_exp/plotting/dag.py
+      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/plotting/topology.py
+      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/ne39_fault.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems/vdp.py
+      - src/zubov_exp/tracking.py
+      - src/zubov_exp/transient/__init__.py
+      - src/zubov_exp/transient/cct.py
+      - src/zubov_exp/transient/criterion.py
+      - src/zubov_exp/transient/faults.py
+      - src/zubov_exp/transient/postfault.py
     params:
       - conf/config.yaml:
       - conf/experiment/vdp.yaml:
@@ -45,7 +99,58 @@ stages:
   vdp_nn:
     cmd: .venv/bin/python -m zubov_exp +experiment=vdp_nn
     deps:
-      - src/zubov_exp
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/__main__.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/app/__init__.py
+      - src/zubov_exp/app/algorithm1.py
+      - src/zubov_exp/app/context.py
+      - src/zubov_exp/app/learning.py
+      - src/zubov_exp/app/main.py
+      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/config.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/boundary.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/metrics/__init__.py
+      - src/zubov_exp/metrics/regression.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting/__init__.py
+      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/plotting/training.py
+      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/ne39_fault.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems/vdp.py
+      - src/zubov_exp/tracking.py
+      - src/zubov_exp/transient/__init__.py
+      - src/zubov_exp/transient/cct.py
+      - src/zubov_exp/transient/criterion.py
+      - src/zubov_exp/transient/faults.py
+      - src/zubov_exp/transient/postfault.py
     params:
       - conf/config.yaml:
       - conf/experiment/vdp_nn.yaml:
@@ -80,7 +185,55 @@ stages:
   ne39_ivalues:
     cmd: .venv/bin/python -m zubov_exp +experiment=ne39_ivalues
     deps:
-      - src/zubov_exp
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/__main__.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/app/__init__.py
+      - src/zubov_exp/app/algorithm1.py
+      - src/zubov_exp/app/context.py
+      - src/zubov_exp/app/main.py
+      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/app/stages.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/config.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting/__init__.py
+      - src/zubov_exp/plotting/dag.py
+      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/plotting/topology.py
+      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/ne39_fault.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/tracking.py
+      - src/zubov_exp/transient/__init__.py
+      - src/zubov_exp/transient/cct.py
+      - src/zubov_exp/transient/criterion.py
+      - src/zubov_exp/transient/faults.py
+      - src/zubov_exp/transient/postfault.py
     params:
       - conf/config.yaml:
       - conf/experiment/ne39_ivalues.yaml:
@@ -103,10 +256,59 @@ stages:
   ne39_damping:
     cmd:
       - .venv/bin/python -m zubov_exp -m +experiment=ne39_damping system.D=50,75,100,110,125,150,200
-      - .venv/bin/python experiments/ne39/summarize_damping.py
+      - .venv/bin/python -m zubov_exp.studies.summarize_damping
     deps:
-      - src/zubov_exp
-      - experiments/ne39/summarize_damping.py
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/__main__.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/app/__init__.py
+      - src/zubov_exp/app/algorithm1.py
+      - src/zubov_exp/app/context.py
+      - src/zubov_exp/app/main.py
+      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/app/stages.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/config.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting/__init__.py
+      - src/zubov_exp/plotting/dag.py
+      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/plotting/topology.py
+      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/studies/__init__.py
+      - src/zubov_exp/studies/summarize_damping.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/ne39_fault.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/tracking.py
+      - src/zubov_exp/transient/__init__.py
+      - src/zubov_exp/transient/cct.py
+      - src/zubov_exp/transient/criterion.py
+      - src/zubov_exp/transient/faults.py
+      - src/zubov_exp/transient/postfault.py
     params:
       - conf/config.yaml:
       - conf/experiment/ne39_damping.yaml:
@@ -153,7 +355,57 @@ stages:
   ne39_recipe:
     cmd: .venv/bin/python -m zubov_exp +experiment=ne39_recipe
     deps:
-      - src/zubov_exp
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/__main__.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/app/__init__.py
+      - src/zubov_exp/app/algorithm1.py
+      - src/zubov_exp/app/context.py
+      - src/zubov_exp/app/learning.py
+      - src/zubov_exp/app/main.py
+      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/config.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/boundary.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/metrics/__init__.py
+      - src/zubov_exp/metrics/regression.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting/__init__.py
+      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/plotting/training.py
+      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/ne39_fault.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/tracking.py
+      - src/zubov_exp/transient/__init__.py
+      - src/zubov_exp/transient/cct.py
+      - src/zubov_exp/transient/criterion.py
+      - src/zubov_exp/transient/faults.py
+      - src/zubov_exp/transient/postfault.py
     params:
       - conf/config.yaml:
       - conf/experiment/ne39_recipe.yaml:
@@ -187,7 +439,57 @@ stages:
   ne39:
     cmd: .venv/bin/python -m zubov_exp +experiment=ne39 'stages=[generate,train,evaluate]'
     deps:
-      - src/zubov_exp
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/__main__.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/app/__init__.py
+      - src/zubov_exp/app/algorithm1.py
+      - src/zubov_exp/app/context.py
+      - src/zubov_exp/app/learning.py
+      - src/zubov_exp/app/main.py
+      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/config.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/boundary.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/metrics/__init__.py
+      - src/zubov_exp/metrics/regression.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting/__init__.py
+      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/plotting/training.py
+      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/ne39_fault.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/tracking.py
+      - src/zubov_exp/transient/__init__.py
+      - src/zubov_exp/transient/cct.py
+      - src/zubov_exp/transient/criterion.py
+      - src/zubov_exp/transient/faults.py
+      - src/zubov_exp/transient/postfault.py
     params:
       - conf/config.yaml:
       - conf/experiment/ne39.yaml:
@@ -223,7 +525,55 @@ stages:
   dags:
     cmd: .venv/bin/python -m zubov_exp +experiment=ne39_ivalues 'stages=[dags]' name=ne39
     deps:
-      - src/zubov_exp
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/__main__.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/app/__init__.py
+      - src/zubov_exp/app/algorithm1.py
+      - src/zubov_exp/app/context.py
+      - src/zubov_exp/app/main.py
+      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/app/stages.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/config.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting/__init__.py
+      - src/zubov_exp/plotting/dag.py
+      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/plotting/topology.py
+      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/ne39_fault.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/tracking.py
+      - src/zubov_exp/transient/__init__.py
+      - src/zubov_exp/transient/cct.py
+      - src/zubov_exp/transient/criterion.py
+      - src/zubov_exp/transient/faults.py
+      - src/zubov_exp/transient/postfault.py
     params:
       - conf/config.yaml:
       - conf/experiment/ne39_ivalues.yaml:
@@ -245,10 +595,61 @@ stages:
       - .venv/bin/python -m zubov_exp -m +experiment=ablation_alpha zubov.alpha=0.02,0.04,0.08,0.16,0.32
       - rm -f paper_figures/abl_alpha_*.png
     deps:
-      - src/zubov_exp
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/__main__.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/app/__init__.py
+      - src/zubov_exp/app/algorithm1.py
+      - src/zubov_exp/app/context.py
+      - src/zubov_exp/app/learning.py
+      - src/zubov_exp/app/main.py
+      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/config.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/boundary.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/metrics/__init__.py
+      - src/zubov_exp/metrics/regression.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting/__init__.py
+      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/plotting/training.py
+      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/ne39_fault.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/tracking.py
+      - src/zubov_exp/transient/__init__.py
+      - src/zubov_exp/transient/cct.py
+      - src/zubov_exp/transient/criterion.py
+      - src/zubov_exp/transient/faults.py
+      - src/zubov_exp/transient/postfault.py
     params:
       - conf/config.yaml:
       - conf/experiment/ablation_alpha.yaml:
+      - conf/experiment/ablation_base.yaml:
       - conf/experiment/ne39_recipe.yaml:
       - conf/experiment/ne39_ivalues.yaml:
       - conf/system/ne39.yaml:
@@ -277,10 +678,61 @@ stages:
       - .venv/bin/python -m zubov_exp -m +experiment=ablation_M zubov.M=40,60,120,250,1000 zubov.alpha=null,0.08
       - rm -f paper_figures/abl_M_*.png
     deps:
-      - src/zubov_exp
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/__main__.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/app/__init__.py
+      - src/zubov_exp/app/algorithm1.py
+      - src/zubov_exp/app/context.py
+      - src/zubov_exp/app/learning.py
+      - src/zubov_exp/app/main.py
+      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/config.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/boundary.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/metrics/__init__.py
+      - src/zubov_exp/metrics/regression.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting/__init__.py
+      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/plotting/training.py
+      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/ne39_fault.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/tracking.py
+      - src/zubov_exp/transient/__init__.py
+      - src/zubov_exp/transient/cct.py
+      - src/zubov_exp/transient/criterion.py
+      - src/zubov_exp/transient/faults.py
+      - src/zubov_exp/transient/postfault.py
     params:
       - conf/config.yaml:
       - conf/experiment/ablation_M.yaml:
+      - conf/experiment/ablation_base.yaml:
       - conf/experiment/ne39_recipe.yaml:
       - conf/experiment/ne39_ivalues.yaml:
       - conf/system/ne39.yaml:
@@ -319,10 +771,61 @@ stages:
       - .venv/bin/python -m zubov_exp -m +experiment=ablation_size network.depth=2,4,8,16 network.width=10,20,40,80
       - rm -f paper_figures/abl_size_*.png
     deps:
-      - src/zubov_exp
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/__main__.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/app/__init__.py
+      - src/zubov_exp/app/algorithm1.py
+      - src/zubov_exp/app/context.py
+      - src/zubov_exp/app/learning.py
+      - src/zubov_exp/app/main.py
+      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/config.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/boundary.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/metrics/__init__.py
+      - src/zubov_exp/metrics/regression.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting/__init__.py
+      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/plotting/training.py
+      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/ne39_fault.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/tracking.py
+      - src/zubov_exp/transient/__init__.py
+      - src/zubov_exp/transient/cct.py
+      - src/zubov_exp/transient/criterion.py
+      - src/zubov_exp/transient/faults.py
+      - src/zubov_exp/transient/postfault.py
     params:
       - conf/config.yaml:
       - conf/experiment/ablation_size.yaml:
+      - conf/experiment/ablation_base.yaml:
       - conf/experiment/ne39_recipe.yaml:
       - conf/experiment/ne39_ivalues.yaml:
       - conf/system/ne39.yaml:
@@ -373,10 +876,61 @@ stages:
       - .venv/bin/python -m zubov_exp -m +experiment=ablation_data data.n_traj_train=750,1500,3000,6000,12000
       - rm -f paper_figures/abl_data_*.png
     deps:
-      - src/zubov_exp
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/__main__.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/app/__init__.py
+      - src/zubov_exp/app/algorithm1.py
+      - src/zubov_exp/app/context.py
+      - src/zubov_exp/app/learning.py
+      - src/zubov_exp/app/main.py
+      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/config.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/boundary.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/metrics/__init__.py
+      - src/zubov_exp/metrics/regression.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting/__init__.py
+      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/plotting/training.py
+      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/ne39_fault.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/tracking.py
+      - src/zubov_exp/transient/__init__.py
+      - src/zubov_exp/transient/cct.py
+      - src/zubov_exp/transient/criterion.py
+      - src/zubov_exp/transient/faults.py
+      - src/zubov_exp/transient/postfault.py
     params:
       - conf/config.yaml:
       - conf/experiment/ablation_data.yaml:
+      - conf/experiment/ablation_base.yaml:
       - conf/experiment/ne39_recipe.yaml:
       - conf/experiment/ne39_ivalues.yaml:
       - conf/system/ne39.yaml:
@@ -398,10 +952,41 @@ stages:
 
   # The four ablation figures and the table with the data-size slope and its 95 % CI. ~10 s.
   ablations_summary:
-    cmd: .venv/bin/python experiments/ablations/summarize.py
+    cmd: .venv/bin/python -m zubov_exp.studies.summarize_ablations
     deps:
-      - src/zubov_exp
-      - experiments/ablations/summarize.py
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting/__init__.py
+      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/studies/__init__.py
+      - src/zubov_exp/studies/summarize_ablations.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/ne39_fault.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/transient/__init__.py
+      - src/zubov_exp/transient/cct.py
+      - src/zubov_exp/transient/criterion.py
+      - src/zubov_exp/transient/faults.py
+      - src/zubov_exp/transient/postfault.py
       - paper_figures/metrics/abl_alpha_0.02
       - paper_figures/metrics/abl_alpha_0.04
       - paper_figures/metrics/abl_alpha_0.08
@@ -450,25 +1035,315 @@ stages:
       - paper_figures/metrics/ablations.json:
           cache: false
 
-# Numbers for `dvc metrics show` / `dvc metrics diff` (all are stage outputs above).
+  # The NE39 studies (src/zubov_exp/studies/, experiments/ne39/ALGORITHM2.md section 4) that
+  # ALGORITHM2.md and the README quote: each reads the shipped model and/or the data sets of
+  # stage ne39 (named in its generate.json; a missing data set is regenerated, keyed, by the
+  # app) and writes its JSON to paper_figures/metrics/studies/. Times on the 2 CPU cores.
+  # The classifier threshold against RMSE and false stable. Seconds.
+  study_threshold:
+    cmd: .venv/bin/python -m zubov_exp.studies.threshold
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/studies/__init__.py
+      - src/zubov_exp/studies/common.py
+      - src/zubov_exp/studies/threshold.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/ne39_fault.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/transient/__init__.py
+      - src/zubov_exp/transient/cct.py
+      - src/zubov_exp/transient/criterion.py
+      - src/zubov_exp/transient/faults.py
+      - src/zubov_exp/transient/postfault.py
+      - models/ne39
+      - paper_figures/metrics/ne39/generate.json
+    outs:
+      - paper_figures/metrics/studies/threshold.json:
+          cache: false
+
+  # The V = 1 labels rerun with M = 1e5, t_max = 3,000 s. ~5 min.
+  study_label_check:
+    cmd: .venv/bin/python -m zubov_exp.studies.label_check
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/studies/__init__.py
+      - src/zubov_exp/studies/common.py
+      - src/zubov_exp/studies/label_check.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/ne39_fault.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/transient/__init__.py
+      - src/zubov_exp/transient/cct.py
+      - src/zubov_exp/transient/criterion.py
+      - src/zubov_exp/transient/faults.py
+      - src/zubov_exp/transient/postfault.py
+      - paper_figures/metrics/ne39/generate.json
+    params:
+      - conf/system/ne39.yaml:
+    outs:
+      - paper_figures/metrics/studies/label_check.json:
+          cache: false
+
+  # z after a short integration as a verdict (ROC AUC, cost per state). ~10 s.
+  study_short_horizon:
+    cmd: .venv/bin/python -m zubov_exp.studies.short_horizon
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/studies/__init__.py
+      - src/zubov_exp/studies/common.py
+      - src/zubov_exp/studies/short_horizon.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/ne39_fault.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/transient/__init__.py
+      - src/zubov_exp/transient/cct.py
+      - src/zubov_exp/transient/criterion.py
+      - src/zubov_exp/transient/faults.py
+      - src/zubov_exp/transient/postfault.py
+      - paper_figures/metrics/ne39/generate.json
+    params:
+      - conf/system/ne39.yaml:
+    outs:
+      - paper_figures/metrics/studies/short_horizon.json:
+          cache: false
+
+  # The transient energy as a feature (ROC AUC). Seconds.
+  study_energy_feature:
+    cmd: .venv/bin/python -m zubov_exp.studies.energy_feature
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/studies/__init__.py
+      - src/zubov_exp/studies/common.py
+      - src/zubov_exp/studies/energy_feature.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/ne39_fault.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/transient/__init__.py
+      - src/zubov_exp/transient/cct.py
+      - src/zubov_exp/transient/criterion.py
+      - src/zubov_exp/transient/faults.py
+      - src/zubov_exp/transient/postfault.py
+      - paper_figures/metrics/ne39/generate.json
+    params:
+      - conf/system/ne39.yaml:
+    outs:
+      - paper_figures/metrics/studies/energy_feature.json:
+          cache: false
+
+  # The shipped classifier retrained on 1/4 and 1/2 of the training set (the n^-0.6 law).
+  # ~8 min (203 s + 283 s of training, one thread).
+  study_classifier_scaling:
+    cmd: .venv/bin/python -m zubov_exp.studies.classifier_scaling
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/studies/__init__.py
+      - src/zubov_exp/studies/classifier_scaling.py
+      - src/zubov_exp/studies/common.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/ne39_fault.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/transient/__init__.py
+      - src/zubov_exp/transient/cct.py
+      - src/zubov_exp/transient/criterion.py
+      - src/zubov_exp/transient/faults.py
+      - src/zubov_exp/transient/postfault.py
+      - models/ne39
+      - paper_figures/metrics/ne39/generate.json
+    outs:
+      - paper_figures/metrics/studies/classifier_scaling.json:
+          cache: false
+
+  # The headline numbers, one small file per result with shared keys, for `dvc metrics show`.
+  # < 1 s.
+  headline:
+    cmd: .venv/bin/python -m zubov_exp.studies.headline
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/studies/__init__.py
+      - src/zubov_exp/studies/headline.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/ne39_fault.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/transient/__init__.py
+      - src/zubov_exp/transient/cct.py
+      - src/zubov_exp/transient/criterion.py
+      - src/zubov_exp/transient/faults.py
+      - src/zubov_exp/transient/postfault.py
+      - paper_figures/metrics/vdp/ivalues.json
+      - paper_figures/metrics/vdp/levelcurves.json
+      - paper_figures/metrics/vdp/evaluate.json
+      - paper_figures/metrics/ne39/ivalues.json
+      - paper_figures/metrics/ne39_recipe/evaluate.json
+      - paper_figures/metrics/ne39/evaluate.json
+      - paper_figures/metrics/ablations.json
+    outs:
+      - paper_figures/metrics/headline/vdp.json:
+          cache: false
+      - paper_figures/metrics/headline/vdp_nn.json:
+          cache: false
+      - paper_figures/metrics/headline/ne39_ivalues.json:
+          cache: false
+      - paper_figures/metrics/headline/ne39_recipe.json:
+          cache: false
+      - paper_figures/metrics/headline/ne39.json:
+          cache: false
+      - paper_figures/metrics/headline/ablation_data.json:
+          cache: false
+
+# `dvc metrics show`: the headline numbers (one row per result); every other metrics file is
+# a plain stage out above (cache: false), `dvc metrics show <file>` shows any of them.
 metrics:
-  - paper_figures/metrics/vdp/tanh.json
-  - paper_figures/metrics/vdp/ivalues.json
-  - paper_figures/metrics/vdp/levelcurves.json
-  - paper_figures/metrics/vdp/generate.json
-  - paper_figures/metrics/vdp/train.json
-  - paper_figures/metrics/vdp/evaluate.json
-  - paper_figures/metrics/ne39/topology.json
-  - paper_figures/metrics/ne39/ivalues.json
-  - paper_figures/metrics/ne39_damping.json
-  - paper_figures/metrics/ne39_recipe/generate.json
-  - paper_figures/metrics/ne39_recipe/train.json
-  - paper_figures/metrics/ne39_recipe/evaluate.json
-  - paper_figures/metrics/ne39/generate.json
-  - paper_figures/metrics/ne39/train.json
-  - paper_figures/metrics/ne39/evaluate.json
-  - paper_figures/metrics/ne39/dags.json
-  - paper_figures/metrics/ablations.json
+  - paper_figures/metrics/headline/vdp.json
+  - paper_figures/metrics/headline/vdp_nn.json
+  - paper_figures/metrics/headline/ne39_ivalues.json
+  - paper_figures/metrics/headline/ne39_recipe.json
+  - paper_figures/metrics/headline/ne39.json
+  - paper_figures/metrics/headline/ablation_data.json
 
 # Summary figures for `dvc plots show` (images).
 plots:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import importlib.util
+import importlib
 import json
 import subprocess
 import sys
@@ -14,15 +14,9 @@ from hydra import compose, initialize_config_dir
 from zubov_exp.config import validate
 from zubov_exp.paths import CONF_DIR, REPO_ROOT
 
-SCRIPT = REPO_ROOT / "experiments" / "ablations" / "summarize.py"
-
-
 @pytest.fixture(scope="module")
 def summarize():
-    spec = importlib.util.spec_from_file_location("ablation_summarize", SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return importlib.import_module("zubov_exp.studies.summarize_ablations")
 
 
 def _member(root, name, rmse, *, n_traj=3000, n_params=25000, epochs=100, fs=0.1, fu=0.01,
@@ -118,8 +112,9 @@ def test_no_results_is_an_error(tmp_path, summarize):
 def test_command_line(fabricated):
     root, metrics, _ = fabricated
     figs = root / "cli"
-    res = subprocess.run([sys.executable, str(SCRIPT), "--metrics", str(metrics), "--figures",
-                          str(figs)], capture_output=True, text=True, timeout=120)
+    res = subprocess.run([sys.executable, "-m", "zubov_exp.studies.summarize_ablations",
+                          "--metrics", str(metrics), "--figures", str(figs)],
+                         capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr
     assert "slope" in res.stdout and (figs / "ablation_data.png").exists()
 

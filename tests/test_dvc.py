@@ -3,12 +3,23 @@
 Each ``python -m zubov_exp ...`` command of a stage is composed with Hydra (sweeps expanded),
 and the outputs that the app's stages write for that config (figure and metrics names) are
 checked against the stage's ``outs``; every conf file it composes must be declared.
+
+A stage's code deps are exactly the files of ``src/zubov_exp`` that its commands can run: the
+import closure (``tests/import_graph.py``) of the entry module (``zubov_exp.__main__`` or the
+``-m zubov_exp.studies.NAME`` module), of the module of each app stage function that the
+composed ``cfg.stages`` selects (through the app's stage registry, :data:`REGISTRY`), and of
+the system class named by each ``system._target_`` it composes. Importing ``app.main`` imports
+every stage module (to fill the registry); those imports are cut, so a change in one stage's
+module stales only the stages that run it. ``python tests/test_dvc.py`` rewrites the
+``src/zubov_exp`` entries of every stage's deps in dvc.yaml to that list.
 """
 
 from __future__ import annotations
 
 import fnmatch
+import importlib
 import itertools
+import pkgutil
 import re
 import shlex
 import shutil
@@ -22,13 +33,16 @@ import yaml
 from hydra import compose, initialize_config_dir
 from hydra.core.override_parser.overrides_parser import OverridesParser
 
+from import_graph import closure, import_graph, module_files
+
 from zubov_exp.config import STAGES
 from zubov_exp.paths import CONF_DIR, REPO_ROOT
 
 DVC_YAML = REPO_ROOT / "dvc.yaml"
 FIG = "paper_figures"
-#: stages named in dvc.yaml that the app may not have yet (wired by the lead)
-PENDING_STAGES = {"dags"}
+#: the app's stage registry: module and ``{stage name: function}`` attribute
+REGISTRY = ("zubov_exp.app.registry", "STAGE_FUNCTIONS")
+SRC = "src/zubov_exp"
 #: figures each app stage writes, ``{name}`` = the run name (app/stages.py, app/learning.py)
 FIGURES = {
     "tanh": ["tanh"],
@@ -121,7 +135,7 @@ def composed(overrides: tuple[str, ...]):
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         cfg = compose(config_name="config", overrides=list(overrides), return_hydra_config=True)
     choices = dict(cfg.hydra.runtime.choices)
-    return cfg.name, list(cfg.stages), choices, cfg.model.kind
+    return cfg.name, list(cfg.stages), choices, cfg.model.kind, cfg.system._target_
 
 
 def experiment_of(overrides) -> str:
@@ -149,6 +163,93 @@ def app_members():
         for overrides, multirun in app_runs(st):
             for member in expand(overrides):
                 yield sname, tuple(member), multirun
+
+
+# --- code deps: the import closure of what a stage runs ----------------------------------------
+@lru_cache(maxsize=1)
+def stage_registry() -> dict:
+    """``{app stage name: function}``, with every app module imported (they fill the registry)."""
+    import zubov_exp.app as app
+
+    for info in pkgutil.walk_packages(app.__path__, app.__name__ + "."):
+        importlib.import_module(info.name)
+    return dict(getattr(importlib.import_module(REGISTRY[0]), REGISTRY[1]))
+
+
+@lru_cache(maxsize=1)
+def dispatch_cut_graph() -> dict[str, set[str]]:
+    """The import graph without the dispatcher's imports of the stage modules: the modules
+    that import the registry without defining a stage (``app.main``) import every stage
+    module only so that the registry knows them; a run executes the selected ones."""
+    graph = import_graph()
+    hosts = {f.__module__ for f in stage_registry().values()}
+    dispatchers = {m for m, targets in graph.items() if REGISTRY[0] in targets and m not in hosts}
+    dispatchers |= {REGISTRY[0]} - hosts
+    return {m: (t - hosts if m in dispatchers else set(t)) for m, t in graph.items()}
+
+
+def _rel(path: Path) -> str:
+    return path.relative_to(REPO_ROOT).as_posix()
+
+
+def _system_module(target: str) -> str:
+    module = target.rpartition(".")[0]
+    assert module in module_files(), f"system._target_ {target!r} is not a class of the package"
+    return module
+
+
+def stage_code(sname: str) -> list[str]:
+    """The files of src/zubov_exp that the commands of dvc.yaml stage ``sname`` can run."""
+    st = stages()[sname]
+    registry = stage_registry()
+    roots: set[str] = set()
+    for c in cmds(st):
+        tok = shlex.split(c)
+        if len(tok) >= 3 and tok[0].endswith("python") and tok[1] == "-m" and tok[2].startswith("zubov_exp"):
+            roots.add("zubov_exp.__main__" if tok[2] == "zubov_exp" else tok[2])
+        elif tok and tok[0].endswith("python"):
+            pytest.fail(f"stage {sname}: run package modules with -m, not scripts: {c}")
+    for _, run_stages, _, _, target in (composed(m) for n, m, _ in app_members() if n == sname):
+        roots |= {registry[s].__module__ for s in run_stages} | {_system_module(target)}
+    for f in params_files(st):  # a system built from its conf file (load_system) runs its class
+        if f.startswith("conf/system/"):
+            roots.add(_system_module(yaml.safe_load((REPO_ROOT / f).read_text())["_target_"]))
+    files = module_files()
+    return sorted(_rel(files[m]) for m in closure(roots, dispatch_cut_graph()))
+
+
+def code_deps(st: dict) -> list[str]:
+    return [d for d in st.get("deps") or [] if d == SRC or d.startswith(SRC + "/")]
+
+
+def test_code_deps_are_the_import_closure():
+    problems = []
+    for sname, st in stages().items():
+        need, have = set(stage_code(sname)), set(code_deps(st))
+        missing, extra = sorted(need - have), sorted(have - need)
+        if missing:
+            problems.append(f"stage {sname} misses {missing}")
+        if extra:
+            problems.append(f"stage {sname} declares {extra}, which it does not run")
+    assert not problems, "; ".join(problems) + " (`python tests/test_dvc.py` rewrites them)"
+
+
+def test_a_stage_module_is_a_dep_only_of_the_stages_that_run_it():
+    """The dispatch cut at work (and the registry read): with more than one stage module, a
+    stage module's file is in a dvc stage's closure only if one of its stages runs there or
+    another module that the stage runs imports it."""
+    registry = stage_registry()
+    hosts = {registry[s].__module__ for s in registry}
+    if len(hosts) < 2:
+        pytest.skip(f"all app stages live in one module ({hosts})")
+    graph = dispatch_cut_graph()
+    for sname in stages():
+        runs = {registry[s].__module__ for n, m, _ in app_members() if n == sname for s in composed(m)[1]}
+        files = set(stage_code(sname))
+        for mod in hosts - runs:
+            importers = {m for m in graph if mod in graph[m] and _rel(module_files()[m]) in files}
+            path = _rel(module_files()[mod])
+            assert importers or path not in files, f"stage {sname} runs none of {mod}'s stages but depends on {path}"
 
 
 # ---------------------------------------------------------------------------------------------
@@ -187,7 +288,7 @@ def test_every_composed_conf_file_is_declared():
     for sname, members, _ in app_members():
         st = stages()[sname]
         declared = set(params_files(st)) | set(st.get("deps") or [])
-        name, run_stages, choices, _ = composed(members)
+        name, run_stages, choices, _, _ = composed(members)
         need = {"conf/config.yaml", f"conf/system/{choices['system']}.yaml"}
         need |= {f"conf/experiment/{e}.yaml" for e in experiment_chain(choices["experiment"])}
         if ALGORITHM1 & set(run_stages):
@@ -199,14 +300,10 @@ def test_every_composed_conf_file_is_declared():
 
 
 def test_stage_names_are_known_to_the_app():
-    pending = set()
     for sname, members, _ in app_members():
-        _, run_stages, _, _ = composed(members)
+        _, run_stages, _, _, _ = composed(members)
         unknown = set(run_stages) - set(STAGES)
-        assert unknown <= PENDING_STAGES, f"stage {sname}: unknown app stages {sorted(unknown)}"
-        pending |= unknown
-    if pending:
-        pytest.skip(f"app stage(s) {sorted(pending)} not in zubov_exp.config.STAGES yet")
+        assert not unknown, f"stage {sname}: unknown app stages {sorted(unknown)}"
 
 
 def _expected_figures(name, run_stages, choices, kind) -> set[str]:
@@ -227,7 +324,7 @@ def test_outputs_match_what_the_app_writes():
         declared = set(outs(st))
         removed = [t for c in cmds(st) if c.startswith("rm ") for t in shlex.split(c)[1:]
                    if not t.startswith("-")]
-        name, run_stages, choices, kind = composed(members)
+        name, run_stages, choices, kind, _ = composed(members)
         figs = _expected_figures(name, run_stages, choices, kind)
         if multirun:  # each member: its own metrics folder, its figures declared or removed
             assert f"{FIG}/metrics/{name}" in declared, f"stage {sname}: metrics of member {name}"
@@ -298,3 +395,37 @@ def test_dvc_dag():
     assert res.returncode == 0, res.stderr
     for name in stages():
         assert name in res.stdout
+
+
+def rewrite_code_deps(text: str) -> str:
+    """dvc.yaml with each stage's ``src/zubov_exp`` deps replaced by :func:`stage_code` (the
+    other deps kept, after the code), comments and layout untouched."""
+    lines = text.splitlines(keepends=True)
+    out, stage, i = [], None, 0
+    while i < len(lines):
+        line = lines[i]
+        m = re.match(r"^  (\w+):\s*$", line)
+        if m:
+            stage = m.group(1)
+        if stage in stages() and line.rstrip() == "    deps:":
+            out.append(line)
+            i += 1
+            keep = []
+            while i < len(lines) and lines[i].startswith("      - "):
+                entry = lines[i].strip()[2:]
+                if not (entry == SRC or entry.startswith(SRC + "/")):
+                    keep.append(lines[i])
+                i += 1
+            out += [f"      - {f}\n" for f in stage_code(stage)] + keep
+            continue
+        out.append(line)
+        i += 1
+    return "".join(out)
+
+
+if __name__ == "__main__":
+    from zubov_exp.config import register
+
+    register()
+    DVC_YAML.write_text(rewrite_code_deps(DVC_YAML.read_text()))
+    print(f"rewrote the code deps of {len(stages())} stages in {DVC_YAML}")

@@ -35,7 +35,7 @@ def test_every_stage_command_has_a_small_form(small, stage, cmd):
     argv = small.small_command(cmd)
     text = shlex.join(argv)
     assert "paper_figures/" not in text.replace("outputs/small/paper_figures", ""), text
-    if "-m zubov_exp" in cmd:
+    if shlex.split(cmd)[1:3] == ["-m", "zubov_exp"]:
         i = next(j for j, a in enumerate(argv) if a.startswith("+experiment="))
         assert argv[i + 1] == "+profile=small"
         before = {a.partition("=")[0]: a.partition("=")[2] for a in shlex.split(cmd) if "=" in a}

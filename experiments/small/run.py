@@ -71,11 +71,14 @@ def small_command(cmd: str) -> list[str]:
         argv[0] = sys.executable
         if argv[1:3] == ["-m", "zubov_exp"]:
             return argv[:3] + small_app_command(argv[3:])
-        script = argv[1]
-        if script.endswith("ablations/summarize.py"):
+        module = argv[2] if argv[1] == "-m" else ""
+        if module == "zubov_exp.studies.summarize_ablations":
             return argv + ["--metrics", str(FIGS / "metrics"), "--figures", str(FIGS)]
-        if script.endswith("summarize_damping.py"):
+        if module in ("zubov_exp.studies.summarize_damping", "zubov_exp.studies.headline"):
             return argv + ["--figures", str(FIGS)]
+        if module.startswith("zubov_exp.studies."):  # on the small ne39 stage's data and model
+            return argv + ["--figures", str(FIGS), "--outputs", str(OUT),
+                           "--model", str(OUT / "ne39" / "model")]
         raise SystemExit(f"small profile: do not know how to shrink {cmd!r}")
     if argv[:2] == ["rm", "-f"]:  # the sweeps' member figures: globbed here, no shell
         return ["rm", "-f"] + sorted(str(p) for pat in argv[2:] for p in OUT.glob(pat))

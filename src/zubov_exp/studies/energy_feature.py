@@ -1,6 +1,6 @@
 """Does the classical transient energy separate stable from unstable samples of R?
 
-``python experiments/ne39/energy_feature.py`` (a few seconds) computes, on the validation set's
+``python -m zubov_exp.studies.energy_feature`` (stage ``study_energy_feature``, a few seconds) computes, on the validation set's
 6,000 uniform samples, the energy function of the swing equations
 
     E = sum_i M_i w_i^2 / 2 - sum_i P_i (d_i - d_i^s) - sum_{i<j} C_ij (cos d_ij - cos d_ij^s)
@@ -11,20 +11,15 @@ last sum is the usual linear-path approximation of the path-dependent transfer-c
 terms), with and without them and in the raw or the centre-of-inertia frame, and prints the ROC
 AUC of E, of its kinetic part and of its potential part for the verdict V = 1. An AUC near 1
 would make E an input worth adding to the classifier. Writes
-``experiments/ne39/energy_feature.json``.
+``paper_figures/metrics/studies/energy_feature.json``.
 """
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import numpy as np
 
-from zubov_exp import load_system
-
-sys.path.insert(0, str(Path(__file__).parent))
-from classifier_common import load_sets, roc_auc, write_result  # noqa: E402
+from zubov_exp.studies.common import SYSTEM, load_sets, parser, roc_auc, uniform_samples, write_result
+from zubov_exp.systems import load_system
 
 
 def energy(system, x: np.ndarray, *, conductance: bool, coi: bool) -> tuple[np.ndarray, np.ndarray]:
@@ -49,11 +44,11 @@ def energy(system, x: np.ndarray, *, conductance: bool, coi: bool) -> tuple[np.n
     return kinetic, potential
 
 
-def main() -> list[dict]:
-    va, = load_sets("val")
-    samples = va["kind"] == 0
-    x, unstable = va["x"][samples], va["V"][samples] >= 1
-    system = load_system("ne39")
+def main(argv: list[str] | None = None) -> list[dict]:
+    args = parser(__doc__).parse_args(argv)
+    va, = load_sets(args, "val")
+    x, unstable = uniform_samples(va)
+    system = load_system(SYSTEM)
     rows = []
     for conductance in (False, True):
         for coi in (False, True):
@@ -61,7 +56,7 @@ def main() -> list[dict]:
             auc = {name: roc_auc(v[unstable], v[~unstable])
                    for name, v in (("energy", kin + pot), ("kinetic", kin), ("potential", pot))}
             rows.append({"conductance_terms": conductance, "coi_frame": coi, "auc": auc})
-    write_result("energy_feature.json", rows)
+    write_result(args, "energy_feature", rows)
     return rows
 
 

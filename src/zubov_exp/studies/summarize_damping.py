@@ -1,6 +1,7 @@
 """Summarise the damping sweep: stable fraction of R against D (NE39, M = 250, alpha = 0.08).
 
-Reads ``paper_figures/metrics/ne39_D*/ivalues.json`` written by
+``python -m zubov_exp.studies.summarize_damping [--figures DIR]`` (the second command of stage
+``ne39_damping``) reads ``paper_figures/metrics/ne39_D*/ivalues.json`` written by
 ``python -m zubov_exp -m +experiment=ne39_damping system.D=...`` and writes
 ``paper_figures/ne39_stable_fraction_vs_D.png`` and ``paper_figures/metrics/ne39_damping.json``.
 The error bars are binomial 95 % intervals (Wilson).

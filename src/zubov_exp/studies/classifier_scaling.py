@@ -1,7 +1,7 @@
 """How the stable/unstable classifier of ``ne39`` improves with training data.
 
-``python experiments/ne39/classifier_scaling.py --fraction 0.25 [--fraction 0.5 ...]``
-trains the shipped classifier (``models/ne39/classifier``: same network, trainer ``large``)
+``python -m zubov_exp.studies.classifier_scaling [--fraction 0.25 --fraction 0.5 ...]``
+(stage ``study_classifier_scaling``; ~8 min for the default fractions 0.25 and 0.5) trains the shipped classifier (``models/ne39/classifier``: same network, trainer ``large``)
 on a random fraction of the ``ne39`` training set (rows drawn without replacement, the same
 number of optimiser steps as the full run: ``max_epochs / fraction``), and scores it with
 the shipped one on the uniform samples of the paper-like validation set: ROC AUC, false
@@ -13,30 +13,24 @@ Needs ``+experiment=ne39 stages=[generate]`` first (the data sets in ``outputs/d
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
-import json
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-from zubov_exp import load_model
-from zubov_exp.models import TrainerConfig, train_model
-from zubov_exp.paths import REPO_ROOT
+from zubov_exp.models import TrainerConfig, load_model, train_model
+from zubov_exp.studies.common import load_sets, operating_point, parser, scores, write_result
 
-sys.path.insert(0, str(Path(__file__).parent))
-from classifier_common import load_sets, operating_point, scores  # noqa: E402
+FRACTIONS = (0.25, 0.5)
 
 
-def main() -> list[dict]:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--fraction", type=float, action="append", default=[])
-    ap.add_argument("--model", default=str(REPO_ROOT / "models" / "ne39"))
-    ap.add_argument("--out", default=str(REPO_ROOT / "outputs" / "classifier_scaling"))
-    args = ap.parse_args()
-    tr, va = load_sets("train", "val")
+def main(argv: list[str] | None = None) -> list[dict]:
+    ap = parser(__doc__)
+    ap.add_argument("--fraction", type=float, action="append", default=None,
+                    help=f"fraction of the training set (repeatable; default {list(FRACTIONS)})")
+    args = ap.parse_args(argv)
+    fractions = args.fraction or list(FRACTIONS)
+    tr, va = load_sets(args, "train", "val")
     shipped = load_model(args.model)
     clf0 = shipped.classifier  # retrained with its own network, trainer and input box
     base = TrainerConfig(**clf0.trainer)
@@ -44,7 +38,7 @@ def main() -> list[dict]:
     fu = ref["false_unstable_target"]
     rows = [{"fraction": 1.0, "train_points": len(tr["V"]), "seconds": None, **ref}]
     label = lambda d: {"x": d["x"], "V": (d["V"] >= 1).astype(np.float64), "kind": d["kind"]}  # noqa: E731
-    for frac in args.fraction:
+    for frac in fractions:
         rng = np.random.default_rng(0)
         idx = np.sort(rng.choice(len(tr["V"]), size=int(round(frac * len(tr["V"]))), replace=False))
         sub = {k: v[idx] for k, v in tr.items()}
@@ -53,7 +47,7 @@ def main() -> list[dict]:
         t0 = time.perf_counter()
         clf, _ = train_model(label(sub), label(va), network=clf0.network, trainer=trainer,
                              region_low=clf0.region_low, region_high=clf0.region_high,
-                             out_dir=f"{args.out}/f{frac:g}", progress=False)
+                             out_dir=args.outputs / "studies" / "classifier_scaling" / f"f{frac:g}", progress=False)
         rows.append({"fraction": frac, "train_points": len(idx), "seconds": time.perf_counter() - t0,
                      **scores(clf(xs), unstable, fu)})
     rows.sort(key=lambda r: r["fraction"])
@@ -69,8 +63,7 @@ def main() -> list[dict]:
         print(f"log-log slope of FS at fixed FU vs training points: {b:.3f}; "
               f"FS = 1 % extrapolates to {need:.3g} points")
         rows.append({"fit_slope": float(b), "points_for_1pct": need})
-    out = REPO_ROOT / "experiments" / "ne39" / "classifier_scaling.json"
-    out.write_text(json.dumps(rows, indent=2) + "\n")
+    write_result(args, "classifier_scaling", rows)
     return rows
 
 

@@ -9,7 +9,9 @@ the run names) and writes ``<figures>/ablation_{alpha,M,size,data}.png`` and
 the size sweep gets the same fit against the number of neurons ``depth x width`` (the
 quantity for which the paper's Theorem 3 states ``|V_NN - V| = O(1 / sqrt(n_NN))``).
 
-    .venv/bin/python experiments/ablations/summarize.py [--metrics DIR] [--figures DIR]
+    .venv/bin/python -m zubov_exp.studies.summarize_ablations [--metrics DIR] [--figures DIR]
+
+(stage ``ablations_summary``).
 """
 
 from __future__ import annotations
@@ -269,11 +271,15 @@ def main(metrics_dir=None, figures_dir=None) -> dict:
     return out
 
 
-if __name__ == "__main__":
+def cli(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--metrics", type=Path, default=None,
                         help="folder with abl_*/ metrics (default paper_figures/metrics)")
     parser.add_argument("--figures", type=Path, default=None,
                         help="where the figures go (default paper_figures)")
-    args = parser.parse_args()
-    main(args.metrics, args.figures)
+    args = parser.parse_args(argv)
+    return main(args.metrics, args.figures)
+
+
+if __name__ == "__main__":
+    cli()
