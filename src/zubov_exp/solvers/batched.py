@@ -50,11 +50,11 @@ def integrate_batched(
     N = x0.shape[0]
     M, delta_I, dT = params.M, params.delta_I, params.dT
 
-    def rhs(y: torch.Tensor) -> torch.Tensor:
+    def rhs(y: torch.Tensor, out: torch.Tensor | None = None) -> torch.Tensor:
         fx, w = system.f_and_W(y[:, :d])
-        return torch.cat([fx, w[:, None]], dim=1)
+        return torch.cat([fx, w[:, None]], dim=1, out=out)  # out: straight into the stage
 
-    rk = BatchedRK(get_tableau(method), rhs, rtol=rtol, atol=atol)
+    rk = BatchedRK(get_tableau(method), rhs, rtol=rtol, atol=atol, rhs_out=True)
     xe = torch.as_tensor(system.equilibrium, dtype=dt, device=dev)
     unstable_event = system.unstable_event()  # None: no such rule, no check
 
@@ -129,12 +129,12 @@ def integrate_batched(
             continue
 
         st = torch.full_like(idx, Status.STEP_FAILED, dtype=torch.int8)
-        st = torch.where(capped, torch.tensor(Status.TIME_CAP, dtype=torch.int8, device=dev), st)
-        st = torch.where(converged, torch.tensor(Status.CONVERGED, dtype=torch.int8, device=dev), st)
-        st = torch.where(exceeded, torch.tensor(Status.EXCEEDED_M, dtype=torch.int8, device=dev), st)
+        st = torch.where(capped, int(Status.TIME_CAP), st)
+        st = torch.where(converged, int(Status.CONVERGED), st)
+        st = torch.where(exceeded, int(Status.EXCEEDED_M), st)
         if unstable_event is not None:
-            st = torch.where(slipped, torch.tensor(Status.POLE_SLIP, dtype=torch.int8, device=dev), st)
-        st = torch.where(diverged, torch.tensor(Status.DIVERGED, dtype=torch.int8, device=dev), st)
+            st = torch.where(slipped, int(Status.POLE_SLIP), st)
+        st = torch.where(diverged, int(Status.DIVERGED), st)
         rows = done.nonzero().squeeze(1)
         gi = idx[rows]
         z_out[gi] = z[rows]

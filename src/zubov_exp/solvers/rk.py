@@ -46,9 +46,10 @@ class BatchedRK:
     """
 
     def __init__(self, tableau: Tableau, rhs: Rhs, rtol: float, atol: float,
-                 controller: StepController | None = None):
+                 controller: StepController | None = None, rhs_out: bool = False):
         self.tab = tableau
         self.rhs = rhs
+        self.rhs_out = rhs_out  # rhs(y, out=...) writes f(y) into the stage buffer itself
         self.rtol = float(rtol)
         self.atol = float(atol)
         self.controller = controller or StepController()
@@ -91,7 +92,10 @@ class BatchedRK:
         flat = K.view(s, N * n)
         for i in range(1, s):
             incr = (a[i, :i] @ flat[:i]).view(N, n)
-            K[i] = self.rhs(torch.addcmul(y, hc, incr))
+            if self.rhs_out:
+                self.rhs(torch.addcmul(y, hc, incr), out=K[i])
+            else:
+                K[i] = self.rhs(torch.addcmul(y, hc, incr))
         y_new = torch.addcmul(y, hc, (b @ flat).view(N, n))
         err_vec = hc * (e @ flat).view(N, n)
         scale = torch.maximum(y.abs(), y_new.abs()).mul_(self.rtol).add_(self.atol)
