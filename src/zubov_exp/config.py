@@ -78,6 +78,7 @@ class SolverConfig:
     dT: float = 1.0
     t_max: float = 1.0e4
     x_max: float = 1.0e6
+    compile: bool = False  # batched: the torch.compile-d fused step (zubov_values(compile=...))
 
     def __post_init__(self) -> None:
         _one_of("solver.name", self.name, SOLVERS)

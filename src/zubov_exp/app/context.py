@@ -46,7 +46,8 @@ class Context:
         s, z = self.cfg.solver, self.cfg.zubov
         return dict(M=z.M, alpha=z.alpha, delta_I=z.delta_I, solver=s.name, method=s.method,
                     rtol=s.rtol, atol=s.atol, dT=s.dT, t_max=s.t_max, x_max=s.x_max,
-                    device=s.device, batch_size=s.batch_size)
+                    device=s.device, batch_size=s.batch_size,
+                    **({"compile": True} if s.compile else {}))  # absent when off: same keys
 
     def figure(self, stem: str) -> Path:
         return self.figures / f"{stem}.png"
