@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import fnmatch
 import importlib
+import importlib.util
 import itertools
 import pkgutil
 import re
@@ -346,6 +347,44 @@ def test_outputs_match_what_the_app_writes():
                 assert o in acc["figs"], f"stage {sname}: {o} is not written by its runs"
             if o.startswith(f"{FIG}/metrics/") and not scripts:
                 assert o.split("/")[2] in acc["names"], f"stage {sname}: {o} has no run of that name"
+
+
+STUDIES = "zubov_exp.studies."
+#: study modules that write figures and tables of other stages' results, not a study JSON
+SUMMARIES = {"summarize_damping", "summarize_ablations", "headline"}
+
+
+def study_modules(stage: dict) -> list[str]:
+    return [shlex.split(c)[2][len(STUDIES):] for c in cmds(stage)
+            if shlex.split(c)[1:2] == ["-m"] and shlex.split(c)[2].startswith(STUDIES)]
+
+
+def test_study_stages_write_their_json_under_metrics_studies():
+    found = 0
+    for sname, st in stages().items():
+        for mod in study_modules(st):
+            assert importlib.util.find_spec(STUDIES + mod), f"stage {sname}: no module {STUDIES}{mod}"
+            if mod in SUMMARIES:
+                continue
+            found += 1
+            assert sname == f"study_{mod}", f"stage {sname} runs {STUDIES}{mod}: name it study_{mod}"
+            assert outs(st) == [f"{FIG}/metrics/studies/{mod}.json"], f"stage {sname}: outs {outs(st)}"
+            produced_by = {o: n for n, s in stages().items() for o in outs(s)}
+            reads = [d for d in st.get("deps") or [] if not d.startswith(SRC + "/")]
+            assert reads and all(d in produced_by for d in reads), (
+                f"stage {sname}: its data deps {reads} must be other stages' outputs")
+    assert found, "no study stage in dvc.yaml"
+
+
+def test_metrics_show_lists_the_headline_files_only():
+    from zubov_exp.studies.headline import SOURCES, source
+
+    st = stages()["headline"]
+    want = sorted(f"{FIG}/metrics/headline/{n}.json" for n in SOURCES)
+    assert sorted(outs(st)) == want
+    assert sorted(_paths(pipeline().get("metrics"))) == want
+    reads = {source(Path(FIG) / "metrics", rel).as_posix() for keys in SOURCES.values() for rel, _ in keys.values()}
+    assert reads == set(st["deps"]) - set(code_deps(st)), "headline must depend on exactly what it reads"
 
 
 def test_sweep_summary_depends_on_every_member():

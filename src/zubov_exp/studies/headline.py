@@ -40,13 +40,18 @@ def _get(node, path: str):
     return node
 
 
+def source(metrics: Path, rel: str) -> Path:
+    """The stage metrics file ``rel`` of :data:`SOURCES` under ``metrics``."""
+    folder, _, file = rel.rpartition("/")
+    return metrics / FOLDER.get(folder, folder) / file if folder else metrics / file
+
+
 def headline(metrics: Path) -> dict[str, dict]:
     out = {}
     for name, keys in SOURCES.items():
         row = {}
         for key, (rel, path) in keys.items():
-            folder, _, file = rel.rpartition("/")
-            src = metrics / (FOLDER.get(folder, folder) + "/" if folder else "") / file
+            src = source(metrics, rel)
             if not src.exists():
                 raise FileNotFoundError(f"{src}: run the stage that writes it first (headline {name}.{key})")
             row[key] = _get(json.loads(src.read_text()), path)

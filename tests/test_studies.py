@@ -1,0 +1,87 @@
+"""zubov_exp.studies: the shared scoring, the data-set lookup and the headline table."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+import pytest
+
+from zubov_exp.studies import common, headline
+
+
+def test_roc_auc_against_counting_pairs():
+    rng = np.random.default_rng(0)
+    pos, neg = rng.normal(1.0, 1.0, 300).round(1), rng.normal(0.0, 1.0, 400).round(1)  # with ties
+    pairs = (pos[:, None] > neg[None, :]).mean() + 0.5 * (pos[:, None] == neg[None, :]).mean()
+    assert common.roc_auc(pos, neg) == pytest.approx(pairs, abs=1e-12)
+    assert common.roc_auc(np.array([3.0, 4.0]), np.array([1.0, 2.0])) == 1.0
+    assert common.roc_auc(np.array([1.0, 2.0]), np.array([3.0, 4.0])) == 0.0
+
+
+def test_scores_at_a_false_unstable_target():
+    p = np.array([0.9, 0.6, 0.35, 0.1, 0.05, 0.7, 0.2, 0.3])
+    unstable = np.array([True, True, True, True, False, False, False, False])
+    s = common.scores(p, unstable, 0.25)  # one of the four stable above the threshold
+    assert s["false_stable_at_0.5"] == 0.5 and s["false_unstable_at_0.5"] == 0.25
+    assert s["false_stable_at_target"] == 0.5  # theta = 0.4 (the 75th percentile of the stable): 0.35 and 0.1 missed
+
+
+def _args(tmp_path):
+    return argparse.Namespace(figures=tmp_path / "figs", outputs=tmp_path / "out", model=tmp_path / "m")
+
+
+def test_load_sets_regenerates_a_missing_set_and_names_it_if_still_missing(tmp_path, monkeypatch):
+    args = _args(tmp_path)
+    gen = args.figures / "metrics" / "ne39" / "generate.json"
+    gen.parent.mkdir(parents=True)
+    gen.write_text(json.dumps({"val_file": "ne39-val-abc.npz"}))
+    calls = []
+    monkeypatch.setattr(common, "_regenerate", lambda a, splits: calls.append(splits))
+    with pytest.raises(FileNotFoundError, match="ne39-val-abc.npz"):
+        common.load_sets(args, "val")
+    assert calls == [("val",)]
+    (args.outputs / "datasets").mkdir(parents=True)
+    np.savez(args.outputs / "datasets" / "ne39-val-abc.npz", x=np.ones((2, 3)), V=np.zeros(2))
+    calls.clear()
+    val, = common.load_sets(args, "val")
+    assert calls == [] and val["x"].shape == (2, 3)
+
+
+def test_write_result_lands_in_metrics_studies(tmp_path):
+    path = common.write_result(_args(tmp_path), "x", {"a": 1})
+    assert path == tmp_path / "figs" / "metrics" / "studies" / "x.json"
+    assert json.loads(path.read_text()) == {"a": 1}
+
+
+def test_headline_copies_each_number_from_its_source(tmp_path):
+    metrics = tmp_path / "metrics"
+    values = {}
+    for n, (name, keys) in enumerate(headline.SOURCES.items()):
+        for m, (key, (rel, path)) in enumerate(keys.items()):
+            src = headline.source(metrics, rel)
+            data = json.loads(src.read_text()) if src.exists() else {}
+            node, parts, value = data, path.split("."), float(10 * n + m + 0.5)
+            for part, nxt in zip(parts, parts[1:] + [None]):
+                if nxt is None:
+                    if isinstance(node, list):
+                        node.extend([None] * (int(part) + 1 - len(node)))
+                        node[int(part)] = value
+                    else:
+                        node[part] = value
+                else:
+                    empty = [] if nxt.isdigit() else {}
+                    node = node.setdefault(part, empty) if isinstance(node, dict) else node[int(part)]
+            src.parent.mkdir(parents=True, exist_ok=True)
+            src.write_text(json.dumps(data))
+            values[(name, key)] = value
+    out = headline.main(["--figures", str(tmp_path)])
+    for (name, key), value in values.items():
+        assert out[name][key] == value
+        assert json.loads((metrics / "headline" / f"{name}.json").read_text())[key] == value
+
+
+def test_headline_names_a_missing_source(tmp_path):
+    with pytest.raises(FileNotFoundError, match="ivalues.json"):
+        headline.main(["--figures", str(tmp_path)])
