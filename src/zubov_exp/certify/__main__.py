@@ -1,0 +1,60 @@
+"""``python -m zubov_exp.certify --model models/vdp --system vdp --kind formal --out c.json``.
+
+Writes the certificate JSON (and ``--figure``) only after the whole run succeeded; bad input
+or a failed proof prints one line and exits with status 2, writing nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m zubov_exp.certify", description=__doc__)
+    p.add_argument("--model", required=True, help="model folder (load_model)")
+    p.add_argument("--system", required=True, help="system name (load_system)")
+    p.add_argument("--kind", choices=["formal", "statistical"], required=True)
+    p.add_argument("--out", required=True, help="certificate JSON")
+    p.add_argument("--figure", default=None, help="figure (png)")
+    p.add_argument("--n", type=int, default=20000, help="statistical: fresh samples")
+    p.add_argument("--epsilon", type=float, default=0.01, help="statistical: bound")
+    p.add_argument("--seed", type=int, default=20_261_216, help="statistical: sample seed")
+    p.add_argument("--level", type=float, default=None, help="formal: level to prove")
+    p.add_argument("--min-width", type=float, default=2e-3, help="formal: smallest box side")
+    p.add_argument("--max-seconds", type=float, default=900.0, help="formal: time budget")
+    args = p.parse_args(argv)
+
+    import zubov_exp as zx
+    from zubov_exp.certify import CertificationError, certify_formal, certify_statistical
+
+    try:
+        model = zx.load_model(args.model)
+        system = zx.load_system(args.system)
+        if args.kind == "formal":
+            cert = certify_formal(model, system, level=args.level, min_width=args.min_width,
+                                  max_seconds=args.max_seconds)
+        else:
+            cert = certify_statistical(model, system, args.n, epsilon=args.epsilon,
+                                       seed=args.seed)
+    except (ValueError, FileNotFoundError, CertificationError) as err:
+        print(f"certify: {err}", file=sys.stderr)
+        return 2
+    out = {"model": str(args.model), "system": args.system, **cert.to_dict()}
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(out, indent=2) + "\n")
+    if args.figure:
+        from zubov_exp.certify.figure import plot_formal, plot_statistical
+
+        if args.kind == "formal":
+            plot_formal(model, system, cert, args.figure)
+        else:
+            plot_statistical(cert, args.figure)
+    print(json.dumps({k: v for k, v in out.items() if not isinstance(v, dict)}, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,159 @@
+"""Re-check, in Arb ball arithmetic (python-flint), every box that closes a formal proof.
+
+The float64 branch and bound (:mod:`.bounds`) is outward rounded, but it relies on libm's
+``tanh`` being within 8 ulp. Here the same enclosures (natural and mean-value form of
+``V_NN``, interval forward-mode gradient, ``grad V_NN . f``, the corners of the box in the
+quadratic region) are recomputed with Arb, whose ``tanh`` and arithmetic are rigorous, and the
+closing condition of each box is tested again. Matrix products run in C (``arb_mat``); the
+elementwise steps loop in Python, so this costs about a millisecond per box.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+
+def _mat(rows):
+    import flint
+
+    return flint.arb_mat(rows)
+
+
+def _elementwise(M, fn):
+    import flint
+
+    r, c = M.nrows(), M.ncols()
+    return flint.arb_mat([[fn(M[i, j]) for j in range(c)] for i in range(r)])
+
+
+def _elementwise2(A, Bm, fn):
+    import flint
+
+    r, c = A.nrows(), A.ncols()
+    return flint.arb_mat([[fn(A[i, j], Bm[i, j]) for j in range(c)] for i in range(r)])
+
+
+def _add_bias(Z, b):
+    import flint
+
+    r, c = Z.nrows(), Z.ncols()
+    bb = [flint.arb(float(v)) for v in b]
+    return flint.arb_mat([[Z[i, j] + bb[i] for j in range(c)] for i in range(r)])
+
+
+def _dtanh(z):
+    """``1 - tanh^2`` on the ball ``z``, from its ends (monotone in ``|z|``): tighter than
+    ``1 - t * t`` on ``t = tanh(z)``, which loses the dependency."""
+    import flint
+
+    lo, hi = z.lower(), z.upper()
+    if lo > 0:
+        near, far = lo, hi
+    elif hi < 0:
+        near, far = hi, lo
+    else:
+        near, far = flint.arb(0), max(abs(lo), abs(hi))
+    return (1 - near.tanh() ** 2).union(1 - far.tanh() ** 2)
+
+
+def _forward(net, X, with_grad: bool):
+    """X: list over input dims of lists of arb (one per box). Returns V row, grads."""
+    import flint
+
+    dim = len(X)
+    H = _mat([[(x - float(net.center[d])) / float(net.halfwidth[d]) for x in X[d]]
+              for d in range(dim)])
+    nb = len(X[0])
+    J = None
+    if with_grad:
+        J = []
+        for d in range(dim):
+            inv = flint.arb(1) / float(net.halfwidth[d])
+            J.append(_mat([[inv if i == d else flint.arb(0) for _ in range(nb)]
+                           for i in range(dim)]))
+    for W, b in zip(net.weights[:-1], net.biases[:-1]):
+        Wm = _mat(W.tolist())
+        Z = _add_bias(Wm * H, b)
+        H = _elementwise(Z, lambda z: z.tanh())
+        if with_grad:
+            S = _elementwise(Z, _dtanh)
+            J = [_elementwise2(S, Wm * Jd, lambda s, j: s * j) for Jd in J]
+    Wo = _mat(net.weights[-1].tolist())
+    V = _add_bias(Wo * H, net.biases[-1])
+    V = [V[0, j] for j in range(nb)]
+    if not with_grad:
+        return V, None
+    G = [[(Wo * Jd)[0, j] for j in range(nb)] for Jd in J]
+    return V, G
+
+
+def _check_batch(net, fld, region, lo, hi, c0, c, touches):
+    import flint
+
+    arb = flint.arb
+    nb = len(lo)
+    mid = 0.5 * (lo + hi)
+    rad = np.maximum(hi - mid, mid - lo)
+    X = [[arb(float(mid[j, d]), float(rad[j, d]) * (1 + 2.0 ** -50)) for j in range(nb)]
+         for d in range(2)]
+    V_nat, G = _forward(net, X, with_grad=True)
+    Vm, _ = _forward(net, [[arb(float(mid[j, d])) for j in range(nb)] for d in range(2)], False)
+    mu = arb(fld.mu)
+    P, r = region.P, arb(region.r)
+    ok = np.zeros(nb, bool)
+    for j in range(nb):
+        dx = [arb(0, float(rad[j, d]) * (1 + 2.0 ** -50)) for d in range(2)]
+        V_mv = Vm[j] + G[0][j] * dx[0] + G[1][j] * dx[1]
+        V_lo = max(float(V_nat[j].lower()), float(V_mv.lower()))
+        V_hi = min(float(V_nat[j].upper()), float(V_mv.upper()))
+        x1, x2 = X[0][j], X[1][j]
+        f1, f2 = -x2, x1 - mu * (1 - x1 * x1) * x2
+        D_hi = float((G[0][j] * f1 + G[1][j] * f2).upper())
+        in_omega = True
+        for a in (lo[j, 0], hi[j, 0]):
+            for b in (lo[j, 1], hi[j, 1]):
+                a_, b_ = arb(float(a)), arb(float(b))
+                q = P[0, 0] * a_ * a_ + 2 * P[0, 1] * a_ * b_ + P[1, 1] * b_ * b_
+                in_omega &= bool(q.upper() <= r.lower())
+        c0_ok = in_omega or V_lo > c0
+        above = V_lo > c
+        if touches[j]:
+            ok[j] = c0_ok and above
+        else:
+            ok[j] = c0_ok and (above or D_hi < 0 or (V_hi < c0 and in_omega))
+    return ok
+
+
+def recheck_boxes(net, fld, region, closed, c0: float, c: float, R_lo, R_hi,
+                  chunk: int = 2000, max_split: int = 3) -> dict:
+    """Arb re-check of all closed boxes: ``{'n_checked', 'n_failed', 'n_split', ...}``.
+
+    ``R_lo, R_hi``: the region box; boxes touching its boundary must have ``V_NN > c``.
+
+    Arb's balls can be wider than the float intervals (``1 - t^2`` on a ball around 0, say);
+    a box that fails is quartered and its children checked, up to ``max_split`` times (the
+    closing conditions are pointwise, so proving them on the children proves them on the box).
+    """
+    import flint
+
+    from zubov_exp.certify.bounds import quarter
+
+    t0 = time.perf_counter()
+    lo = np.concatenate([b[0] for b in closed])
+    hi = np.concatenate([b[1] for b in closed])
+    n_checked, n_split = len(lo), 0
+    for depth in range(max_split + 1):
+        touches = np.any(np.isclose(lo, R_lo) | np.isclose(hi, R_hi), axis=1)
+        ok = np.ones(len(lo), bool)
+        for s in range(0, len(lo), chunk):
+            ok[s:s + chunk] = _check_batch(net, fld, region, lo[s:s + chunk], hi[s:s + chunk],
+                                           c0, c, touches[s:s + chunk])
+        if ok.all() or depth == max_split:
+            break
+        n_split += int((~ok).sum())
+        lo, hi = quarter(lo[~ok], hi[~ok])
+        n_checked += len(lo)
+    return {"n_checked": int(n_checked), "n_failed": int((~ok).sum()), "n_split": n_split,
+            "seconds": time.perf_counter() - t0, "backend": f"python-flint {flint.__version__}"}

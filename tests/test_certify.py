@@ -1,0 +1,347 @@
+"""Certified level sets: interval enclosures against dense grids, the formal branch and bound
+on a network with a known answer, the Arb re-check, and the statistical certificate's bound
+against an independent computation."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+import zubov_exp as zx
+from zubov_exp.certify import interval as ia
+from zubov_exp.certify.bounds import TanhMLP, lie_derivative
+from zubov_exp.certify.fields import VanDerPolField
+from zubov_exp.models.config import NetworkConfig
+from zubov_exp.models.io import ZubovModel
+from zubov_exp.models.network import ZubovNet
+
+flint = pytest.importorskip("flint")
+
+
+def _random_model(depth=2, width=12, seed=0, scale=1.0):
+    torch.manual_seed(seed)
+    net = ZubovNet(2, NetworkConfig(depth=depth, width=width), [-3.0, -3.0], [3.0, 3.0])
+    with torch.no_grad():
+        for p in net.parameters():
+            p.mul_(scale)
+    return ZubovModel(net, [-3.0, -3.0], [3.0, 3.0], system="vdp", alpha=0.1, M=200.0)
+
+
+def _grad_fd(model, x, h=1e-6):
+    """Central differences of the network (independent of the interval code)."""
+    g = np.zeros_like(x)
+    for d in range(2):
+        e = np.zeros(2)
+        e[d] = h
+        g[:, d] = (model(x + e) - model(x - e)) / (2 * h)
+    return g
+
+
+# ---- interval arithmetic -------------------------------------------------------------------
+
+def test_interval_ops_enclose_exact_rational_results():
+    from fractions import Fraction
+
+    rng = np.random.default_rng(1)
+    a_lo, b_lo = rng.normal(size=200), rng.normal(size=200)
+    a = (a_lo, a_lo + rng.uniform(0, 1, 200))
+    b = (b_lo, b_lo + rng.uniform(0, 1, 200))
+    for op, fop in ((ia.add, lambda x, y: x + y), (ia.sub, lambda x, y: x - y),
+                    (ia.mul, lambda x, y: x * y)):
+        lo, hi = op(a, b)
+        for i in range(0, 200, 7):
+            for x in (a[0][i], a[1][i]):
+                for y in (b[0][i], b[1][i]):
+                    exact = fop(Fraction(x), Fraction(y))
+                    assert Fraction(lo[i]) <= exact <= Fraction(hi[i])
+
+
+def test_matvec_encloses_exact_product():
+    from fractions import Fraction
+
+    rng = np.random.default_rng(2)
+    W = rng.normal(size=(5, 30))
+    x = rng.normal(size=(4, 30))
+    lo, hi = ia.matvec(W, (x, x.copy()), b=rng.normal(size=5))
+    b = rng.normal(size=5)  # a different bias: recompute with the one used
+    rng = np.random.default_rng(2)
+    W = rng.normal(size=(5, 30))
+    x = rng.normal(size=(4, 30))
+    b = rng.normal(size=5)
+    for i in range(4):
+        for r in range(5):
+            exact = sum(Fraction(W[r, k]) * Fraction(x[i, k]) for k in range(30)) + Fraction(b[r])
+            assert Fraction(lo[i, r]) <= exact <= Fraction(hi[i, r])
+            assert hi[i, r] - lo[i, r] < 1e-12
+
+
+def test_tanh_and_derivative_enclosures_hold_on_dense_points():
+    z = np.linspace(-6, 6, 401)
+    a = (z[:-1], z[1:])
+    t = ia.tanh(a)
+    d = ia.dtanh(a, t)
+    for s in np.linspace(0, 1, 11):
+        p = a[0] + s * (a[1] - a[0])
+        assert np.all(ia.contains(t, np.tanh(p)))
+        assert np.all(ia.contains(d, 1 / np.cosh(p) ** 2))
+
+
+# ---- network enclosures against dense grids --------------------------------------------------
+
+@pytest.mark.parametrize("width", [0.3, 0.02])
+def test_network_value_gradient_and_lie_derivative_enclose_dense_grid(width):
+    model = _random_model(depth=3, width=16, seed=3)
+    net = TanhMLP.from_model(model)
+    fld = VanDerPolField(zx.load_system("vdp"))
+    rng = np.random.default_rng(4)
+    lo = rng.uniform(-3, 3 - width, (60, 2))
+    hi = lo + width
+    (V_lo, V_hi), G = net.enclose(lo, hi)
+    D = lie_derivative(G, fld.interval(lo, hi))
+    s = np.linspace(0, 1, 9)
+    for a in s:
+        for b in s:
+            x = lo + np.stack([a * (hi[:, 0] - lo[:, 0]), b * (hi[:, 1] - lo[:, 1])], 1)
+            v = model(x)
+            g = _grad_fd(model, x)
+            f = zx.load_system("vdp").f(x)
+            assert np.all((V_lo <= v) & (v <= V_hi))
+            tol = 1e-6  # finite-difference error
+            assert np.all((G[0] - tol <= g) & (g <= G[1] + tol))
+            dv = (g * f).sum(1)
+            assert np.all((D[0] - 1e-5 <= dv) & (dv <= D[1] + 1e-5))
+    # the enclosures are useful, not just sound: small boxes give narrow value bounds
+    if width < 0.1:
+        assert np.median(V_hi - V_lo) < 0.2
+
+
+def test_plain_value_matches_the_torch_network():
+    model = _random_model()
+    x = np.random.default_rng(5).uniform(-3, 3, (500, 2))
+    np.testing.assert_allclose(TanhMLP.from_model(model).value(x), model(x), rtol=0, atol=1e-13)
+
+
+def test_vdp_field_encloses_f():
+    system = zx.load_system("vdp")
+    fld = VanDerPolField(system)
+    rng = np.random.default_rng(6)
+    lo = rng.uniform(-3, 2.5, (100, 2))
+    hi = lo + 0.5
+    F = fld.interval(lo, hi)
+    for a in np.linspace(0, 1, 6):
+        for b in np.linspace(0, 1, 6):
+            x = lo + np.array([a, b]) * 0.5
+            f = system.f(x)
+            assert np.all((F[0] <= f) & (f <= F[1]))
+
+
+def test_quadratic_region_decreases_on_dense_points():
+    """d/dt x'Px < 0 on Omega, checked pointwise with the exact f (independent of the bound)."""
+    system = zx.load_system("vdp")
+    reg = VanDerPolField(system).quadratic_region()
+    w, U = np.linalg.eigh(reg.P)
+    rng = np.random.default_rng(7)
+    u = rng.normal(size=(20000, 2))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    x = (u * np.sqrt(rng.uniform(0, 1, (20000, 1))) * np.sqrt(reg.r / w)) @ U.T
+    assert np.all(np.einsum("ni,ij,nj->n", x, reg.P, x) <= reg.r * (1 + 1e-12))
+    dq = 2 * np.einsum("ni,ij,nj->n", x, reg.P, system.f(x))
+    assert np.all(dq < 0)
+    assert reg.r > 0.1  # a region of useful size, not a degenerate one
+
+
+# ---- formal certificate ---------------------------------------------------------------------
+
+def _fitted_quadratic():
+    """A 1 x 16 network fitted to x'Px / 10 (P: a Lyapunov function of the linearisation)."""
+    system = zx.load_system("vdp")
+    P = VanDerPolField(system).quadratic_region().P
+    torch.manual_seed(0)
+    net = ZubovNet(2, NetworkConfig(depth=1, width=16), [-3.0, -3.0], [3.0, 3.0])
+    x = torch.as_tensor(np.random.default_rng(8).uniform(-3, 3, (4000, 2)))
+    y = torch.einsum("ni,ij,nj->n", x, torch.as_tensor(P), x) / 10.0
+    opt = torch.optim.LBFGS(net.parameters(), max_iter=500, line_search_fn="strong_wolfe")
+
+    def closure():
+        opt.zero_grad()
+        loss = ((net(x) - y) ** 2).mean()
+        loss.backward()
+        return loss
+
+    opt.step(closure)
+    return ZubovModel(net, [-3.0, -3.0], [3.0, 3.0], system="vdp", alpha=0.1, M=200.0)
+
+
+def test_formal_certificate_set_lies_in_the_doa():
+    """The certified set of a network fitted to a quadratic Lyapunov function lies inside the
+    exact DOA (the limit cycle, computed independently) and V_NN decreases along f there
+    (checked pointwise with finite differences)."""
+    from zubov_exp.analysis import inside_curve
+    from zubov_exp.certify import certify_formal
+
+    system = zx.load_system("vdp")
+    model = _fitted_quadratic()
+    cert = certify_formal(model, system, min_width=0.05, recheck=False, area_grid=201)
+    assert cert.level > cert.c0 > 0
+    assert 0 < cert.certified_fraction_of_doa < 1
+    g = np.linspace(-3, 3, 301)
+    X, Y = np.meshgrid(g, g)
+    pts = np.stack([X.ravel(), Y.ravel()], 1)
+    v = model(pts)
+    inside = v <= cert.level
+    assert inside.sum() > 100
+    assert inside_curve(pts[inside], system.limit_cycle()).all()
+    ring = inside & (v >= cert.c0)
+    dv = (_grad_fd(model, pts[ring]) * system.f(pts[ring])).sum(1)
+    assert np.all(dv < 0)
+
+
+def test_arb_recheck_confirms_closing_boxes_and_rejects_a_false_one():
+    from zubov_exp.certify.recheck import recheck_boxes
+
+    system = zx.load_system("vdp")
+    model = _fitted_quadratic()
+    net = TanhMLP.from_model(model)
+    fld = VanDerPolField(system)
+    reg = fld.quadratic_region()
+    # boxes on a ring where the float bounds prove decrease
+    t = np.linspace(0, 2 * np.pi, 40, endpoint=False)
+    lo = np.stack([1.0 * np.cos(t), 1.0 * np.sin(t)], 1) - 0.01
+    hi = lo + 0.02
+    (V_lo, _), G = net.enclose(lo, hi)
+    D = lie_derivative(G, fld.interval(lo, hi))
+    keep = D[1] < 0
+    assert keep.sum() > 10
+    c0, c = 0.01, 0.5
+    R = (np.array([-3.0, -3.0]), np.array([3.0, 3.0]))
+    ok = recheck_boxes(net, fld, reg, [(lo[keep], hi[keep], keep[keep])], c0, c, *R)
+    assert ok["n_failed"] == 0 and ok["n_checked"] >= keep.sum()
+    # a box at the origin is neither decreasing nor excused at c0 = 0 (V_hi >= 0): it fails
+    bad = recheck_boxes(net, fld, reg, [(np.array([[-0.01, -0.01]]), np.array([[0.01, 0.01]]),
+                                         np.array([False]))], 0.0, c, *R, max_split=1)
+    assert bad["n_failed"] > 0
+
+
+def test_formal_certificate_fails_clearly():
+    """No certificate, but a one-line reason: an unreachable level (the bowl below is only
+    non-increasing along f on the x1 axis), a budget too small, a wrong dimension."""
+    from zubov_exp.certify import CertificationError, certify_formal
+
+    system = zx.load_system("vdp")
+    bowl = _bowl()
+    with pytest.raises(CertificationError, match="could not prove level 0.5"):
+        certify_formal(bowl, system, level=0.5, min_width=0.01, recheck=False)
+    with pytest.raises(CertificationError, match="budget"):
+        certify_formal(bowl, system, max_boxes=10, recheck=False)
+    with pytest.raises(ValueError, match="dimension"):
+        certify_formal(bowl, zx.load_system("ne39"))
+    with pytest.raises(ValueError, match="level"):
+        certify_formal(bowl, system, level=1.5)
+
+
+def _bowl():
+    """V = 4 tanh(1) - tanh(x1 + 1) + tanh(x1 - 1) - tanh(x2 + 1) + tanh(x2 - 1): 0 at the
+    origin, increasing in |x1| and |x2|; along vdp's f its derivative vanishes on x2 = 0."""
+    net = ZubovNet(2, NetworkConfig(depth=1, width=4), [-3.0, -3.0], [3.0, 3.0])
+    with torch.no_grad():
+        # features are x / 3; weights 3 undo that
+        net.hidden[0].weight.copy_(torch.tensor([[3.0, 0], [3.0, 0], [0, 3.0], [0, 3.0]]))
+        net.hidden[0].bias.copy_(torch.tensor([1.0, -1.0, 1.0, -1.0]))
+        net.out.weight.copy_(torch.tensor([[-1.0, 1.0, -1.0, 1.0]]))
+        net.out.bias.copy_(torch.tensor([4 * math.tanh(1.0)]))
+    return ZubovModel(net, [-3.0, -3.0], [3.0, 3.0], system="vdp", alpha=0.1, M=200.0)
+
+
+# ---- statistical certificate ----------------------------------------------------------------
+
+class _Cubic(zx.System):
+    """x' = -x + x^3 on [-2, 2]: the DOA of 0 is exactly (-1, 1)."""
+
+    name = "cubic"
+
+    def __init__(self):
+        super().__init__(["x"], np.zeros(1), zx.Box(np.array([-2.0]), np.array([2.0])))
+
+    def f(self, x):
+        return -x + x ** 3
+
+
+class _AbsModel:
+    """V_NN(x) = |x| / 2, so {V_NN <= c} = [-2c, 2c]; unstable exactly where c > 1/2."""
+
+    dim, M, alpha = 1, 200.0, 0.1
+
+    def __call__(self, x):
+        return np.abs(np.asarray(x)[:, 0]) / 2
+
+
+def test_cp_bound_with_no_failures_is_one_minus_alpha_root():
+    from zubov_exp.certify.statistical import cp_upper, n_needed
+
+    for n in (10, 299, 1000, 12345):
+        assert cp_upper(0, n) == pytest.approx(1 - 0.05 ** (1 / n), rel=1e-10)
+    assert n_needed(0.01) == 299  # 1 - 0.05^(1/299) = 0.00997 <= 0.01 < 1 - 0.05^(1/298)
+    assert 1 - 0.05 ** (1 / 298) > 0.01 >= 1 - 0.05 ** (1 / 299)
+
+
+def test_cp_bound_matches_scipy_binomtest_exact_interval():
+    from scipy.stats import binomtest
+
+    from zubov_exp.certify.statistical import cp_upper
+
+    for k, m in ((1, 50), (3, 1000), (17, 400), (0, 7)):
+        # a two-sided 90 % exact (Clopper-Pearson) interval has the one-sided 95 % upper end
+        ref = binomtest(k, m).proportion_ci(confidence_level=0.90, method="exact").high
+        assert cp_upper(k, m) == pytest.approx(ref, rel=1e-9)
+
+
+def _exact_labels(x):
+    return np.abs(x[:, 0]) >= 1
+
+
+@pytest.mark.parametrize("labels", [
+    pytest.param(None, marks=pytest.mark.slow, id="algorithm1"),
+    pytest.param(_exact_labels, id="exact")])
+def test_statistical_certificate_on_a_system_with_known_doa(labels):
+    """On the cubic (labels by Algorithm 1 or exact), the level found equals a brute-force
+    scan with scipy's exact binomial interval and the exact labels."""
+    from scipy.stats import binomtest
+
+    from zubov_exp.certify import certify_statistical
+
+    system, model = _Cubic(), _AbsModel()
+    cert = certify_statistical(model, system, 1500, epsilon=0.01, seed=5, labels=labels)
+    from zubov_exp.samplers import sample_box
+
+    x = sample_box(system.region, 1500, kind="uniform", seed=5)
+    v, unstable = np.abs(x[:, 0]) / 2, np.abs(x[:, 0]) >= 1  # exact labels
+    best = None
+    for c in np.sort(v[(v >= 0.5) & (v <= 0.7)]):  # all stable below 0.5 (|x| < 1)
+        sel = v <= c
+        k, m = int(unstable[sel].sum()), int(sel.sum())
+        hi = 1.0 if k == m else binomtest(k, m).proportion_ci(0.90, method="exact").high
+        if hi <= 0.01:
+            best = c
+    assert cert.level == pytest.approx(best)
+    assert binomtest(int(unstable[v <= 0.7].sum()), int((v <= 0.7).sum())).proportion_ci(
+        0.90, method="exact").high > 0.01 * 1.5  # and far above 0.7 nothing qualifies
+    assert cert.level > 0.5  # some unstable samples fit under the bound
+    assert cert.n_unstable_below >= 1 and cert.bound <= 0.01
+    assert cert.fraction_of_stable == 1.0
+    assert cert.fraction_of_region == pytest.approx(np.mean(v <= best))
+
+
+def test_statistical_certificate_rejects_bad_input():
+    from zubov_exp.certify import certify_statistical
+
+    system, model = _Cubic(), _AbsModel()
+    with pytest.raises(ValueError, match="dimension"):
+        certify_statistical(model, zx.load_system("vdp"), 1000)
+    for eps in (0.0, 1.0, -0.1, 2):
+        with pytest.raises(ValueError, match="epsilon"):
+            certify_statistical(model, system, 1000, epsilon=eps)
+    with pytest.raises(ValueError, match="n >= 299"):
+        certify_statistical(model, system, 298, epsilon=0.01)
