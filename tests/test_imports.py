@@ -17,9 +17,7 @@ P = PACKAGE + "."
 
 #: cycles known today (issue 10 item 1), to be removed with them (strict: a fixed cycle fails
 #: here until its entry goes). app.learning <-> app.stages is already gone (app/algorithm1.py).
-KNOWN_CYCLES = {
-    "models": "zubov_exp.models.io <-> zubov_exp.models.composite (load_model / load_composite)",
-}
+KNOWN_CYCLES: dict[str, str] = {}  # models.io <-> models.composite removed (composite builds on io)
 
 #: layer (a subpackage or a module, without the package prefix) -> what it must never import
 FORBIDDEN = {
