@@ -8,6 +8,7 @@ Public API (stable; documented in the README):
 - :class:`ZubovResult` -- what ``zubov_values`` returns
 - :class:`System`, :class:`Box` -- to write a system of your own
 - :func:`load_model` -- a trained V_NN (:class:`ZubovModel`): ``model(x)``, ``model.predict_doa(x)``
+- :func:`certify_statistical`, :func:`certify_formal` -- certified level sets of a V_NN
 - :func:`critical_clearing_time` -- the CCT of an NE39 fault (:class:`CCTResult`), by time
   domain, Algorithm 1 or V_NN
 """
@@ -24,6 +25,10 @@ __all__ += ["Status", "ZubovParams", "ZubovResult", "zubov_values"]
 from zubov_exp.models import ZubovModel, load_model  # noqa: E402
 
 __all__ += ["ZubovModel", "load_model"]
+
+from zubov_exp.certify import certify_formal, certify_statistical  # noqa: E402
+
+__all__ += ["certify_formal", "certify_statistical"]
 
 from zubov_exp.transient import CCTResult, critical_clearing_time  # noqa: E402
 
