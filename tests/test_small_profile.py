@@ -12,6 +12,7 @@ from hydra import compose, initialize_config_dir
 
 from zubov_exp.config import register
 from zubov_exp.paths import CONF_DIR, REPO_ROOT
+from zubov_exp.tracking import artifact_root, store_uri
 
 
 @pytest.fixture(scope="module")
@@ -33,6 +34,9 @@ def stage_commands():
 @pytest.mark.parametrize("stage,cmd", list(stage_commands()), ids=lambda v: str(v)[:40])
 def test_every_stage_command_has_a_small_form(small, stage, cmd):
     argv = small.small_command(cmd)
+    if argv is None:  # a study of the shipped model: not in the small profile
+        assert "-m zubov_exp.studies." in cmd
+        return
     text = shlex.join(argv)
     assert "paper_figures/" not in text.replace("outputs/small/paper_figures", ""), text
     if shlex.split(cmd)[1:3] == ["-m", "zubov_exp"]:
@@ -70,7 +74,24 @@ def test_profile_shrinks_every_experiment_into_outputs_small(experiment):
         cfg = compose("config", overrides=[f"+experiment={experiment}", "+profile=small"])
     assert cfg.paths.figures.endswith("outputs/small/paper_figures")
     assert cfg.paths.outputs.endswith("outputs/small")
-    assert "outputs/small" in cfg.tracking.uri
+    store = store_uri(cfg)
+    assert store.endswith("outputs/small/mlflow.db"), store
+    assert str(artifact_root(store)).endswith("outputs/small/mlartifacts")
     assert cfg.evaluate.export is None
+    assert cfg.profile == "small"
     assert cfg.sampler.n <= min(full.sampler.n, 400)
     assert cfg.data.n_traj <= 300 and cfg.trainer.max_epochs <= 4
+    assert (cfg.data.n_traj_train or 0) <= 400 and cfg.data.boundary_pairs <= 100
+    assert cfg.levelcurves.n <= 61
+
+
+@pytest.mark.parametrize("stage,cmd", [sc for sc in stage_commands() if shlex.split(sc[1])[1:3] == ["-m", "zubov_exp"]],
+                         ids=lambda v: str(v)[:40])
+def test_run_py_adds_nothing_but_the_profile(small, stage, cmd):
+    """Sizes come from the profile alone: the small command is the stage's, plus +profile=small,
+    with sweeps thinned (and the data-size sweep scaled)."""
+    before = shlex.split(cmd)[3:]
+    after = small.small_command(cmd)[3:]
+    new = [a for a in after if a not in before]
+    assert new[0] == "+profile=small"
+    assert all("," in a.partition("=")[2] or a.startswith("data.n_traj_train=") for a in new[1:]), new

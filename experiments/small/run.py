@@ -5,10 +5,11 @@
 
 It reads the stage commands from ``dvc.yaml`` (so it cannot drift from the pipeline) and runs
 each with ``+profile=small`` (``conf/profile/small.yaml``: 400 samples, 300-400 trajectories,
-4 epochs) added after ``+experiment=...``. Sweeps keep their first, middle and last values (the
-size grid its corners); the data-size sweep is scaled down 10x; ne39's boundary bisection uses
-100 pairs. Everything lands in ``outputs/small/`` (figures in ``outputs/small/paper_figures``,
-the MLflow store ``outputs/small/mlflow.db``): ``paper_figures/``, ``models/`` and
+4 epochs, 100 boundary pairs) added after ``+experiment=...`` and nothing else: the profile
+alone makes each experiment small. Sweeps keep their first, middle and last values (the size
+grid its corners), and the data-size sweep's values, given on the command line, are scaled
+down 10x. Everything lands in ``outputs/small/`` (figures in ``outputs/small/paper_figures``,
+the MLflow store ``outputs/small/mlflow.db`` with its artifacts in ``outputs/small/mlartifacts``): ``paper_figures/``, ``models/`` and
 ``dvc.lock`` are never touched, so the committed results stay what ``dvc repro`` made. The
 numbers it prints are not results; it shows that the whole pipeline runs (``make run``).
 """
@@ -28,8 +29,6 @@ REPO = Path(__file__).resolve().parents[2]
 OUT = REPO / "outputs" / "small"
 FIGS = OUT / "paper_figures"
 PROFILE = "+profile=small"
-#: extra overrides per experiment (sizes that conf/profile/small.yaml cannot set for all)
-EXTRA = {"ne39": ["data.boundary_pairs=100"]}
 #: sweep keys whose values are scaled down, not just thinned
 SCALE = {"data.n_traj_train": 0.1}
 
@@ -61,24 +60,27 @@ def small_app_command(argv: list[str]) -> list[str]:
             out.append(PROFILE)
     if experiment is None:
         raise SystemExit(f"no +experiment= in {shlex.join(argv)}")
-    return out + EXTRA.get(experiment, [])
+    return out
 
 
-def small_command(cmd: str) -> list[str]:
-    """Rewrite one stage command of dvc.yaml for the small profile."""
+#: the summaries, pointed at the small profile's metrics and figures
+SUMMARIES = {"zubov_exp.studies.summarize_ablations": ["--metrics", str(FIGS / "metrics"), "--figures", str(FIGS)],
+             "zubov_exp.studies.summarize_damping": ["--figures", str(FIGS)]}
+
+
+def small_command(cmd: str) -> list[str] | None:
+    """Rewrite one stage command of dvc.yaml for the small profile; None: not run here (the
+    studies of the shipped model, ``python -m zubov_exp.studies.*``, have no toy size)."""
     argv = shlex.split(cmd)
     if argv[0].endswith("python"):
         argv[0] = sys.executable
         if argv[1:3] == ["-m", "zubov_exp"]:
             return argv[:3] + small_app_command(argv[3:])
-        module = argv[2] if argv[1] == "-m" else ""
-        if module == "zubov_exp.studies.summarize_ablations":
-            return argv + ["--metrics", str(FIGS / "metrics"), "--figures", str(FIGS)]
-        if module in ("zubov_exp.studies.summarize_damping", "zubov_exp.studies.headline"):
-            return argv + ["--figures", str(FIGS)]
-        if module.startswith("zubov_exp.studies."):  # on the small ne39 stage's data and model
-            return argv + ["--figures", str(FIGS), "--outputs", str(OUT),
-                           "--model", str(OUT / "ne39" / "model")]
+        module = argv[2] if argv[1] == "-m" else None
+        if module in SUMMARIES:
+            return argv + SUMMARIES[module]
+        if module and module.startswith("zubov_exp.studies."):
+            return None
         raise SystemExit(f"small profile: do not know how to shrink {cmd!r}")
     if argv[:2] == ["rm", "-f"]:  # the sweeps' member figures: globbed here, no shell
         return ["rm", "-f"] + sorted(str(p) for pat in argv[2:] for p in OUT.glob(pat))
@@ -102,6 +104,9 @@ def main(argv: list[str] | None = None) -> int:
         t0 = time.perf_counter()
         for cmd in [cmds] if isinstance(cmds, str) else cmds:
             run = small_command(cmd)
+            if run is None:
+                print(f"[{i}/{len(names)}] {name}: skipped in the small profile ({cmd})", flush=True)
+                continue
             print(f"[{i}/{len(names)}] {name}: {shlex.join(run)}", flush=True)
             if args.dry_run:
                 continue

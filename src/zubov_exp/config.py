@@ -200,7 +200,7 @@ class ModelConfig:
     ``V = 1`` (the ``network`` architecture with a sigmoid output) beside a regressor trained on
     the stable points. The classifier's threshold is ``threshold`` if set, else calibrated on
     ``data.calib`` so that at most ``false_stable_target`` of its unstable samples are called
-    stable (``experiments/ne39/threshold_study.py`` shows the trade-off)."""
+    stable (stage ``study_threshold`` shows the trade-off)."""
 
     kind: str = "regressor"
     false_stable_target: float = 0.005
@@ -253,6 +253,8 @@ class AppConfig:
     tracking: TrackingConfig = field(default_factory=TrackingConfig)
     paths: PathsConfig = field(default_factory=PathsConfig)
     progress: bool = True
+    #: set by conf/profile/<name>.yaml (``small``): figures carry it in their titles
+    profile: Optional[str] = None
     #: rows per resumable shard: larger shards run the slow tail of unstable samples fewer
     #: times; smaller ones lose less on interruption
     shard_size: int = 3000
