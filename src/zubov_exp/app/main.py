@@ -11,6 +11,7 @@ import zubov_exp.app.stages  # noqa: F401  fill the stage registry)
 from zubov_exp.app.context import Context
 from zubov_exp.app.registry import stage_functions
 from zubov_exp.config import validate
+from zubov_exp.plotting.style import set_marker
 from zubov_exp.systems.registry import build_system
 from zubov_exp.tracking import tracking_run
 
@@ -26,6 +27,7 @@ def run(cfg: DictConfig, overrides: list[str] | None = None) -> dict:
     typed = validate(cfg)
     system = build_system(cfg.system)
     results = {}
+    set_marker(f"{typed.profile} profile" if typed.profile else None)  # "small profile" in titles
     with tracking_run(cfg, overrides) as tracker:
         ctx = Context(typed, system, tracker)
         ctx.outputs.mkdir(parents=True, exist_ok=True)

@@ -427,7 +427,7 @@ def plot_dag(graph: nx.DiGraph, path, title: str, *, note: Optional[str] = None,
     sub = (f"|V| = {feats['n_nonlinear']} nonlinear nodes (coloured), r_max = {feats['r_max']}, "
            f"{feats['n_layers']} layers")
     if feats["L_max"] is not None:
-        sub += f", L_max = {feats['L_max']:.4g}"
+        sub += f", largest Lipschitz constant of a node L_max = {feats['L_max']:.4g}"
     ax.set_title(f"{title}\n{sub}", fontsize=fontsize + 1)
     if note:
         ax.text(0.5, -0.01, note, transform=ax.transAxes, ha="center", va="top",

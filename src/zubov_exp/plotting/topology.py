@@ -17,11 +17,27 @@ import matplotlib.pyplot as plt  # noqa: E402
 import networkx as nx  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
+from zubov_exp.plotting.style import mark  # noqa: E402
 
-def _layout(graph: nx.Graph) -> dict:
-    """Kamada-Kawai positions; deterministic because it starts from a fixed circular layout."""
+
+def _layout(graph: nx.Graph, min_dist: float = 0.09, rounds: int = 200) -> dict:
+    """Kamada-Kawai positions (deterministic: from a fixed circular layout), then nodes closer
+    than ``min_dist`` pushed apart (Kamada-Kawai puts buses 21 and 24 on top of each other)."""
+    import numpy as np
+
     start = nx.circular_layout(sorted(graph.nodes))
-    return nx.kamada_kawai_layout(graph, pos=start)
+    pos = nx.kamada_kawai_layout(graph, pos=start)
+    nodes = sorted(pos)
+    xy = np.array([pos[n] for n in nodes], dtype=float)
+    for _ in range(rounds):
+        d = xy[:, None, :] - xy[None, :, :]
+        r = np.hypot(d[..., 0], d[..., 1]) + np.eye(len(xy))
+        close = (r < min_dist) & ~np.eye(len(xy), dtype=bool)
+        if not close.any():
+            break
+        push = np.where(close[..., None], d / r[..., None] * (min_dist - r[..., None]) / 2, 0.0)
+        xy += push.sum(axis=1)
+    return {n: xy[i] for i, n in enumerate(nodes)}
 
 
 def plot_ne39_topology(system, path) -> Path:
@@ -91,6 +107,7 @@ def plot_ne39_topology(system, path) -> Path:
     ax.set_axis_off()
     ax.margins(0.08)
     fig.tight_layout()
+    mark(fig)
     fig.savefig(path, dpi=150)
     plt.close(fig)
     return path

@@ -7,6 +7,13 @@ import numpy as np
 from zubov_exp.plotting.style import new_figure, save
 
 
+def _labels(ax, cs, fmt):
+    """Level labels cut into their lines, on a white box: readable on any line colour."""
+    for text in ax.clabel(cs, fmt=fmt, fontsize=9, inline=True, inline_spacing=6):
+        text.set_bbox(dict(facecolor="white", edgecolor="0.3", alpha=0.9, pad=1.5, lw=0.5))
+        text.set_color("black")
+
+
 def plot_tanh(path, z_max: float = 25.0):
     """Paper Fig. "tanh": V = tanh(z), with the boundary layer tanh(20) ~ 1 - 4e-18 marked."""
     fig, (ax, ax2) = new_figure(ncols=2, figsize=(10, 4))
@@ -52,7 +59,7 @@ def plot_levelcurves(X1, X2, V, levels, path, *, boundary=None, title="", labels
     fig.colorbar(cf, ax=ax, label="V(x)", shrink=0.85)
     cs = ax.contour(X1, X2, V, levels=sorted(levels), colors=["C1", "C0", "k"][: len(levels)],
                     linewidths=1.6)
-    ax.clabel(cs, fmt=lambda r: f"V={r:g}", fontsize=9)
+    _labels(ax, cs, lambda r: f"V={r:g}")
     if boundary is not None:
         closed = np.vstack([boundary, boundary[:1]])
         ax.plot(closed[:, 0], closed[:, 1], color="C3", ls="--", lw=1.6,
@@ -71,7 +78,7 @@ def plot_levelcurves_pair(X1, X2, V, V_nn, levels, path, *, boundary=None, label
         ax.contourf(X1, X2, np.clip(values, 0, 1), levels=np.linspace(0, 1, 21), cmap="viridis", alpha=0.55)
         cs = ax.contour(X1, X2, values, levels=sorted(levels), colors=["C1", "C0", "k"][: len(levels)],
                         linewidths=1.6)
-        ax.clabel(cs, fmt=lambda r: f"{r:g}", fontsize=9)
+        _labels(ax, cs, lambda r: f"{r:g}")
         if closed is not None:
             ax.plot(closed[:, 0], closed[:, 1], color="C3", ls="--", lw=1.4, label="unstable limit cycle")
             ax.legend(loc="lower left", fontsize=9)
