@@ -96,6 +96,11 @@ class ZubovResult:
                            n_steps=np.asarray(n_steps, dtype=np.int64),
                            params=params, solver=solver, **kw)
 
+    @property
+    def status_names(self) -> np.ndarray:
+        """``status`` as names (``"CONVERGED"``, ``"EXCEEDED_M"``, ...); ``status`` stays int8."""
+        return np.array([Status(int(s)).name for s in self.status], dtype=object)
+
     def summary(self) -> dict:
         """Counts per stopping reason, the stable fraction and the time per point."""
         n = len(self)
