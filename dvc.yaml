@@ -33,6 +33,13 @@ stages:
       - src/zubov_exp/app/main.py
       - src/zubov_exp/app/registry.py
       - src/zubov_exp/app/stages.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data/__init__.py
@@ -108,6 +115,13 @@ stages:
       - src/zubov_exp/app/learning.py
       - src/zubov_exp/app/main.py
       - src/zubov_exp/app/registry.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data/__init__.py
@@ -194,6 +208,13 @@ stages:
       - src/zubov_exp/app/main.py
       - src/zubov_exp/app/registry.py
       - src/zubov_exp/app/stages.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data/__init__.py
@@ -267,6 +288,13 @@ stages:
       - src/zubov_exp/app/main.py
       - src/zubov_exp/app/registry.py
       - src/zubov_exp/app/stages.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data/__init__.py
@@ -364,6 +392,13 @@ stages:
       - src/zubov_exp/app/learning.py
       - src/zubov_exp/app/main.py
       - src/zubov_exp/app/registry.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data/__init__.py
@@ -448,6 +483,13 @@ stages:
       - src/zubov_exp/app/learning.py
       - src/zubov_exp/app/main.py
       - src/zubov_exp/app/registry.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data/__init__.py
@@ -534,6 +576,13 @@ stages:
       - src/zubov_exp/app/main.py
       - src/zubov_exp/app/registry.py
       - src/zubov_exp/app/stages.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data/__init__.py
@@ -604,6 +653,13 @@ stages:
       - src/zubov_exp/app/learning.py
       - src/zubov_exp/app/main.py
       - src/zubov_exp/app/registry.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data/__init__.py
@@ -687,6 +743,13 @@ stages:
       - src/zubov_exp/app/learning.py
       - src/zubov_exp/app/main.py
       - src/zubov_exp/app/registry.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data/__init__.py
@@ -780,6 +843,13 @@ stages:
       - src/zubov_exp/app/learning.py
       - src/zubov_exp/app/main.py
       - src/zubov_exp/app/registry.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data/__init__.py
@@ -885,6 +955,13 @@ stages:
       - src/zubov_exp/app/learning.py
       - src/zubov_exp/app/main.py
       - src/zubov_exp/app/registry.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data/__init__.py
@@ -955,6 +1032,13 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.summarize_ablations
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/models/__init__.py
@@ -967,6 +1051,7 @@ stages:
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting/__init__.py
       - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers/__init__.py
       - src/zubov_exp/solvers/batched.py
       - src/zubov_exp/solvers/choices.py
@@ -1044,6 +1129,13 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.threshold
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/data/__init__.py
       - src/zubov_exp/data/generate.py
@@ -1091,6 +1183,13 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.label_check
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/data/__init__.py
       - src/zubov_exp/data/generate.py
@@ -1139,6 +1238,13 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.short_horizon
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/data/__init__.py
       - src/zubov_exp/data/generate.py
@@ -1187,6 +1293,13 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.energy_feature
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/data/__init__.py
       - src/zubov_exp/data/generate.py
@@ -1236,6 +1349,13 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.classifier_scaling
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/data/__init__.py
       - src/zubov_exp/data/generate.py
@@ -1284,6 +1404,13 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.headline
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/models/__init__.py
@@ -1294,6 +1421,7 @@ stages:
       - src/zubov_exp/models/network.py
       - src/zubov_exp/models/train.py
       - src/zubov_exp/paths.py
+      - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers/__init__.py
       - src/zubov_exp/solvers/batched.py
       - src/zubov_exp/solvers/choices.py
