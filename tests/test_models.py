@@ -339,11 +339,15 @@ def test_bad_trainer_config_raises(kwargs, pattern):
         TrainerConfig(**kwargs)
 
 
+#: fields whose one default is the dataclass's (no conf file repeats them)
+LEFT_TO_DATACLASS = {"network": set(), "trainer": {"num_threads"}}
+
+
 @pytest.mark.parametrize("group, cls", [("network", NetworkConfig), ("trainer", TrainerConfig)])
 def test_yaml_keys_equal_dataclass_fields(group, cls):
     files = sorted((CONF_DIR / group).glob("*.yaml"))
     assert files, f"no conf/{group}/*.yaml"
-    names = {f.name for f in dataclasses.fields(cls)}
+    names = {f.name for f in dataclasses.fields(cls)} - LEFT_TO_DATACLASS[group]
     for path in files:
         data = yaml.safe_load(path.read_text())
         assert set(data) == names, (path.name, set(data) ^ names)
