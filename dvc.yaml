@@ -33,13 +33,6 @@ stages:
       - src/zubov_exp/app/main.py
       - src/zubov_exp/app/registry.py
       - src/zubov_exp/app/stages.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data/__init__.py
@@ -55,9 +48,7 @@ stages:
       - src/zubov_exp/models/train.py
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/dag.py
       - src/zubov_exp/plotting/style.py
-      - src/zubov_exp/plotting/topology.py
       - src/zubov_exp/plotting/zubov.py
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
@@ -71,16 +62,9 @@ stages:
       - src/zubov_exp/solvers/tableau.py
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/ne39_fault.py
       - src/zubov_exp/systems/registry.py
       - src/zubov_exp/systems/vdp.py
       - src/zubov_exp/tracking.py
-      - src/zubov_exp/transient/__init__.py
-      - src/zubov_exp/transient/cct.py
-      - src/zubov_exp/transient/criterion.py
-      - src/zubov_exp/transient/faults.py
-      - src/zubov_exp/transient/postfault.py
     params:
       - conf/config.yaml:
       - conf/experiment/vdp.yaml:
@@ -115,13 +99,6 @@ stages:
       - src/zubov_exp/app/learning.py
       - src/zubov_exp/app/main.py
       - src/zubov_exp/app/registry.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data/__init__.py
@@ -155,16 +132,9 @@ stages:
       - src/zubov_exp/solvers/tableau.py
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/ne39_fault.py
       - src/zubov_exp/systems/registry.py
       - src/zubov_exp/systems/vdp.py
       - src/zubov_exp/tracking.py
-      - src/zubov_exp/transient/__init__.py
-      - src/zubov_exp/transient/cct.py
-      - src/zubov_exp/transient/criterion.py
-      - src/zubov_exp/transient/faults.py
-      - src/zubov_exp/transient/postfault.py
     params:
       - conf/config.yaml:
       - conf/experiment/vdp_nn.yaml:
@@ -208,13 +178,7 @@ stages:
       - src/zubov_exp/app/main.py
       - src/zubov_exp/app/registry.py
       - src/zubov_exp/app/stages.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
+      - src/zubov_exp/app/topology.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data/__init__.py
@@ -230,7 +194,6 @@ stages:
       - src/zubov_exp/models/train.py
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/dag.py
       - src/zubov_exp/plotting/style.py
       - src/zubov_exp/plotting/topology.py
       - src/zubov_exp/plotting/zubov.py
@@ -247,14 +210,8 @@ stages:
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/ne39_fault.py
       - src/zubov_exp/systems/registry.py
       - src/zubov_exp/tracking.py
-      - src/zubov_exp/transient/__init__.py
-      - src/zubov_exp/transient/cct.py
-      - src/zubov_exp/transient/criterion.py
-      - src/zubov_exp/transient/faults.py
-      - src/zubov_exp/transient/postfault.py
     params:
       - conf/config.yaml:
       - conf/experiment/ne39_ivalues.yaml:
@@ -288,13 +245,6 @@ stages:
       - src/zubov_exp/app/main.py
       - src/zubov_exp/app/registry.py
       - src/zubov_exp/app/stages.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data/__init__.py
@@ -310,9 +260,7 @@ stages:
       - src/zubov_exp/models/train.py
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/dag.py
       - src/zubov_exp/plotting/style.py
-      - src/zubov_exp/plotting/topology.py
       - src/zubov_exp/plotting/zubov.py
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
@@ -329,14 +277,8 @@ stages:
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/ne39_fault.py
       - src/zubov_exp/systems/registry.py
       - src/zubov_exp/tracking.py
-      - src/zubov_exp/transient/__init__.py
-      - src/zubov_exp/transient/cct.py
-      - src/zubov_exp/transient/criterion.py
-      - src/zubov_exp/transient/faults.py
-      - src/zubov_exp/transient/postfault.py
     params:
       - conf/config.yaml:
       - conf/experiment/ne39_damping.yaml:
@@ -392,13 +334,6 @@ stages:
       - src/zubov_exp/app/learning.py
       - src/zubov_exp/app/main.py
       - src/zubov_exp/app/registry.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data/__init__.py
@@ -433,14 +368,8 @@ stages:
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/ne39_fault.py
       - src/zubov_exp/systems/registry.py
       - src/zubov_exp/tracking.py
-      - src/zubov_exp/transient/__init__.py
-      - src/zubov_exp/transient/cct.py
-      - src/zubov_exp/transient/criterion.py
-      - src/zubov_exp/transient/faults.py
-      - src/zubov_exp/transient/postfault.py
     params:
       - conf/config.yaml:
       - conf/experiment/ne39_recipe.yaml:
@@ -483,13 +412,6 @@ stages:
       - src/zubov_exp/app/learning.py
       - src/zubov_exp/app/main.py
       - src/zubov_exp/app/registry.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data/__init__.py
@@ -524,14 +446,8 @@ stages:
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/ne39_fault.py
       - src/zubov_exp/systems/registry.py
       - src/zubov_exp/tracking.py
-      - src/zubov_exp/transient/__init__.py
-      - src/zubov_exp/transient/cct.py
-      - src/zubov_exp/transient/criterion.py
-      - src/zubov_exp/transient/faults.py
-      - src/zubov_exp/transient/postfault.py
     params:
       - conf/config.yaml:
       - conf/experiment/ne39.yaml:
@@ -569,25 +485,13 @@ stages:
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
-      - src/zubov_exp/analysis.py
       - src/zubov_exp/app/__init__.py
-      - src/zubov_exp/app/algorithm1.py
       - src/zubov_exp/app/context.py
+      - src/zubov_exp/app/dags.py
       - src/zubov_exp/app/main.py
       - src/zubov_exp/app/registry.py
-      - src/zubov_exp/app/stages.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/models/__init__.py
       - src/zubov_exp/models/composite.py
@@ -600,9 +504,6 @@ stages:
       - src/zubov_exp/plotting/__init__.py
       - src/zubov_exp/plotting/dag.py
       - src/zubov_exp/plotting/style.py
-      - src/zubov_exp/plotting/topology.py
-      - src/zubov_exp/plotting/zubov.py
-      - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers/__init__.py
       - src/zubov_exp/solvers/batched.py
@@ -615,14 +516,8 @@ stages:
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/ne39_fault.py
       - src/zubov_exp/systems/registry.py
       - src/zubov_exp/tracking.py
-      - src/zubov_exp/transient/__init__.py
-      - src/zubov_exp/transient/cct.py
-      - src/zubov_exp/transient/criterion.py
-      - src/zubov_exp/transient/faults.py
-      - src/zubov_exp/transient/postfault.py
     params:
       - conf/config.yaml:
       - conf/experiment/ne39_ivalues.yaml:
@@ -653,13 +548,6 @@ stages:
       - src/zubov_exp/app/learning.py
       - src/zubov_exp/app/main.py
       - src/zubov_exp/app/registry.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data/__init__.py
@@ -694,14 +582,8 @@ stages:
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/ne39_fault.py
       - src/zubov_exp/systems/registry.py
       - src/zubov_exp/tracking.py
-      - src/zubov_exp/transient/__init__.py
-      - src/zubov_exp/transient/cct.py
-      - src/zubov_exp/transient/criterion.py
-      - src/zubov_exp/transient/faults.py
-      - src/zubov_exp/transient/postfault.py
     params:
       - conf/config.yaml:
       - conf/experiment/ablation_alpha.yaml:
@@ -743,13 +625,6 @@ stages:
       - src/zubov_exp/app/learning.py
       - src/zubov_exp/app/main.py
       - src/zubov_exp/app/registry.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data/__init__.py
@@ -784,14 +659,8 @@ stages:
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/ne39_fault.py
       - src/zubov_exp/systems/registry.py
       - src/zubov_exp/tracking.py
-      - src/zubov_exp/transient/__init__.py
-      - src/zubov_exp/transient/cct.py
-      - src/zubov_exp/transient/criterion.py
-      - src/zubov_exp/transient/faults.py
-      - src/zubov_exp/transient/postfault.py
     params:
       - conf/config.yaml:
       - conf/experiment/ablation_M.yaml:
@@ -843,13 +712,6 @@ stages:
       - src/zubov_exp/app/learning.py
       - src/zubov_exp/app/main.py
       - src/zubov_exp/app/registry.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data/__init__.py
@@ -884,14 +746,8 @@ stages:
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/ne39_fault.py
       - src/zubov_exp/systems/registry.py
       - src/zubov_exp/tracking.py
-      - src/zubov_exp/transient/__init__.py
-      - src/zubov_exp/transient/cct.py
-      - src/zubov_exp/transient/criterion.py
-      - src/zubov_exp/transient/faults.py
-      - src/zubov_exp/transient/postfault.py
     params:
       - conf/config.yaml:
       - conf/experiment/ablation_size.yaml:
@@ -955,13 +811,6 @@ stages:
       - src/zubov_exp/app/learning.py
       - src/zubov_exp/app/main.py
       - src/zubov_exp/app/registry.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data/__init__.py
@@ -996,14 +845,8 @@ stages:
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/ne39_fault.py
       - src/zubov_exp/systems/registry.py
       - src/zubov_exp/tracking.py
-      - src/zubov_exp/transient/__init__.py
-      - src/zubov_exp/transient/cct.py
-      - src/zubov_exp/transient/criterion.py
-      - src/zubov_exp/transient/faults.py
-      - src/zubov_exp/transient/postfault.py
     params:
       - conf/config.yaml:
       - conf/experiment/ablation_data.yaml:
@@ -1032,13 +875,6 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.summarize_ablations
     deps:
       - src/zubov_exp/__init__.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/models/__init__.py
@@ -1051,7 +887,6 @@ stages:
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting/__init__.py
       - src/zubov_exp/plotting/style.py
-      - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers/__init__.py
       - src/zubov_exp/solvers/batched.py
       - src/zubov_exp/solvers/choices.py
@@ -1064,14 +899,7 @@ stages:
       - src/zubov_exp/studies/summarize_ablations.py
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/ne39_fault.py
       - src/zubov_exp/systems/registry.py
-      - src/zubov_exp/transient/__init__.py
-      - src/zubov_exp/transient/cct.py
-      - src/zubov_exp/transient/criterion.py
-      - src/zubov_exp/transient/faults.py
-      - src/zubov_exp/transient/postfault.py
       - paper_figures/metrics/abl_alpha_0.02
       - paper_figures/metrics/abl_alpha_0.04
       - paper_figures/metrics/abl_alpha_0.08
@@ -1129,13 +957,6 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.threshold
     deps:
       - src/zubov_exp/__init__.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/data/__init__.py
       - src/zubov_exp/data/generate.py
@@ -1164,14 +985,7 @@ stages:
       - src/zubov_exp/studies/threshold.py
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/ne39_fault.py
       - src/zubov_exp/systems/registry.py
-      - src/zubov_exp/transient/__init__.py
-      - src/zubov_exp/transient/cct.py
-      - src/zubov_exp/transient/criterion.py
-      - src/zubov_exp/transient/faults.py
-      - src/zubov_exp/transient/postfault.py
       - models/ne39
       - paper_figures/metrics/ne39/generate.json
     outs:
@@ -1183,13 +997,6 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.label_check
     deps:
       - src/zubov_exp/__init__.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/data/__init__.py
       - src/zubov_exp/data/generate.py
@@ -1219,13 +1026,7 @@ stages:
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/ne39_fault.py
       - src/zubov_exp/systems/registry.py
-      - src/zubov_exp/transient/__init__.py
-      - src/zubov_exp/transient/cct.py
-      - src/zubov_exp/transient/criterion.py
-      - src/zubov_exp/transient/faults.py
-      - src/zubov_exp/transient/postfault.py
       - paper_figures/metrics/ne39/generate.json
     params:
       - conf/system/ne39.yaml:
@@ -1238,13 +1039,6 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.short_horizon
     deps:
       - src/zubov_exp/__init__.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/data/__init__.py
       - src/zubov_exp/data/generate.py
@@ -1274,13 +1068,7 @@ stages:
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/ne39_fault.py
       - src/zubov_exp/systems/registry.py
-      - src/zubov_exp/transient/__init__.py
-      - src/zubov_exp/transient/cct.py
-      - src/zubov_exp/transient/criterion.py
-      - src/zubov_exp/transient/faults.py
-      - src/zubov_exp/transient/postfault.py
       - paper_figures/metrics/ne39/generate.json
     params:
       - conf/system/ne39.yaml:
@@ -1293,13 +1081,6 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.energy_feature
     deps:
       - src/zubov_exp/__init__.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/data/__init__.py
       - src/zubov_exp/data/generate.py
@@ -1329,13 +1110,7 @@ stages:
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/ne39_fault.py
       - src/zubov_exp/systems/registry.py
-      - src/zubov_exp/transient/__init__.py
-      - src/zubov_exp/transient/cct.py
-      - src/zubov_exp/transient/criterion.py
-      - src/zubov_exp/transient/faults.py
-      - src/zubov_exp/transient/postfault.py
       - paper_figures/metrics/ne39/generate.json
     params:
       - conf/system/ne39.yaml:
@@ -1349,13 +1124,6 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.classifier_scaling
     deps:
       - src/zubov_exp/__init__.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/data/__init__.py
       - src/zubov_exp/data/generate.py
@@ -1384,14 +1152,7 @@ stages:
       - src/zubov_exp/studies/common.py
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/ne39_fault.py
       - src/zubov_exp/systems/registry.py
-      - src/zubov_exp/transient/__init__.py
-      - src/zubov_exp/transient/cct.py
-      - src/zubov_exp/transient/criterion.py
-      - src/zubov_exp/transient/faults.py
-      - src/zubov_exp/transient/postfault.py
       - models/ne39
       - paper_figures/metrics/ne39/generate.json
     outs:
@@ -1404,13 +1165,6 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.headline
     deps:
       - src/zubov_exp/__init__.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/models/__init__.py
@@ -1421,7 +1175,6 @@ stages:
       - src/zubov_exp/models/network.py
       - src/zubov_exp/models/train.py
       - src/zubov_exp/paths.py
-      - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers/__init__.py
       - src/zubov_exp/solvers/batched.py
       - src/zubov_exp/solvers/choices.py
@@ -1434,14 +1187,7 @@ stages:
       - src/zubov_exp/studies/headline.py
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/ne39_fault.py
       - src/zubov_exp/systems/registry.py
-      - src/zubov_exp/transient/__init__.py
-      - src/zubov_exp/transient/cct.py
-      - src/zubov_exp/transient/criterion.py
-      - src/zubov_exp/transient/faults.py
-      - src/zubov_exp/transient/postfault.py
       - paper_figures/metrics/vdp/ivalues.json
       - paper_figures/metrics/vdp/levelcurves.json
       - paper_figures/metrics/vdp/evaluate.json

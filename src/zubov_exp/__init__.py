@@ -26,10 +26,21 @@ from zubov_exp.models import ZubovModel, load_model  # noqa: E402
 
 __all__ += ["ZubovModel", "load_model"]
 
-from zubov_exp.certify import certify_formal, certify_statistical  # noqa: E402
+#: attributes imported on first use (PEP 562), so that ``import zubov_exp`` -- and with it
+#: every pipeline stage's code closure -- does not pull in the certification and
+#: transient-stability rooms, which no app stage runs
+_LAZY = {"certify_formal": "zubov_exp.certify", "certify_statistical": "zubov_exp.certify",
+         "CCTResult": "zubov_exp.transient", "critical_clearing_time": "zubov_exp.transient"}
+__all__ += list(_LAZY)
 
-__all__ += ["certify_formal", "certify_statistical"]
 
-from zubov_exp.transient import CCTResult, critical_clearing_time  # noqa: E402
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
 
-__all__ += ["CCTResult", "critical_clearing_time"]
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'zubov_exp' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))

@@ -6,8 +6,10 @@ import logging
 
 from omegaconf import DictConfig
 
-import zubov_exp.app.learning  # noqa: F401  (the @stage functions of these two modules
-import zubov_exp.app.stages  # noqa: F401  fill the stage registry)
+import zubov_exp.app.dags  # noqa: F401  (the @stage functions of these modules
+import zubov_exp.app.learning  # noqa: F401  fill the stage registry; one module per
+import zubov_exp.app.stages  # noqa: F401  figure family, so that a DVC stage depends only
+import zubov_exp.app.topology  # noqa: F401  on the code of the app stages it runs)
 from zubov_exp.app.context import Context
 from zubov_exp.app.registry import stage_functions
 from zubov_exp.config import validate

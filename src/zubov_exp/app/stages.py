@@ -56,36 +56,6 @@ def run_ivalues(ctx: Context) -> dict:
     return metrics
 
 
-@stage("topology")
-def run_topology(ctx: Context) -> dict:
-    """Paper Fig. "New England 10-generator 39-bus System", drawn from the network data."""
-    network = getattr(ctx.system, "network", None)
-    if network is None:
-        raise ValueError(f"stage 'topology' needs a power-system model; {ctx.system.name!r} has no network")
-    from zubov_exp.plotting.topology import plot_ne39_topology
-
-    fig = plot_ne39_topology(ctx.system, ctx.figure(f"{ctx.cfg.name}_topology"))
-    ctx.tracker.artifact(fig, "figures")
-    metrics = {"n_buses": int(len(network.bus_ids)), "n_branches": int(len(network.branches)),
-               "n_generators": int(len(network.gen_buses))}
-    ctx.write_metrics("topology", metrics)
-    return metrics
-
-
-@stage("dags")
-def run_dags(ctx: Context) -> dict:
-    """Paper Figs. "layered DAG" of f and of the augmented system (compositional structure)."""
-    if not hasattr(ctx.system, "E"):
-        raise ValueError(f"stage 'dags' needs a power-system model; {ctx.system.name!r} has none")
-    from zubov_exp.plotting.dag import write_dag_figures
-
-    metrics = write_dag_figures(ctx.figures, m=len(ctx.system.E), system=ctx.system, name=ctx.cfg.name)
-    for stem in ("dag_f", "dag_augmented"):
-        ctx.tracker.artifact(ctx.figure(f"{ctx.cfg.name}_{stem}"), "figures")
-    ctx.write_metrics("dags", metrics)
-    return metrics
-
-
 @stage("tanh")
 def run_tanh(ctx: Context) -> dict:
     fig = plot_tanh(ctx.figure("tanh"))
