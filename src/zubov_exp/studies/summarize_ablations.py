@@ -199,7 +199,8 @@ def plot_size(rows, fit, path):
                  label=f"OLS, all: slope {fit['slope']:.2f} [{lo_:.2f}, {hi_:.2f}]")
     ax2.set(xscale="log", yscale="log", xlabel="neurons n_NN = depth x width",
             ylabel="validation RMSE", title="RMSE vs network size")
-    ax2.legend(fontsize=8)
+    # outside the axes: inside, it covered the two best (smallest-RMSE) points
+    ax2.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1), borderaxespad=0)
     return save(fig, path)
 
 
