@@ -415,12 +415,19 @@ def test_outs_unique_nested_nowhere_and_figures_in_paper_figures():
             assert p in seen, f"top-level {key} entry {p} is no stage output"
 
 
+#: screenshots of the MLflow UI, made by experiments/mlflow_screenshots.py with a browser (not a
+#: pipeline stage: they show the UI, not a result); they must exist, being committed
+SCREENSHOTS = {"paper_figures/mlflow_runs.png"}
+
+
 def test_readme_figures_are_pipeline_outputs():
     text = (REPO_ROOT / "README.md").read_text()
     figs = set(re.findall(r"paper_figures/[A-Za-z0-9_.\-/]+?\.png", text))
     assert figs, "README.md names no paper_figures/*.png"
-    missing = figs - set(all_outs())
+    missing = figs - set(all_outs()) - SCREENSHOTS
     assert not missing, f"README.md shows figures no DVC stage produces: {sorted(missing)}"
+    absent = [f for f in SCREENSHOTS & figs if not (REPO_ROOT / f).is_file()]
+    assert not absent, f"README.md shows screenshots that are not committed: {absent}"
 
 
 def test_dvc_dag():
