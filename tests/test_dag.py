@@ -117,3 +117,19 @@ def test_write_dag_figures(tmp_path, ne39):
     assert out["f_L_max"] > 0 and out["augmented_L_max"] == pytest.approx(1e-3)
     json.dumps(out)  # a metrics file
     assert all(isinstance(v, (int, float)) for v in out.values())
+
+
+def test_layout_puts_the_hub_above_and_the_rest_level_with_their_differences():
+    """delta_1 feeds every difference node: at its barycentre it would sit among the other
+    inputs and squeeze them; above them, each delta_j is level with its delta_1 - delta_j."""
+    from zubov_exp.plotting.dag import layered_positions
+
+    g = swing_dag(10, 1)
+    pos = layered_positions(g)
+    others = [f"delta_{j}" for j in range(2, 11)]
+    assert pos["delta_1"][1] > max(pos[n][1] for n in others)
+    diffs = {int(n.rsplit("_", 1)[1]): n for n in _layer(g, 1)}
+    for j in range(2, 11):
+        assert pos[f"delta_{j}"][1] == pytest.approx(pos[diffs[j]][1])
+    ys = sorted(pos[n][1] for n in _layer(g, 0))
+    assert min(np.diff(ys)) >= 1.0 - 1e-9  # nodes at least one gap apart

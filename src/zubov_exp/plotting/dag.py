@@ -314,8 +314,10 @@ def layered_positions(graph: nx.DiGraph, gap: float = 1.0) -> dict:
     at ``x = k``. ``y``: the widest layer in insertion order, ``gap`` apart; every other
     layer, outwards from it, at the barycentre of its neighbours in the adjacent placed layer
     (Sugiyama's heuristic), then pushed ``gap`` apart. A node joined to placed nodes only by
-    edges that skip layers goes below the rest (its edges are drawn along the bottom); inputs
-    of a ``collapsed`` group keep their insertion order.
+    edges that skip layers goes below the rest (its edges are drawn along the bottom); a hub,
+    joined to more than two and at least half of the adjacent placed layer, goes above the rest
+    (at its barycentre it would squeeze in between the nodes that belong there); inputs of a
+    ``collapsed`` group keep their insertion order.
     """
     base = nx.multipartite_layout(graph, subset_key="layer", align="vertical")
     by_layer: dict[int, list] = {}
@@ -326,7 +328,8 @@ def layered_positions(graph: nx.DiGraph, gap: float = 1.0) -> dict:
     widest = max(by_layer, key=lambda k: (len(by_layer[k]), -k))
     y = {n: -t * gap for t, n in enumerate(by_layer[widest])}
     for k in sorted(by_layer, key=lambda k: (abs(k - widest), k))[1:]:
-        wanted, below = {}, []
+        wanted, below, above = {}, [], []
+        placed_next = sum(1 for v in y if abs(graph.nodes[v]["layer"] - k) == 1)
         for n in by_layer[k]:
             nb = [v for v in nx.all_neighbors(graph, n) if v in y]
             near = [y[v] for v in nb if abs(graph.nodes[v]["layer"] - k) == 1]
@@ -334,6 +337,8 @@ def layered_positions(graph: nx.DiGraph, gap: float = 1.0) -> dict:
                 wanted[n] = None
             elif not near:
                 below.append(n)
+            elif len(near) > 2 and 2 * len(near) >= placed_next and len(by_layer[k]) > 2:
+                above.append(n)
             else:
                 wanted[n] = float(np.mean(near))
         if any(v is None for v in wanted.values()):  # insertion order from the top
@@ -349,6 +354,9 @@ def layered_positions(graph: nx.DiGraph, gap: float = 1.0) -> dict:
                 shift = np.mean([wanted[n] for n in seq]) - np.mean(ys)
                 ys = [v + shift for v in ys]
         y.update(zip(seq, ys))
+        roof = max(y.values())
+        for t, n in enumerate(above, start=1):
+            y[n] = roof + t * gap
         floor = min(y.values())
         for t, n in enumerate(below, start=1):
             y[n] = floor - t * gap
