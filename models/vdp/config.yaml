@@ -23,6 +23,7 @@ solver:
   dT: 1.0
   t_max: 10000.0
   x_max: 1000000.0
+  compile: false
 zubov:
   M: 200.0
   alpha: 0.1
@@ -65,7 +66,7 @@ model:
   kind: regressor
   false_stable_target: 0.005
   threshold: null
-  classifier_network: null
+  classifier: null
 trainer:
   name: paper
   optimizer: adam
@@ -93,4 +94,5 @@ tracking:
   experiment: null
   run_name: null
 progress: true
+profile: null
 shard_size: 3000
