@@ -21,6 +21,7 @@ import time
 import numpy as np
 import torch
 
+from zubov_exp.solvers.choices import SOLVERS
 from zubov_exp.solvers.result import Status, ZubovParams, ZubovResult
 from zubov_exp.solvers.rk import BatchedRK
 from zubov_exp.solvers.tableau import get_tableau
@@ -32,9 +33,9 @@ def integrate_batched(
     x0: np.ndarray,
     params: ZubovParams,
     *,
-    method: str = "dopri5",
-    rtol: float = 1e-8,
-    atol: float = 1e-10,
+    method: str = SOLVERS["batched"].method,
+    rtol: float = SOLVERS["batched"].rtol,
+    atol: float = SOLVERS["batched"].atol,
     device: str = "cpu",
     t_eval: np.ndarray | None = None,
     progress=None,

@@ -27,6 +27,7 @@ import warnings
 import numpy as np
 import torch
 
+from zubov_exp.solvers.choices import SOLVERS
 from zubov_exp.solvers.result import Status, ZubovParams, ZubovResult
 from zubov_exp.solvers.rk import StepController
 from zubov_exp.solvers.tableau import Tableau, get_tableau
@@ -142,8 +143,8 @@ def _compiled(fn, mode):
         return None
 
 
-def integrate_fused(system: System, x0: np.ndarray, params: ZubovParams, *, method="dopri5",
-                    rtol=1e-8, atol=1e-10, device="cpu", compile: bool | str = "auto",
+def integrate_fused(system: System, x0: np.ndarray, params: ZubovParams, *, method=SOLVERS["batched"].method,
+                    rtol=SOLVERS["batched"].rtol, atol=SOLVERS["batched"].atol, device="cpu", compile: bool | str = "auto",
                     unroll=4, check_every=2, compact_fraction=0.25, progress=None) -> ZubovResult:
     """Run Algorithm 1 on the rows of ``x0`` with the fused step (see the module docstring)."""
     if compile not in (True, False, "auto"):

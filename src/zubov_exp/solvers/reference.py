@@ -15,6 +15,7 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from zubov_exp.solvers.choices import SOLVERS
 from zubov_exp.solvers.result import Status, ZubovParams, ZubovResult
 from zubov_exp.systems.base import System
 
@@ -84,7 +85,8 @@ def _one(system: System, x0: np.ndarray, p: ZubovParams, method: str, rtol: floa
 
 
 def integrate_reference(system: System, x0: np.ndarray, params: ZubovParams, *,
-                        method: str = "DOP853", rtol: float = 1e-12, atol: float = 1e-12,
+                        method: str = SOLVERS["scipy"].method, rtol: float = SOLVERS["scipy"].rtol,
+                        atol: float = SOLVERS["scipy"].atol,
                         t_eval: np.ndarray | None = None, progress=None) -> ZubovResult:
     """Run Algorithm 1 with ``solve_ivp`` on each row of ``x0`` in turn.
 
