@@ -536,7 +536,7 @@ stages:
   # rm drops them from paper_figures/ (4 PNGs, ~0.7 MB, per member).
   ablation_alpha:
     cmd:
-      - .venv/bin/python -m zubov_exp -m +experiment=ablation_alpha zubov.alpha=0.02,0.04,0.08,0.16,0.32
+      - .venv/bin/python -m zubov_exp -m +experiment=ablation_alpha zubov.alpha=0.02,0.04,0.08,0.16,0.32 hydra/launcher=joblib hydra.launcher.n_jobs=2
       - rm -f paper_figures/abl_alpha_*.png
     deps:
       - src/zubov_exp/__init__.py
@@ -613,7 +613,7 @@ stages:
   # rm drops them from paper_figures/ (4 PNGs, ~0.7 MB, per member).
   ablation_M:
     cmd:
-      - .venv/bin/python -m zubov_exp -m +experiment=ablation_M zubov.M=40,60,120,250,1000 zubov.alpha=null,0.08
+      - .venv/bin/python -m zubov_exp -m +experiment=ablation_M zubov.M=40,60,120,250,1000 zubov.alpha=null,0.08 hydra/launcher=joblib hydra.launcher.n_jobs=2
       - rm -f paper_figures/abl_M_*.png
     deps:
       - src/zubov_exp/__init__.py
@@ -700,7 +700,7 @@ stages:
   # rm drops them from paper_figures/ (4 PNGs, ~0.7 MB, per member).
   ablation_size:
     cmd:
-      - .venv/bin/python -m zubov_exp -m +experiment=ablation_size network.depth=2,4,8,16 network.width=10,20,40,80
+      - .venv/bin/python -m zubov_exp -m +experiment=ablation_size network.depth=2,4,8,16 network.width=10,20,40,80 hydra/launcher=joblib hydra.launcher.n_jobs=2
       - rm -f paper_figures/abl_size_*.png
     deps:
       - src/zubov_exp/__init__.py
@@ -799,7 +799,7 @@ stages:
   # rm drops them from paper_figures/ (4 PNGs, ~0.7 MB, per member).
   ablation_data:
     cmd:
-      - .venv/bin/python -m zubov_exp -m +experiment=ablation_data data.n_traj_train=750,1500,3000,6000,12000
+      - .venv/bin/python -m zubov_exp -m +experiment=ablation_data data.n_traj_train=750,1500,3000,6000,12000 hydra/launcher=joblib hydra.launcher.n_jobs=2
       - rm -f paper_figures/abl_data_*.png
     deps:
       - src/zubov_exp/__init__.py

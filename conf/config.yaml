@@ -22,3 +22,14 @@ hydra:
     subdir: ${hydra.job.num}
   job:
     chdir: false
+  # One MLflow parent run per sweep, made before any member starts, its members' children in
+  # whatever process the launcher runs them (zubov_exp.tracking.SweepCallback). `prepare`:
+  # stages run once for the sweep's base config first (the ablations: [generate], so that
+  # members sharing a data set do not make it side by side).
+  callbacks:
+    sweep:
+      _target_: zubov_exp.tracking.SweepCallback
+      prepare: []
+  # Launchers: basic (default, one member after another), joblib (members side by side on
+  # this machine: hydra/launcher=joblib hydra.launcher.n_jobs=2), submitit_local, slurm
+  # (conf/hydra/launcher/slurm.yaml). Each member runs torch on cores / n_jobs threads.

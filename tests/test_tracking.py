@@ -37,6 +37,9 @@ def test_run_names_show_the_experiment_and_the_values():
         "ablation_size depth=4 width=80"
     # the same last part twice: the full keys
     assert run_name("x", ["data.n_traj=3", "sampler.n_traj=4"]) == "x data.n_traj=3 sampler.n_traj=4"
+    # an Optuna trial's float to 4 digits, the launcher and the sweep config hidden
+    assert run_name("o", ["trainer.lr=0.0025850190407269496", "zubov.alpha=0.02", "hydra/launcher=joblib",
+                          "+sweep=ne39_optuna", "network.width=80"]) == "o lr=0.002585 alpha=0.02 width=80"
 
 
 def test_sweep_keys_come_from_hydra_grammar():
@@ -94,14 +97,17 @@ with tracking_run(cfg, ["+experiment=vdp"]):
 
 
 def test_sweep_members_are_children_of_one_parent(app_cfg, tmp_path, monkeypatch):
+    """Without SweepCallback (the fallback for the basic launcher): the members find their
+    parent by this process's sweep id. With it: tests/test_sweeps.py."""
     uri = f"sqlite:///{tmp_path}/mlflow.db"
     keys = ["network.depth", "network.width"]
     for num, (d, w) in enumerate([(2, 10), (2, 80), (16, 10)]):
-        monkeypatch.setattr(tracking, "_hydra_job", lambda n=num: {"num": n, "keys": keys, "id": "sweep-1"})
+        monkeypatch.setattr(tracking, "_hydra_job",
+                            lambda n=num: {"num": n, "keys": keys, "id": "sweep-1", "parent": None})
         with tracking_run(app_cfg(), ["+experiment=ablation_size", f"network.depth={d}", f"network.width={w}",
                                       "+profile=small"]):
             pass
-    monkeypatch.setattr(tracking, "_hydra_job", lambda: {"num": 0, "keys": keys, "id": "sweep-2"})
+    monkeypatch.setattr(tracking, "_hydra_job", lambda: {"num": 0, "keys": keys, "id": "sweep-2", "parent": None})
     with tracking_run(app_cfg(), ["+experiment=ablation_size", "network.depth=4", "network.width=20"]):
         pass
     runs = _runs(uri, "vdp")

@@ -24,3 +24,10 @@ evaluate:
   export: null         # never overwrite models/ne39
 tracking:
   experiment: ablations
+# A sweep of an ablation first makes its base config's data set once (the size sweep's 16
+# members all share it; the data sweep's share the validation set), then runs the members:
+# side by side (hydra/launcher=joblib, as dvc.yaml does) they only read it.
+hydra:
+  callbacks:
+    sweep:
+      prepare: [generate]

@@ -5,6 +5,12 @@ a value of the wrong type or out of range) ends with one line on stderr,
 ``zubov_exp: error: ...``, and exit code :data:`USER_ERROR` (2). ``ZUBOV_DEBUG=1`` (or
 Hydra's own ``HYDRA_FULL_ERROR=1``) shows the full traceback instead. ``--help`` lists the
 experiments and the main keys (``conf/hydra/help/zubov.yaml``).
+
+The run returns ``objective`` (``stage.metric``, e.g. ``evaluate.val_rmse``) to Hydra: the
+value an Optuna sweep (``+sweep=ne39_optuna``) minimises; with ``objective: null``, the last
+stage's ``stable_fraction`` as before. A member of a parallel sweep (``hydra/launcher=joblib``
+with ``n_jobs`` members at once, ``submitit_*`` with ``cpus_per_task``) runs torch on its
+share of the cores, so that the members do not oversubscribe them (:func:`member_threads`).
 """
 
 from __future__ import annotations
@@ -90,31 +96,106 @@ def fail(message: str) -> None:
     sys.exit(USER_ERROR)
 
 
+def available_cores() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+def member_threads(hydra_cfg, cores: int | None = None) -> int | None:
+    """Torch threads for one member of a multirun: ``cores // n_jobs`` under the joblib
+    launcher (``n_jobs`` < 0 counts as joblib does: -1 = all cores), ``cpus_per_task`` under
+    submitit (local or SLURM); None (leave torch alone) for a single run or the basic launcher."""
+    from hydra.types import RunMode
+
+    if hydra_cfg.mode != RunMode.MULTIRUN:
+        return None
+    launcher = hydra_cfg.launcher
+    target = str(launcher.get("_target_", ""))
+    cores = cores or available_cores()
+    if "joblib" in target:
+        n_jobs = int(launcher.get("n_jobs") or 1)
+        n_jobs = n_jobs if n_jobs > 0 else max(1, cores + 1 + n_jobs)
+        return max(1, cores // n_jobs)
+    if "submitit" in target:
+        return int(launcher.get("cpus_per_task") or 1)
+    return None
+
+
+def objective_of(cfg: DictConfig) -> tuple[str, str] | None:
+    """``cfg.objective`` as (stage, metric); a one-line error if it names no stage of the run."""
+    from zubov_exp.tracking import parse_objective
+
+    try:
+        return parse_objective(cfg.get("objective"), list(cfg.stages))
+    except ValueError as exc:
+        fail(str(exc))
+
+
 @hydra.main(version_base="1.3", config_path=str(CONF_DIR), config_name="config")
 def app(cfg: DictConfig) -> float | None:
     from zubov_exp.app.main import run
 
+    hc = HydraConfig.get()
+    objective = objective_of(cfg)
+    threads = member_threads(hc)
+    if threads is not None:
+        import torch
+
+        torch.set_num_threads(threads)
     try:
-        results = run(cfg, list(HydraConfig.get().overrides.task))
+        results = run(cfg, list(hc.overrides.task))
     except ValueError as exc:  # bad config or input: one line, no traceback
         if DEBUG:
             raise
         fail(describe_error(exc))
+    if objective is not None:
+        stage, metric = objective
+        value = (results.get(stage) or {}).get(metric)
+        if not isinstance(value, (int, float)) or isinstance(value, bool):
+            numeric = [k for k, v in (results.get(stage) or {}).items()
+                       if isinstance(v, (int, float)) and not isinstance(v, bool)]
+            fail(f"objective {cfg.objective!r}: stage {stage!r} wrote no number {metric!r}; "
+                 f"it wrote [{', '.join(numeric)}]")
+        return float(value)
     last = next(reversed(results.values()), {}) if results else {}
     value = last.get("stable_fraction")
     return float(value) if value is not None else None
 
 
 def main() -> None:
-    """Run the app; Hydra raises its errors to us (HYDRA_FULL_ERROR) and we report them."""
+    """Run the app; Hydra raises its errors to us (HYDRA_FULL_ERROR) and we report them.
+
+    A sweep's parent run that this process opened (:class:`zubov_exp.tracking.SweepCallback`)
+    and that the sweep did not end is ended here: KILLED on Ctrl-C / SIGTERM, FAILED otherwise.
+    """
+    from zubov_exp.tracking import SweepAbort, _sigterm_as_interrupt, end_open_sweeps
+
     os.environ["HYDRA_FULL_ERROR"] = "1"
     try:
-        app()
+        with _sigterm_as_interrupt():
+            try:
+                app()
+            except SweepAbort as abort:  # raised by the sweep callback before any member ran
+                raise abort.exc from None
+    except KeyboardInterrupt:
+        end_open_sweeps("KILLED")
+        if DEBUG:
+            raise
+        print(PREFIX + "interrupted", file=sys.stderr)
+        sys.exit(130)
+    except SystemExit as exc:
+        if exc.code not in (0, None):
+            end_open_sweeps("FAILED")
+        raise
     except Exception as exc:
+        end_open_sweeps("FAILED")
         message = None if DEBUG else describe_error(exc)
         if message is None:
             raise
         fail(message)
+    end_open_sweeps("FAILED")  # ended by on_multirun_end unless the sweep stopped early
 
 
 if __name__ == "__main__":

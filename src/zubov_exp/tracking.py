@@ -8,9 +8,22 @@ Store: SQLite ``<paths.outputs>/mlflow.db`` with the artifacts beside it in
 
 Runs are named by their experiment and the values set on the command line
 (``ablation_size depth=4 width=80``); a Hydra sweep (``-m``) is one parent run with a child run
-per member. Metrics carry the names the stages write (``evaluate.val_rmse``). A run that raises
-ends FAILED, one interrupted (Ctrl-C, SIGTERM) KILLED. ``python -m zubov_exp.tracking_import``
-loads the committed results of ``paper_figures/metrics/`` into a store.
+per member. Metrics carry the names the stages write (``evaluate.val_rmse``); with
+``objective: stage.metric`` set, that metric is also logged as ``objective`` (what an Optuna
+sweep minimises, the one column to compare trials by). A run that raises ends FAILED, one
+interrupted (Ctrl-C, SIGTERM) KILLED. ``python -m zubov_exp.tracking_import`` loads the
+committed results of ``paper_figures/metrics/`` into a store.
+
+Sweeps across processes: :class:`SweepCallback` (``hydra.callbacks.sweep`` in
+``conf/config.yaml``) creates the parent run once, in the process that launches the sweep,
+before any member starts, and hands its id to the members through the sweep's own config
+(``hydra.job.env_set.ZUBOV_SWEEP_PARENT``, which Hydra sets in each member's environment,
+whatever the launcher: basic, joblib, submitit, SLURM); at the end of the sweep it ends the
+parent FINISHED, FAILED or KILLED from its members' endings (and from the sweep's own: a
+launching process that raises or is interrupted ends it FAILED / KILLED, see
+:func:`end_open_sweeps`). Its ``prepare`` option runs stages (``[generate]``) once for the
+sweep's base config before the members, so that members that share a data set do not make it
+side by side.
 """
 
 from __future__ import annotations
@@ -21,20 +34,27 @@ import os
 import signal
 import sys
 import time
+import uuid
 from pathlib import Path
-from typing import Iterator, Sequence
+from typing import Any, Iterator, Sequence
 from urllib.parse import urlparse
 
-from omegaconf import DictConfig, OmegaConf
+from hydra.experimental.callback import Callback
+from omegaconf import DictConfig, OmegaConf, open_dict
 
 log = logging.getLogger(__name__)
 
 #: keys never shown in a run name (they locate the run, they do not define it)
-HIDDEN = ("+experiment", "experiment", "+profile", "profile", "paths.", "tracking.", "hydra.",
-          "progress")
+HIDDEN = ("+experiment", "experiment", "+profile", "profile", "+sweep", "sweep", "paths.",
+          "tracking.", "hydra.", "hydra/", "progress", "objective")
 #: tag that ties the members of one sweep to their parent
 SWEEP_TAG = "zubov.sweep_id"
-#: identifies this process's sweep: the basic launcher runs every member in this process
+#: the environment variable that names a member's parent run (set by :class:`SweepCallback`)
+PARENT_ENV = "ZUBOV_SWEEP_PARENT"
+#: the metric that repeats ``cfg.objective``'s value
+OBJECTIVE = "objective"
+#: fallback sweep id when no :class:`SweepCallback` runs: right for the basic launcher only,
+#: which runs every member in this process
 _PROCESS_SWEEP = f"{os.getpid()}-{int(time.time())}"
 
 
@@ -82,10 +102,21 @@ def _shown(overrides: Sequence[str]) -> list[tuple[str, str]]:
     return pairs
 
 
+def _short(value: str) -> str:
+    """A float with many digits (an Optuna trial's ``0.0025850190407269496``) to 4 significant
+    ones in a run name; its param keeps every digit."""
+    try:
+        x = float(value)
+    except ValueError:
+        return value
+    digits = len(value.lstrip("+-").replace(".", "").lstrip("0").partition("e")[0])
+    return f"{x:.4g}" if digits > 6 and "." in value else value
+
+
 def run_name(experiment: str, overrides: Sequence[str] = (), only: Sequence[str] | None = None) -> str:
     """``experiment key=value ...`` with each key cut to its last part where that is unique
     (``network.depth=4`` -> ``depth=4``); ``only`` keeps just those keys (a sweep's)."""
-    pairs = [(k, v) for k, v in _shown(overrides) if only is None or k in only]
+    pairs = [(k, _short(v)) for k, v in _shown(overrides) if only is None or k in only]
     last = [k.rpartition(".")[2] for k, _ in pairs]
     words = [f"{s if last.count(s) == 1 else k}={v}" for (k, v), s in zip(pairs, last)]
     return " ".join([experiment, *words])[:250]
@@ -104,7 +135,10 @@ def sweep_keys(argv: Sequence[str]) -> list[str]:
 
 
 def _hydra_job() -> dict | None:
-    """``{"num", "keys", "id"}`` when this is a member of a Hydra multirun, else None."""
+    """``{"num", "keys", "id", "parent"}`` when this is a member of a Hydra multirun, else None.
+
+    ``parent``: the parent run's id that :class:`SweepCallback` handed down (``None`` without
+    the callback: the members then find or make their parent by ``id``, this process's sweep)."""
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
 
@@ -113,15 +147,26 @@ def _hydra_job() -> dict | None:
     hc = HydraConfig.get()
     if hc.mode != RunMode.MULTIRUN:
         return None
-    return {"num": int(hc.job.num), "keys": sweep_keys(sys.argv[1:]), "id": _PROCESS_SWEEP}
+    parent = os.environ.get(PARENT_ENV) or None
+    return {"num": int(hc.job.num), "keys": None if parent else sweep_keys(sys.argv[1:]),
+            "id": None if parent else _PROCESS_SWEEP, "parent": parent}
+
+
+def _torch_threads() -> int | None:
+    torch = sys.modules.get("torch")
+    return torch.get_num_threads() if torch is not None else None
 
 
 class Tracker:
-    """Thin wrapper so that the app logs the same way with tracking on or off."""
+    """Thin wrapper so that the app logs the same way with tracking on or off.
 
-    def __init__(self, run=None, mlflow=None):
+    ``objective``: a ``stage.metric`` name; when the stages log it, its value is logged again
+    as the metric ``objective``."""
+
+    def __init__(self, run=None, mlflow=None, objective: str | None = None):
         self.run = run
         self._mlflow = mlflow
+        self.objective = objective
 
     @property
     def active(self) -> bool:
@@ -131,6 +176,8 @@ class Tracker:
         if self.active:
             clean = {k: float(v) for k, v in values.items()
                      if isinstance(v, (int, float)) and not isinstance(v, bool)}
+            if self.objective in clean:
+                clean[OBJECTIVE] = clean[self.objective]
             self._mlflow.log_metrics(clean)
 
     def artifact(self, path: str | Path, folder: str | None = None) -> None:
@@ -183,7 +230,9 @@ def tracking_run(cfg: DictConfig, overrides: list[str] | None = None) -> Iterato
 
     Logs the flattened config as params (values cut to MLflow's length limit), the overrides
     as a tag and the resolved YAML as an artifact. Ends FINISHED, FAILED (an exception) or
-    KILLED (KeyboardInterrupt, SIGTERM); a sweep's parent ends with the status of its last member.
+    KILLED (KeyboardInterrupt, SIGTERM). A sweep member is a child of the parent run that
+    :class:`SweepCallback` made; without the callback, of a parent found or made by this
+    process's sweep id, which then ends with the status of its last member.
     """
     tc = cfg.tracking
     if not tc.enabled:
@@ -200,15 +249,24 @@ def tracking_run(cfg: DictConfig, overrides: list[str] | None = None) -> Iterato
     exp_name = tc.experiment or cfg.name
     exp_id = experiment_id(client, exp_name, uri)
     job = _hydra_job()
-    tags = {"zubov.overrides": " ".join(overrides)[:5000], "zubov.role": "run"}
-    parent = None
+    tags = {"zubov.overrides": " ".join(overrides)[:5000], "zubov.role": "run", "zubov.pid": str(os.getpid())}
+    threads = _torch_threads()
+    if threads is not None:
+        tags["zubov.torch_threads"] = str(threads)
+    parent = own_parent = None
     if job is not None:
-        keys = job["keys"]
+        if job["parent"] is not None:  # made by SweepCallback in the launching process
+            parent = job["parent"]
+            ptags = client.get_run(parent).data.tags
+            keys = [k for k in ptags.get("zubov.sweep_keys", "").split(",") if k]
+            sweep_id = ptags.get(SWEEP_TAG, parent)
+        else:
+            keys, sweep_id = job["keys"], job["id"]
+            common = [o for o in overrides if o.partition("=")[0].lstrip("~+") not in keys]
+            parent = own_parent = sweep_parent(client, exp_id, sweep_id, run_name(exp_name, common) + " (sweep)",
+                                               {"zubov.sweep_keys": ",".join(keys)})
         name = tc.run_name or run_name(exp_name, overrides, only=keys or None)
-        common = [o for o in overrides if o.partition("=")[0].lstrip("~+") not in keys]
-        parent = sweep_parent(client, exp_id, job["id"], run_name(exp_name, common) + " (sweep)",
-                              {"zubov.sweep_keys": ",".join(keys)})
-        tags.update({SWEEP_TAG: job["id"], "zubov.job_num": str(job["num"]), "zubov.role": "child"})
+        tags.update({SWEEP_TAG: sweep_id, "zubov.job_num": str(job["num"]), "zubov.role": "child"})
     else:
         name = tc.run_name or run_name(exp_name, overrides)
     resolved = OmegaConf.to_container(cfg, resolve=True)
@@ -219,12 +277,239 @@ def tracking_run(cfg: DictConfig, overrides: list[str] | None = None) -> Iterato
             mlflow.log_params({k: str(v)[:6000] for k, v in flatten(resolved).items()})
             mlflow.log_text(OmegaConf.to_yaml(cfg, resolve=True), "config.yaml")
             log.info("MLflow run %r (%s) in experiment %r at %s", name, run.info.run_id, exp_name, uri)
-            yield Tracker(run, mlflow)
+            yield Tracker(run, mlflow, cfg.get("objective"))
         status = "FINISHED"
     except KeyboardInterrupt:
         status = "KILLED"
         raise
     finally:
         mlflow.end_run(status)
-        if parent is not None:
-            client.set_terminated(parent, status)
+        if own_parent is not None:
+            client.set_terminated(own_parent, status)
+
+
+# --- sweeps across processes: one parent run per sweep, made by the launching process ------------
+
+#: parent runs this process opened and has not ended: {run_id: store uri}
+_OPEN_SWEEPS: dict[str, str] = {}
+
+
+def _sweep_overrides(config: DictConfig) -> tuple[list[str], list[str]]:
+    """(swept keys, the other task overrides) of a multirun's config: the command line's sweep
+    overrides (``a=1,2``) and the keys of ``hydra.sweeper.params`` (Optuna's search space, or
+    the basic sweeper's ``params``)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    task = list(config.hydra.overrides.task)
+    parsed = OverridesParser.create().parse_overrides(task)
+    keys = [o.key_or_group for o in parsed if o.is_sweep_override()]
+    params = OmegaConf.select(config, "hydra.sweeper.params", default=None)
+    for key in (params or {}):
+        if key not in keys:
+            keys.append(str(key))
+    common = [o.input_line for o in parsed if not o.is_sweep_override() and o.key_or_group not in keys]
+    return keys, common
+
+
+_NOT_FOUND = object()
+
+
+def parse_objective(objective: str | None, stages: Sequence[str]) -> tuple[str, str] | None:
+    """``"evaluate.val_rmse"`` -> ``("evaluate", "val_rmse")``; a ConfigError when it is not
+    ``STAGE.METRIC`` or names a stage that is not in ``stages``; None for None."""
+    from zubov_exp.errors import ConfigError
+
+    if objective is None:
+        return None
+    stage, dot, metric = str(objective).partition(".")
+    if not dot or not stage or not metric:
+        raise ConfigError(f"objective must be STAGE.METRIC (e.g. evaluate.val_rmse), got {objective!r}")
+    if stage not in stages:
+        raise ConfigError(f"objective {objective!r}: stage {stage!r} is not run; stages are [{', '.join(stages)}]")
+    return stage, metric
+
+
+def check_sweep_keys(config: DictConfig, keys: Sequence[str]) -> None:
+    """Every swept key names a config value or a config group (``+key`` adds one): else a
+    :class:`zubov_exp.errors.ConfigError` naming it, before any member runs."""
+    from zubov_exp.errors import ConfigError
+
+    choices = OmegaConf.select(config, "hydra.runtime.choices", default=None) or {}
+    for key in keys:
+        if key.startswith(("+", "~", "hydra.", "hydra/")) or key in choices:
+            continue
+        if OmegaConf.select(config, key, default=_NOT_FOUND, throw_on_missing=False) is _NOT_FOUND:
+            where = "hydra.sweeper.params" if key in (OmegaConf.select(config, "hydra.sweeper.params",
+                                                                        default=None) or {}) else "the sweep"
+            parent, _, leaf = key.rpartition(".")
+            node = OmegaConf.select(config, parent, default=None) if parent else config
+            known = (f"; {parent or 'the config'} has [{', '.join(map(str, node.keys()))}]"
+                     if isinstance(node, DictConfig) else "")
+            raise ConfigError(f"unknown parameter {key!r} in {where}{known}")
+
+
+def sweeper_name(config: DictConfig) -> str:
+    target = str(OmegaConf.select(config, "hydra.sweeper._target_", default="") or "")
+    return "optuna" if "optuna" in target.lower() else "basic"
+
+
+def launcher_name(config: DictConfig) -> str:
+    return str(OmegaConf.select(config, "hydra.runtime.choices", default={}).get("hydra/launcher", "basic"))
+
+
+def _app_config(config: DictConfig) -> DictConfig:
+    """The app's part of a Hydra config (without the ``hydra`` node), typed as composed."""
+    import copy
+
+    from omegaconf import flag_override
+
+    cfg = copy.deepcopy(config)
+    with flag_override(cfg, ["struct", "readonly"], [False, False]):
+        cfg.pop("hydra", None)
+    return cfg
+
+
+_SEVERITY = ["FINISHED", "KILLED", "FAILED"]
+
+
+def status_of_members(statuses: Sequence[str]) -> str:
+    """A sweep's status from its members': FAILED if one failed, else KILLED if one was killed
+    or is still running, else FINISHED."""
+    if "FAILED" in statuses:
+        return "FAILED"
+    if "KILLED" in statuses or "RUNNING" in statuses or "SCHEDULED" in statuses:
+        return "KILLED"
+    return "FINISHED"
+
+
+def end_sweep(parent: str, uri: str, status: str | None = None, direction: str = "minimize") -> str:
+    """End the parent run ``parent``: with ``status``, or with the status its children give;
+    logs ``best_objective`` (and tags ``zubov.best_run``) when children logged ``objective``."""
+    from mlflow.tracking import MlflowClient
+
+    client = MlflowClient(uri)
+    run = client.get_run(parent)
+    children = client.search_runs([run.info.experiment_id], f"tags.`mlflow.parentRunId` = '{parent}'",
+                                  max_results=10_000)
+    members = status_of_members([c.info.status for c in children])
+    status = members if status is None else max(status, members, key=_SEVERITY.index)
+    scored = [(c.data.metrics[OBJECTIVE], c.info.run_id) for c in children if OBJECTIVE in c.data.metrics]
+    if scored:
+        best = (min if direction == "minimize" else max)(scored)
+        client.log_metric(parent, "best_objective", best[0])
+        client.set_tag(parent, "zubov.best_run", best[1])
+    client.set_tag(parent, "zubov.n_members", str(len(children)))
+    client.set_terminated(parent, status)
+    _OPEN_SWEEPS.pop(parent, None)
+    log.info("MLflow sweep %s ended %s (%d members)", parent, status, len(children))
+    return status
+
+
+def end_open_sweeps(status: str) -> None:
+    """End every parent run this process opened and did not end (the launching process raised,
+    was interrupted or exits): FAILED / KILLED as given, or worse if a member says so."""
+    for parent, uri in list(_OPEN_SWEEPS.items()):
+        try:
+            end_sweep(parent, uri, status)
+        except Exception as exc:  # never hide the error that brought us here
+            log.warning("could not end MLflow sweep %s: %s", parent, exc)
+            _OPEN_SWEEPS.pop(parent, None)
+
+
+class SweepAbort(BaseException):
+    """A sweep that must not start (bad keys, a failed ``prepare``): raised past Hydra's
+    callback wrapper, which would turn an Exception into a warning; ``exc`` is the cause."""
+
+    def __init__(self, exc: BaseException) -> None:
+        super().__init__(str(exc))
+        self.exc = exc
+
+
+class SweepCallback(Callback):
+    """Hydra callback (``hydra.callbacks.sweep``): one MLflow parent run per multirun.
+
+    ``on_multirun_start`` (launching process, before any member): checks the swept keys, runs
+    the ``prepare`` stages once for the sweep's base config (tracking off, figures and metrics
+    under ``<paths.outputs>/sweep_prepare/``), creates the parent run and appends
+    ``++hydra.job.env_set.ZUBOV_SWEEP_PARENT=<run id>`` to the sweep's Hydra overrides, so that
+    every member's config (composed in whatever process runs it) sets it.
+    ``on_multirun_end``: ends the parent from its members' statuses.
+    """
+
+    def __init__(self, prepare: Sequence[str] | None = None) -> None:
+        self.prepare = list(prepare or [])
+        self.parent: str | None = None
+        self.uri: str | None = None
+        self.direction = "minimize"
+
+    def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
+        # Hydra turns a callback's exception into a warning and goes on: a bad sweep or a
+        # failed preparation must stop it, so they leave as SweepAbort (a BaseException)
+        try:
+            self._check(config)
+            if self.prepare:
+                self._prepare(config)
+        except Exception as exc:
+            raise SweepAbort(exc) from exc
+        if config.tracking.enabled:
+            try:
+                self._open_parent(config)
+            except Exception as exc:  # the members then find or make a parent themselves
+                log.warning("MLflow: no parent run for this sweep (%s: %s)", type(exc).__name__, exc)
+
+    def _check(self, config: DictConfig) -> None:
+        from zubov_exp.errors import ConfigError
+
+        keys, _ = _sweep_overrides(config)
+        check_sweep_keys(config, keys)
+        if sweeper_name(config) == "optuna":
+            direction = OmegaConf.select(config, "hydra.sweeper.direction", default="minimize")
+            self.direction = str(getattr(direction, "name", direction)).lower()
+            if not config.get("objective"):
+                raise ConfigError("an Optuna sweep needs objective=STAGE.METRIC (e.g. objective=evaluate.val_rmse)")
+        stages = config.stages if OmegaConf.is_list(config.stages) else []
+        parse_objective(config.get("objective"), list(stages))
+
+    def _open_parent(self, config: DictConfig) -> None:
+        from mlflow.tracking import MlflowClient
+
+        keys, common = _sweep_overrides(config)
+        sweeper = sweeper_name(config)
+        uri = store_uri(config)
+        make_store_folder(uri)
+        client = MlflowClient(uri)
+        exp_name = config.tracking.experiment or config.name
+        exp_id = experiment_id(client, exp_name, uri)
+        sweep_id = f"{uuid.uuid4().hex[:12]}-{os.getpid()}"
+        label = "optuna" if sweeper == "optuna" else "sweep"
+        run = client.create_run(exp_id, run_name=run_name(exp_name, common) + f" ({label})", tags={
+            SWEEP_TAG: sweep_id, "zubov.role": "parent", "zubov.sweep_keys": ",".join(keys),
+            "zubov.sweeper": sweeper, "zubov.launcher": launcher_name(config),
+            "zubov.overrides": " ".join(config.hydra.overrides.task)[:5000],
+            **({"zubov.objective": str(config.objective)} if config.get("objective") else {})})
+        self.parent, self.uri = run.info.run_id, uri
+        _OPEN_SWEEPS[self.parent] = uri
+        with open_dict(config.hydra):  # the members' configs are composed with these overrides
+            config.hydra.overrides.hydra.append(f"++hydra.job.env_set.{PARENT_ENV}='{self.parent}'")
+        log.info("MLflow sweep %r (%s): parent run %s in %s", exp_name, sweep_id, self.parent, uri)
+
+    def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
+        if self.parent is not None and self.parent in _OPEN_SWEEPS:
+            end_sweep(self.parent, self.uri, None, self.direction)
+
+    def _prepare(self, config: DictConfig) -> None:
+        from zubov_exp.app.main import run
+
+        cfg = _app_config(config)
+        outputs = Path(str(OmegaConf.select(config, "paths.outputs")))
+        with open_dict(cfg):
+            cfg.stages = self.prepare
+            cfg.tracking.enabled = False
+            cfg.objective = None
+            cfg.paths.figures = str(outputs / "sweep_prepare")
+            try:
+                str(cfg.name)
+            except Exception:  # a name that only a member can resolve (${hydra:job.num})
+                cfg.name = "sweep_prepare"
+        log.info("sweep: preparing %s once for the base config", self.prepare)
+        run(cfg, [])
