@@ -39,6 +39,7 @@ stages:
       - src/zubov_exp/data/generate.py
       - src/zubov_exp/data/shards.py
       - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
       - src/zubov_exp/models/__init__.py
       - src/zubov_exp/models/composite.py
       - src/zubov_exp/models/config.py
@@ -106,6 +107,7 @@ stages:
       - src/zubov_exp/data/generate.py
       - src/zubov_exp/data/shards.py
       - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
       - src/zubov_exp/metrics/__init__.py
       - src/zubov_exp/metrics/regression.py
       - src/zubov_exp/models/__init__.py
@@ -185,6 +187,7 @@ stages:
       - src/zubov_exp/data/generate.py
       - src/zubov_exp/data/shards.py
       - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
       - src/zubov_exp/models/__init__.py
       - src/zubov_exp/models/composite.py
       - src/zubov_exp/models/config.py
@@ -251,6 +254,7 @@ stages:
       - src/zubov_exp/data/generate.py
       - src/zubov_exp/data/shards.py
       - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
       - src/zubov_exp/models/__init__.py
       - src/zubov_exp/models/composite.py
       - src/zubov_exp/models/config.py
@@ -341,6 +345,7 @@ stages:
       - src/zubov_exp/data/generate.py
       - src/zubov_exp/data/shards.py
       - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
       - src/zubov_exp/metrics/__init__.py
       - src/zubov_exp/metrics/regression.py
       - src/zubov_exp/models/__init__.py
@@ -419,6 +424,7 @@ stages:
       - src/zubov_exp/data/generate.py
       - src/zubov_exp/data/shards.py
       - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
       - src/zubov_exp/metrics/__init__.py
       - src/zubov_exp/metrics/regression.py
       - src/zubov_exp/models/__init__.py
@@ -493,6 +499,7 @@ stages:
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
       - src/zubov_exp/models/__init__.py
       - src/zubov_exp/models/composite.py
       - src/zubov_exp/models/config.py
@@ -555,6 +562,7 @@ stages:
       - src/zubov_exp/data/generate.py
       - src/zubov_exp/data/shards.py
       - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
       - src/zubov_exp/metrics/__init__.py
       - src/zubov_exp/metrics/regression.py
       - src/zubov_exp/models/__init__.py
@@ -632,6 +640,7 @@ stages:
       - src/zubov_exp/data/generate.py
       - src/zubov_exp/data/shards.py
       - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
       - src/zubov_exp/metrics/__init__.py
       - src/zubov_exp/metrics/regression.py
       - src/zubov_exp/models/__init__.py
@@ -719,6 +728,7 @@ stages:
       - src/zubov_exp/data/generate.py
       - src/zubov_exp/data/shards.py
       - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
       - src/zubov_exp/metrics/__init__.py
       - src/zubov_exp/metrics/regression.py
       - src/zubov_exp/models/__init__.py
@@ -818,6 +828,7 @@ stages:
       - src/zubov_exp/data/generate.py
       - src/zubov_exp/data/shards.py
       - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
       - src/zubov_exp/metrics/__init__.py
       - src/zubov_exp/metrics/regression.py
       - src/zubov_exp/models/__init__.py
@@ -877,6 +888,7 @@ stages:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
       - src/zubov_exp/models/__init__.py
       - src/zubov_exp/models/composite.py
       - src/zubov_exp/models/config.py
@@ -962,6 +974,7 @@ stages:
       - src/zubov_exp/data/generate.py
       - src/zubov_exp/data/shards.py
       - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
       - src/zubov_exp/models/__init__.py
       - src/zubov_exp/models/composite.py
       - src/zubov_exp/models/config.py
@@ -1002,6 +1015,7 @@ stages:
       - src/zubov_exp/data/generate.py
       - src/zubov_exp/data/shards.py
       - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
       - src/zubov_exp/models/__init__.py
       - src/zubov_exp/models/composite.py
       - src/zubov_exp/models/config.py
@@ -1044,6 +1058,7 @@ stages:
       - src/zubov_exp/data/generate.py
       - src/zubov_exp/data/shards.py
       - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
       - src/zubov_exp/models/__init__.py
       - src/zubov_exp/models/composite.py
       - src/zubov_exp/models/config.py
@@ -1086,6 +1101,7 @@ stages:
       - src/zubov_exp/data/generate.py
       - src/zubov_exp/data/shards.py
       - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
       - src/zubov_exp/models/__init__.py
       - src/zubov_exp/models/composite.py
       - src/zubov_exp/models/config.py
@@ -1129,6 +1145,7 @@ stages:
       - src/zubov_exp/data/generate.py
       - src/zubov_exp/data/shards.py
       - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
       - src/zubov_exp/models/__init__.py
       - src/zubov_exp/models/composite.py
       - src/zubov_exp/models/config.py
@@ -1167,6 +1184,7 @@ stages:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
       - src/zubov_exp/models/__init__.py
       - src/zubov_exp/models/composite.py
       - src/zubov_exp/models/config.py

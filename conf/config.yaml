@@ -7,6 +7,7 @@ defaults:
   - solver: batched
   - network: paper
   - trainer: paper
+  - executor: serial          # where Algorithm 1's shards run: serial | dask (conf/executor/)
   - override hydra/help: zubov   # `--help`: experiments and main keys (conf/hydra/help/)
   - _self_
 

@@ -417,7 +417,8 @@ def test_outs_unique_nested_nowhere_and_figures_in_paper_figures():
 
 #: screenshots of the MLflow UI, made by experiments/mlflow_screenshots.py with a browser (not a
 #: pipeline stage: they show the UI, not a result); they must exist, being committed
-SCREENSHOTS = {"paper_figures/mlflow_runs.png"}
+SCREENSHOTS = {"paper_figures/mlflow_runs.png", "paper_figures/mlflow_compare.png",
+               "paper_figures/mlflow_optuna_compare.png"}
 
 
 def test_readme_figures_are_pipeline_outputs():

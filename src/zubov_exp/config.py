@@ -119,6 +119,34 @@ class LevelCurvesConfig:
 
 
 @dataclass
+class ExecutorConfig:
+    """Where Algorithm 1's shards run (``conf/executor/``; :mod:`zubov_exp.executors`).
+
+    ``serial``: one after another in this process (the default). ``dask``: as Dask tasks on a
+    ``distributed.LocalCluster`` of ``n_workers`` processes with ``threads_per_worker`` torch
+    threads each, started for the run; or on the scheduler at ``address``; or on the cluster
+    that ``cluster`` instantiates (a ``_target_`` such as ``dask_jobqueue.SLURMCluster``,
+    scaled to ``jobs`` jobs). The results do not depend on the executor.
+    """
+
+    name: str = "serial"
+    address: Optional[str] = None
+    n_workers: int = 2
+    threads_per_worker: int = 1
+    cluster: Optional[dict[str, Any]] = None
+    jobs: int = 1
+
+    def __post_init__(self) -> None:
+        from zubov_exp.executors import EXECUTORS
+
+        _one_of("executor.name", self.name, EXECUTORS)
+        for key in ("n_workers", "threads_per_worker", "jobs"):
+            v = getattr(self, key)
+            if not isinstance(v, int) or v < 1:
+                raise ConfigError(f"executor.{key} must be a positive integer, got {v!r}")
+
+
+@dataclass
 class TrackingConfig:
     """MLflow. ``uri: null`` means a SQLite store ``mlflow.db`` at the repo root."""
 
@@ -251,6 +279,7 @@ class AppConfig:
     trainer: TrainerConfig = field(default_factory=TrainerConfig)
     evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
     tracking: TrackingConfig = field(default_factory=TrackingConfig)
+    executor: ExecutorConfig = field(default_factory=ExecutorConfig)
     paths: PathsConfig = field(default_factory=PathsConfig)
     progress: bool = True
     #: set by conf/profile/<name>.yaml (``small``): figures carry it in their titles
@@ -258,6 +287,9 @@ class AppConfig:
     #: rows per resumable shard: larger shards run the slow tail of unstable samples fewer
     #: times; smaller ones lose less on interruption
     shard_size: int = 3000
+    #: ``stage.metric`` (e.g. ``evaluate.val_rmse``) that the run returns to Hydra, the value
+    #: an Optuna sweep minimises; null returns the last stage's ``stable_fraction``
+    objective: Optional[str] = None
 
     def __post_init__(self) -> None:
         if self.model.kind == "classifier_regressor" and not self.data.calib:

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from zubov_exp.config import AppConfig
+from zubov_exp.executors import Executor, make_executor
 from zubov_exp.systems.base import Box, System
 from zubov_exp.tracking import Tracker
 
@@ -16,12 +17,25 @@ class Context:
     cfg: AppConfig
     system: System
     tracker: Tracker = field(default_factory=Tracker)
+    _executor: Executor | None = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
         # the angle inputs of the networks read the system's angle indices (a system fact)
         self.cfg.network = self.cfg.network.for_system(self.system)
         if self.cfg.model.classifier is not None:
             self.cfg.model.classifier = self.cfg.model.classifier.for_system(self.system)
+
+    def executor(self) -> Executor:
+        """Where Algorithm 1's shards run (``executor.*``), started on first use."""
+        if self._executor is None:
+            self._executor, _ = make_executor(self.cfg.executor)
+        return self._executor
+
+    def close(self) -> None:
+        """Stop what the run started (a Dask cluster)."""
+        if self._executor is not None:
+            self._executor.close()
+            self._executor = None
 
     @property
     def figures(self) -> Path:

@@ -116,7 +116,8 @@ def run_generate(ctx: Context) -> dict:
                 data = build_dataset(ctx.system, ctx.sampling_box(), shard_size=cfg.shard_size,
                                      progress=cfg.progress, folder=base.with_suffix(".shards"),
                                      batch_size=cfg.solver.batch_size,
-                                     desc=f"generate: {split} set [{ctx.system.name}]", **opts)
+                                     desc=f"generate: {split} set [{ctx.system.name}]",
+                                     executor=ctx.executor(), **opts)
                 data = {key: data[key] for key in ("x", "V", "kind", "traj", "t", "status")}
                 _save_npz(base, data)
                 shutil.rmtree(base.with_suffix(".shards"), ignore_errors=True)

@@ -33,7 +33,10 @@ def run(cfg: DictConfig, overrides: list[str] | None = None) -> dict:
     with tracking_run(cfg, overrides) as tracker:
         ctx = Context(typed, system, tracker)
         ctx.outputs.mkdir(parents=True, exist_ok=True)
-        for stage in typed.stages:
-            log.info("stage %s", stage)
-            results[stage] = functions[stage](ctx)
+        try:
+            for stage in typed.stages:
+                log.info("stage %s", stage)
+                results[stage] = functions[stage](ctx)
+        finally:
+            ctx.close()
     return results

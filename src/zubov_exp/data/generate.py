@@ -106,13 +106,16 @@ def generate_rows(system: System, x0: np.ndarray, *, alpha: float, k: int, seed:
 def build_dataset(system: System, box: Box, *, n_traj: int, seed: int, folder, alpha: float | None,
                   k: int = 4, sampler: str = "uniform", shard_size: int = 1000,
                   record_n: int = 241, record_t: float = 60.0, unstable_points: int = 0,
-                  progress: bool = False, desc: str | None = None, **solver_kw) -> dict:
+                  progress: bool = False, desc: str | None = None, executor=None,
+                  **solver_kw) -> dict:
     """A whole data set (``S_0`` of ``n_traj`` states plus trajectory points), resumable.
 
     Shards are written under ``folder``; an interrupted build, rerun with the same arguments,
     computes only the missing shards and returns exactly what an uninterrupted build returns
     (each shard's trajectory-point choice is seeded by ``seed`` and its first row).
     ``traj`` in the result indexes ``S_0`` (0 .. n_traj-1). ``desc`` labels the progress bar.
+    ``executor`` runs the shards (:mod:`zubov_exp.executors`); it is not part of the key, as
+    the result does not depend on it.
     """
     x0 = sample_box(box, n_traj, kind=sampler, seed=seed)
     opts = dict(alpha=alpha, k=k, record_n=record_n, record_t=record_t,
@@ -126,4 +129,4 @@ def build_dataset(system: System, box: Box, *, n_traj: int, seed: int, folder, a
 
     key = config_key(system.describe(), opts, sampler, seed, n_traj)
     return run_sharded(x0, compute, folder, key, shard_size=shard_size, progress=progress,
-                       desc=desc or f"data [{system.name}, seed {seed}]")
+                       desc=desc or f"data [{system.name}, seed {seed}]", executor=executor)

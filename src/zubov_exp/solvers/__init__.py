@@ -29,6 +29,7 @@ def zubov_values(
     t_eval=None,
     progress=False,
     compile: bool | str = False,
+    executor=None,
 ) -> ZubovResult:
     """Algorithm 1 of Kang, Sun & Xu: ``V(x) = tanh(alpha I(x))`` at every row of ``x0``.
 
@@ -63,6 +64,12 @@ def zubov_values(
         equal to the default path up to round-off, not to the bit; the first call compiles
         (one to several minutes on 2 busy cores; cached on disk for later processes). With
         ``t_eval`` the default path runs (the fused one records no trajectories).
+    executor : str, Executor or None
+        Where the batches run (:mod:`zubov_exp.executors`): ``None``/``"serial"`` here,
+        ``"dask"`` on a ``LocalCluster`` started for this call (closed at its end), or an
+        :class:`~zubov_exp.executors.Executor` you keep open across calls. ``x0`` is cut into
+        ``batch_size`` rows per task (default: 4 tasks per worker); the result equals serial
+        with the same ``batch_size``, to the bit. The progress bar advances task by task.
 
     Returns
     -------
@@ -90,6 +97,20 @@ def zubov_values(
         raise ValueError(f"compile must be False, True or 'auto', got {compile!r}")
     if compile and solver != "batched":
         raise ValueError(f"compile applies to solver='batched' only, got solver={solver!r}")
+
+    if executor is not None and executor != "serial":
+        from zubov_exp.executors import SerialExecutor, make_executor
+
+        ex, owned = make_executor(executor)
+        if not isinstance(ex, SerialExecutor):
+            kw = dict(M=M, alpha=alpha, delta_I=delta_I, solver=solver, method=method, rtol=rtol,
+                      atol=atol, dT=dT, t_max=t_max, x_max=x_max, device=device, t_eval=t_eval,
+                      compile=compile)
+            try:
+                return _on_executor(ex, system, x, kw, batch_size, progress)
+            finally:
+                if owned:
+                    ex.close()
 
     spec = SOLVERS[solver]
     method, rtol, atol = method or spec.method, rtol or spec.rtol, atol or spec.atol
@@ -133,6 +154,34 @@ def zubov_values(
             bar.close()
     if not parts:
         return run(x, None)
+    return parts[0] if len(parts) == 1 else ZubovResult.concatenate(parts)
+
+
+def _batch_task(task: tuple) -> ZubovResult:
+    system, rows, kw = task
+    return zubov_values(system, rows, **kw)
+
+
+def _on_executor(ex, system: System, x: np.ndarray, kw: dict, batch_size: int | None,
+                 progress) -> ZubovResult:
+    """``zubov_values`` batch by batch on an executor, the parts put back in row order."""
+    bs = batch_size or max(1, -(-len(x) // (4 * ex.parallelism)))
+    tasks = [(system, x[i:i + bs], kw) for i in range(0, len(x), bs)] or [(system, x, kw)]
+    bar, update = None, progress if callable(progress) else None
+    if progress is True:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(x), unit="pt", desc=f"Algorithm 1 ({system.name}, {kw['solver']}, {ex.name})")
+        update = bar.update
+    parts: list = [None] * len(tasks)
+    try:
+        for j, res in ex.map_unordered(_batch_task, tasks):
+            parts[j] = res
+            if update is not None:
+                update(len(tasks[j][1]))
+    finally:
+        if bar is not None:
+            bar.close()
     return parts[0] if len(parts) == 1 else ZubovResult.concatenate(parts)
 
 
