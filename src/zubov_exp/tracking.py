@@ -254,10 +254,15 @@ def tracking_run(cfg: DictConfig, overrides: list[str] | None = None) -> Iterato
     if threads is not None:
         tags["zubov.torch_threads"] = str(threads)
     parent = own_parent = None
+    if job is not None and job["parent"] is not None:
+        try:  # made by SweepCallback in the launching process, in this store
+            ptags = client.get_run(job["parent"]).data.tags
+        except Exception:  # another store (a sweep over tracking.uri): a parent of its own
+            log.warning("MLflow: sweep parent %s is not in %s", job["parent"], uri)
+            job = {**job, "parent": None, "keys": sweep_keys(sys.argv[1:]), "id": _PROCESS_SWEEP}
     if job is not None:
-        if job["parent"] is not None:  # made by SweepCallback in the launching process
+        if job["parent"] is not None:
             parent = job["parent"]
-            ptags = client.get_run(parent).data.tags
             keys = [k for k in ptags.get("zubov.sweep_keys", "").split(",") if k]
             sweep_id = ptags.get(SWEEP_TAG, parent)
         else:
