@@ -61,6 +61,7 @@ stages:
       - src/zubov_exp/solvers/result.py
       - src/zubov_exp/solvers/rk.py
       - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/sweeps.py
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/registry.py
@@ -132,6 +133,7 @@ stages:
       - src/zubov_exp/solvers/result.py
       - src/zubov_exp/solvers/rk.py
       - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/sweeps.py
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/registry.py
@@ -210,6 +212,7 @@ stages:
       - src/zubov_exp/solvers/result.py
       - src/zubov_exp/solvers/rk.py
       - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/sweeps.py
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/ne39.py
@@ -278,6 +281,7 @@ stages:
       - src/zubov_exp/solvers/tableau.py
       - src/zubov_exp/studies/__init__.py
       - src/zubov_exp/studies/summarize_damping.py
+      - src/zubov_exp/sweeps.py
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/ne39.py
@@ -370,6 +374,7 @@ stages:
       - src/zubov_exp/solvers/result.py
       - src/zubov_exp/solvers/rk.py
       - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/sweeps.py
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/ne39.py
@@ -449,6 +454,7 @@ stages:
       - src/zubov_exp/solvers/result.py
       - src/zubov_exp/solvers/rk.py
       - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/sweeps.py
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/ne39.py
@@ -520,6 +526,7 @@ stages:
       - src/zubov_exp/solvers/result.py
       - src/zubov_exp/solvers/rk.py
       - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/sweeps.py
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/ne39.py
@@ -587,6 +594,7 @@ stages:
       - src/zubov_exp/solvers/result.py
       - src/zubov_exp/solvers/rk.py
       - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/sweeps.py
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/ne39.py
@@ -665,6 +673,7 @@ stages:
       - src/zubov_exp/solvers/result.py
       - src/zubov_exp/solvers/rk.py
       - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/sweeps.py
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/ne39.py
@@ -753,6 +762,7 @@ stages:
       - src/zubov_exp/solvers/result.py
       - src/zubov_exp/solvers/rk.py
       - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/sweeps.py
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/ne39.py
@@ -853,6 +863,7 @@ stages:
       - src/zubov_exp/solvers/result.py
       - src/zubov_exp/solvers/rk.py
       - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/sweeps.py
       - src/zubov_exp/systems/__init__.py
       - src/zubov_exp/systems/base.py
       - src/zubov_exp/systems/ne39.py

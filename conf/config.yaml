@@ -29,7 +29,7 @@ hydra:
   # members sharing a data set do not make it side by side).
   callbacks:
     sweep:
-      _target_: zubov_exp.tracking.SweepCallback
+      _target_: zubov_exp.sweeps.SweepCallback
       prepare: []
   # Launchers: basic (default, one member after another), joblib (members side by side on
   # this machine: hydra/launcher=joblib hydra.launcher.n_jobs=2), submitit_local, slurm

@@ -210,6 +210,10 @@ def stage_code(sname: str) -> list[str]:
             roots.add("zubov_exp.__main__" if tok[2] == "zubov_exp" else tok[2])
         elif tok and tok[0].endswith("python"):
             pytest.fail(f"stage {sname}: run package modules with -m, not scripts: {c}")
+    if "zubov_exp.__main__" in roots:  # Hydra instantiates the callbacks of every app run
+        hydra_cfg = yaml.safe_load((REPO_ROOT / "conf" / "config.yaml").read_text()).get("hydra", {})
+        for cb in (hydra_cfg.get("callbacks") or {}).values():
+            roots.add(cb["_target_"].rpartition(".")[0])
     for _, run_stages, _, _, target in (composed(m) for n, m, _ in app_members() if n == sname):
         roots |= {registry[s].__module__ for s in run_stages} | {_system_module(target)}
     for f in params_files(st):  # a system built from its conf file (load_system) runs its class

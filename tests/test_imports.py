@@ -30,6 +30,7 @@ FORBIDDEN = {
     "plotting": ["app", "tracking", "studies"],
     "certify": ["app", "tracking", "studies"],
     "studies": ["app"],
+    "tracking": ["app", "studies", "sweeps"],  # the app logs through it (sweeps.py builds on both)
 }
 
 
@@ -113,8 +114,12 @@ def test_layering(layer):
     assert not bad, f"{P}{layer} must not import {FORBIDDEN[layer]}: " + "; ".join(bad)
 
 
-def test_nothing_imports_the_app_but_main():
+#: the entry layer: the only modules outside the app that may import it
+ENTRY = (P + "__main__", P + "sweeps")  # sweeps: the Hydra callback runs a sweep's prepare stages
+
+
+def test_nothing_imports_the_app_but_the_entry_layer():
     g = import_graph()
     bad = sorted(f"{m} imports {t}" for m, ts in g.items() for t in ts
-                 if _in(t, "app") and not _in(m, "app") and m != P + "__main__")
-    assert not bad, "only zubov_exp.__main__ may import the app: " + "; ".join(bad)
+                 if _in(t, "app") and not _in(m, "app") and m not in ENTRY)
+    assert not bad, f"only {ENTRY} may import the app: " + "; ".join(bad)

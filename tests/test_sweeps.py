@@ -21,7 +21,8 @@ from zubov_exp import tracking
 from zubov_exp.__main__ import available_cores, member_threads
 from zubov_exp.errors import ConfigError
 from zubov_exp.paths import CONF_DIR, REPO_ROOT
-from zubov_exp.tracking import (PARENT_ENV, SweepCallback, check_sweep_keys, end_open_sweeps, parse_objective,
+from zubov_exp.sweeps import SweepCallback
+from zubov_exp.tracking import (PARENT_ENV, check_sweep_keys, end_open_sweeps, parse_objective,
                                 status_of_members, tracking_run)
 
 ABLATIONS = ["ablation_alpha", "ablation_M", "ablation_size", "ablation_data"]
@@ -129,7 +130,7 @@ def test_the_ablation_stages_run_through_joblib_and_prepare_their_data():
         assert "hydra/launcher=joblib" in sweep.split() and "hydra.launcher.n_jobs=2" in sweep.split(), name
         cfg = _compose(f"+experiment={name}", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2")
         assert cfg.hydra.callbacks.sweep.prepare == ["generate"], name
-        assert cfg.hydra.callbacks.sweep._target_ == "zubov_exp.tracking.SweepCallback"
+        assert cfg.hydra.callbacks.sweep._target_ == "zubov_exp.sweeps.SweepCallback"
 
 
 # --- the callback, in this process --------------------------------------------------------------

@@ -167,7 +167,7 @@ def app(cfg: DictConfig) -> float | None:
 def main() -> None:
     """Run the app; Hydra raises its errors to us (HYDRA_FULL_ERROR) and we report them.
 
-    A sweep's parent run that this process opened (:class:`zubov_exp.tracking.SweepCallback`)
+    A sweep's parent run that this process opened (:class:`zubov_exp.sweeps.SweepCallback`)
     and that the sweep did not end is ended here: KILLED on Ctrl-C / SIGTERM, FAILED otherwise.
     """
     from zubov_exp.tracking import SweepAbort, _sigterm_as_interrupt, end_open_sweeps

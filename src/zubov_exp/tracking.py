@@ -14,7 +14,7 @@ sweep minimises, the one column to compare trials by). A run that raises ends FA
 interrupted (Ctrl-C, SIGTERM) KILLED. ``python -m zubov_exp.tracking_import`` loads the
 committed results of ``paper_figures/metrics/`` into a store.
 
-Sweeps across processes: :class:`SweepCallback` (``hydra.callbacks.sweep`` in
+Sweeps across processes: :class:`zubov_exp.sweeps.SweepCallback` (``hydra.callbacks.sweep`` in
 ``conf/config.yaml``) creates the parent run once, in the process that launches the sweep,
 before any member starts, and hands its id to the members through the sweep's own config
 (``hydra.job.env_set.ZUBOV_SWEEP_PARENT``, which Hydra sets in each member's environment,
@@ -34,13 +34,11 @@ import os
 import signal
 import sys
 import time
-import uuid
 from pathlib import Path
-from typing import Any, Iterator, Sequence
+from typing import Iterator, Sequence
 from urllib.parse import urlparse
 
-from hydra.experimental.callback import Callback
-from omegaconf import DictConfig, OmegaConf, open_dict
+from omegaconf import DictConfig, OmegaConf
 
 log = logging.getLogger(__name__)
 
@@ -49,11 +47,11 @@ HIDDEN = ("+experiment", "experiment", "+profile", "profile", "+sweep", "sweep",
           "tracking.", "hydra.", "hydra/", "progress", "objective")
 #: tag that ties the members of one sweep to their parent
 SWEEP_TAG = "zubov.sweep_id"
-#: the environment variable that names a member's parent run (set by :class:`SweepCallback`)
+#: the environment variable that names a member's parent run (set by :class:`zubov_exp.sweeps.SweepCallback`)
 PARENT_ENV = "ZUBOV_SWEEP_PARENT"
 #: the metric that repeats ``cfg.objective``'s value
 OBJECTIVE = "objective"
-#: fallback sweep id when no :class:`SweepCallback` runs: right for the basic launcher only,
+#: fallback sweep id when no :class:`zubov_exp.sweeps.SweepCallback` runs: right for the basic launcher only,
 #: which runs every member in this process
 _PROCESS_SWEEP = f"{os.getpid()}-{int(time.time())}"
 
@@ -137,7 +135,7 @@ def sweep_keys(argv: Sequence[str]) -> list[str]:
 def _hydra_job() -> dict | None:
     """``{"num", "keys", "id", "parent"}`` when this is a member of a Hydra multirun, else None.
 
-    ``parent``: the parent run's id that :class:`SweepCallback` handed down (``None`` without
+    ``parent``: the parent run's id that :class:`zubov_exp.sweeps.SweepCallback` handed down (``None`` without
     the callback: the members then find or make their parent by ``id``, this process's sweep)."""
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
@@ -231,7 +229,7 @@ def tracking_run(cfg: DictConfig, overrides: list[str] | None = None) -> Iterato
     Logs the flattened config as params (values cut to MLflow's length limit), the overrides
     as a tag and the resolved YAML as an artifact. Ends FINISHED, FAILED (an exception) or
     KILLED (KeyboardInterrupt, SIGTERM). A sweep member is a child of the parent run that
-    :class:`SweepCallback` made; without the callback, of a parent found or made by this
+    :class:`zubov_exp.sweeps.SweepCallback` made; without the callback, of a parent found or made by this
     process's sweep id, which then ends with the status of its last member.
     """
     tc = cfg.tracking
@@ -428,93 +426,3 @@ class SweepAbort(BaseException):
     def __init__(self, exc: BaseException) -> None:
         super().__init__(str(exc))
         self.exc = exc
-
-
-class SweepCallback(Callback):
-    """Hydra callback (``hydra.callbacks.sweep``): one MLflow parent run per multirun.
-
-    ``on_multirun_start`` (launching process, before any member): checks the swept keys, runs
-    the ``prepare`` stages once for the sweep's base config (tracking off, figures and metrics
-    under ``<paths.outputs>/sweep_prepare/``), creates the parent run and appends
-    ``++hydra.job.env_set.ZUBOV_SWEEP_PARENT=<run id>`` to the sweep's Hydra overrides, so that
-    every member's config (composed in whatever process runs it) sets it.
-    ``on_multirun_end``: ends the parent from its members' statuses.
-    """
-
-    def __init__(self, prepare: Sequence[str] | None = None) -> None:
-        self.prepare = list(prepare or [])
-        self.parent: str | None = None
-        self.uri: str | None = None
-        self.direction = "minimize"
-
-    def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
-        # Hydra turns a callback's exception into a warning and goes on: a bad sweep or a
-        # failed preparation must stop it, so they leave as SweepAbort (a BaseException)
-        try:
-            self._check(config)
-            if self.prepare:
-                self._prepare(config)
-        except Exception as exc:
-            raise SweepAbort(exc) from exc
-        if config.tracking.enabled:
-            try:
-                self._open_parent(config)
-            except Exception as exc:  # the members then find or make a parent themselves
-                log.warning("MLflow: no parent run for this sweep (%s: %s)", type(exc).__name__, exc)
-
-    def _check(self, config: DictConfig) -> None:
-        from zubov_exp.errors import ConfigError
-
-        keys, _ = _sweep_overrides(config)
-        check_sweep_keys(config, keys)
-        if sweeper_name(config) == "optuna":
-            direction = OmegaConf.select(config, "hydra.sweeper.direction", default="minimize")
-            self.direction = str(getattr(direction, "name", direction)).lower()
-            if not config.get("objective"):
-                raise ConfigError("an Optuna sweep needs objective=STAGE.METRIC (e.g. objective=evaluate.val_rmse)")
-        stages = config.stages if OmegaConf.is_list(config.stages) else []
-        parse_objective(config.get("objective"), list(stages))
-
-    def _open_parent(self, config: DictConfig) -> None:
-        from mlflow.tracking import MlflowClient
-
-        keys, common = _sweep_overrides(config)
-        sweeper = sweeper_name(config)
-        uri = store_uri(config)
-        make_store_folder(uri)
-        client = MlflowClient(uri)
-        exp_name = config.tracking.experiment or config.name
-        exp_id = experiment_id(client, exp_name, uri)
-        sweep_id = f"{uuid.uuid4().hex[:12]}-{os.getpid()}"
-        label = "optuna" if sweeper == "optuna" else "sweep"
-        run = client.create_run(exp_id, run_name=run_name(exp_name, common) + f" ({label})", tags={
-            SWEEP_TAG: sweep_id, "zubov.role": "parent", "zubov.sweep_keys": ",".join(keys),
-            "zubov.sweeper": sweeper, "zubov.launcher": launcher_name(config),
-            "zubov.overrides": " ".join(config.hydra.overrides.task)[:5000],
-            **({"zubov.objective": str(config.objective)} if config.get("objective") else {})})
-        self.parent, self.uri = run.info.run_id, uri
-        _OPEN_SWEEPS[self.parent] = uri
-        with open_dict(config.hydra):  # the members' configs are composed with these overrides
-            config.hydra.overrides.hydra.append(f"++hydra.job.env_set.{PARENT_ENV}='{self.parent}'")
-        log.info("MLflow sweep %r (%s): parent run %s in %s", exp_name, sweep_id, self.parent, uri)
-
-    def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
-        if self.parent is not None and self.parent in _OPEN_SWEEPS:
-            end_sweep(self.parent, self.uri, None, self.direction)
-
-    def _prepare(self, config: DictConfig) -> None:
-        from zubov_exp.app.main import run
-
-        cfg = _app_config(config)
-        outputs = Path(str(OmegaConf.select(config, "paths.outputs")))
-        with open_dict(cfg):
-            cfg.stages = self.prepare
-            cfg.tracking.enabled = False
-            cfg.objective = None
-            cfg.paths.figures = str(outputs / "sweep_prepare")
-            try:
-                str(cfg.name)
-            except Exception:  # a name that only a member can resolve (${hydra:job.num})
-                cfg.name = "sweep_prepare"
-        log.info("sweep: preparing %s once for the base config", self.prepare)
-        run(cfg, [])
