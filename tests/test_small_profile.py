@@ -10,7 +10,7 @@ import pytest
 import yaml
 from hydra import compose, initialize_config_dir
 
-from zubov_exp.config import register
+from zubov_exp.config import register, validate
 from zubov_exp.paths import CONF_DIR, REPO_ROOT
 from zubov_exp.tracking import artifact_root, store_uri
 
@@ -81,7 +81,9 @@ def test_profile_shrinks_every_experiment_into_outputs_small(experiment):
     assert cfg.profile == "small"
     assert cfg.sampler.n <= min(full.sampler.n, 400)
     assert cfg.data.n_traj <= 300 and cfg.trainer.max_epochs <= 4
-    assert (cfg.data.n_traj_train or 0) <= 400 and cfg.data.boundary_pairs <= 100
+    pairs = validate(cfg).data.n_boundary_pairs
+    assert (cfg.data.n_traj_train or 0) <= 400 and pairs <= 40
+    assert (pairs == 0) == (full.data.boundary_pairs == 0)  # the profile adds no bisection
     assert cfg.levelcurves.n <= 61
 
 

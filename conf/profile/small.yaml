@@ -10,10 +10,11 @@ sampler:
 levelcurves:
   n: 61
 data:
-  n_traj: 300
-  n_traj_train: 400
+  n_traj: 150
+  n_traj_train: 200
   record_n: 121
-  boundary_pairs: 100   # ne39's bisection (8,000 pairs x 10 rounds in full)
+  boundary_pairs_max: 40  # bisection pairs, if the experiment has any (ne39: 8,000 in full)
+  boundary_steps: 5
 trainer:
   max_epochs: 4
   lbfgs_steps: 0

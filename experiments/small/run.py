@@ -4,8 +4,8 @@
     python experiments/small/run.py vdp ne39   # some of them
 
 It reads the stage commands from ``dvc.yaml`` (so it cannot drift from the pipeline) and runs
-each with ``+profile=small`` (``conf/profile/small.yaml``: 400 samples, 300-400 trajectories,
-4 epochs, 100 boundary pairs) added after ``+experiment=...`` and nothing else: the profile
+each with ``+profile=small`` (``conf/profile/small.yaml``: 400 samples, 150-200 trajectories,
+4 epochs, 40 boundary pairs in 5 rounds) added after ``+experiment=...`` and nothing else: the profile
 alone makes each experiment small. Sweeps keep their first, middle and last values (the size
 grid its corners), and the data-size sweep's values, given on the command line, are scaled
 down 10x. Everything lands in ``outputs/small/`` (figures in ``outputs/small/paper_figures``,

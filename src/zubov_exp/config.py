@@ -192,6 +192,9 @@ class DataConfig:
     #: every evaluated point added (labels concentrated at the DOA boundary)
     boundary_pairs: int = 0
     boundary_steps: int = 10
+    #: at most this many pairs (the small profile's cap; an experiment without bisection
+    #: keeps none)
+    boundary_pairs_max: Optional[int] = None
 
     def __post_init__(self) -> None:
         if self.n_traj < 1:
@@ -206,12 +209,20 @@ class DataConfig:
         if len({self.train_seed, self.val_seed, self.test_seed, self.calib_seed}) < 4:
             raise ConfigError("data.train_seed, val_seed, test_seed and calib_seed must differ "
                               "(independent sets)")
+        if self.boundary_pairs_max is not None and self.boundary_pairs_max < 0:
+            raise ConfigError(f"data.boundary_pairs_max must be >= 0, got {self.boundary_pairs_max}")
         if self.boundary_pairs < 0 or self.boundary_steps < 1:
             raise ConfigError(f"data.boundary_pairs must be >= 0 and data.boundary_steps >= 1, got "
                               f"{self.boundary_pairs} and {self.boundary_steps}")
         if self.record_n < 2:
             raise ConfigError(f"data.record_n must be >= 2, got {self.record_n}")
         _positive("data", record_t=self.record_t)
+
+    @property
+    def n_boundary_pairs(self) -> int:
+        """``boundary_pairs``, capped by ``boundary_pairs_max``."""
+        cap = self.boundary_pairs_max
+        return self.boundary_pairs if cap is None else min(self.boundary_pairs, cap)
 
     def splits(self) -> dict[str, int]:
         out = {"train": self.train_seed, "val": self.val_seed}

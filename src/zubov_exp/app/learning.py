@@ -10,6 +10,7 @@ import dataclasses
 import hashlib
 import json
 import logging
+import os
 import shutil
 import time
 from pathlib import Path
@@ -55,9 +56,9 @@ def split_options(ctx: Context, split: str) -> dict:
 def boundary_options(ctx: Context, split: str) -> dict:
     """Bisection points are added to the training split only (``data.boundary_pairs``)."""
     dc = ctx.cfg.data
-    if split != "train" or dc.boundary_pairs == 0:
+    if split != "train" or dc.n_boundary_pairs == 0:
         return {}
-    return {"pairs": dc.boundary_pairs, "steps": dc.boundary_steps}
+    return {"pairs": dc.n_boundary_pairs, "steps": dc.boundary_steps}
 
 
 def data_path(ctx: Context, split: str, base: bool = False) -> Path:
@@ -73,7 +74,7 @@ def data_path(ctx: Context, split: str, base: bool = False) -> Path:
 
 def _save_npz(path: Path, data: dict) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".tmp.npz")
+    tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")  # members of a parallel sweep write side by side
     np.savez(tmp, **data)
     tmp.replace(path)
 

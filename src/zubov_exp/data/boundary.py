@@ -55,7 +55,7 @@ def bisect_boundary(system: System, s: np.ndarray, u: np.ndarray, steps: int,
         a_lo = np.where(res.converged, a, a_lo)
         a_hi = np.where(res.converged, a_hi, a)
         if state_path is not None:
-            tmp = str(state_path) + ".tmp.npz"
+            tmp = f"{state_path}.{os.getpid()}.tmp.npz"
             np.savez(tmp, s=s, u=u, a_lo=a_lo, a_hi=a_hi, xs=np.stack(xs), Vs=np.stack(Vs))
             os.replace(tmp, state_path)
     x = np.concatenate(xs) if xs else np.zeros((0, system.dim))

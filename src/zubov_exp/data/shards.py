@@ -37,7 +37,7 @@ def config_key(*parts) -> str:
 
 
 def _save_atomic(path: Path, arrays: dict) -> None:
-    tmp = path.with_suffix(".tmp.npz")
+    tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")  # processes writing side by side never share one
     np.savez(tmp, **arrays)
     os.replace(tmp, path)
 
