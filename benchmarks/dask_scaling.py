@@ -9,7 +9,7 @@ and warmed (one shard per worker: imports, first torch calls) before their timer
 their start-up time is reported apart. Task overhead: the mean round trip of 200 empty tasks
 on the 2-worker cluster. Prints the table and the projection of the 5e7-label NE39 study
 (``1 + k`` labels per trajectory, ``k = 4``) on ``--cores`` cores from the 1-worker rate and
-the measured 2-worker efficiency; writes benchmarks/results/dask_scaling.json.
+the measured 2-worker efficiency (at most 1); writes benchmarks/results/dask_scaling.json.
 """
 
 from __future__ import annotations
@@ -80,7 +80,7 @@ def main() -> None:
     by = {r["case"].split(" (")[0].split(" x")[0]: r for r in rows}
     one, two = by["dask 1 worker(s)"], by["dask 2 worker(s)"]
     speedup = one["seconds"] / two["seconds"]
-    efficiency = speedup / 2
+    efficiency = min(speedup / 2, 1.0)  # above 1 is noise in the 1-worker run, not a gain
     traj = args.labels / 5.0
     hours = traj / (one["states_per_s"] * args.cores * efficiency) / 3600
     summary = {
@@ -89,7 +89,7 @@ def main() -> None:
         "speedup_2_workers_vs_serial": rows[0]["seconds"] / two["seconds"],
         "task_overhead_s": overhead,
         "projection": {"labels": args.labels, "trajectories": traj, "cores": args.cores,
-                       "hours": hours, "assumes": "1-worker rate x cores x measured 2-worker efficiency"},
+                       "hours": hours, "assumes": "1-worker rate x cores x min(1, measured 2-worker efficiency)"},
     }
     print(f"\n2 workers / 1 worker: {speedup:.2f}x (target >= 1.7x); 2 workers / serial: "
           f"{summary['speedup_2_workers_vs_serial']:.2f}x; task overhead {overhead * 1e3:.1f} ms")
