@@ -109,6 +109,7 @@ def test_no_results_is_an_error(tmp_path, summarize):
         summarize.main(tmp_path, tmp_path)
 
 
+@pytest.mark.slow  # > 15 s on the 2 cores: make test-slow
 def test_command_line(fabricated):
     root, metrics, _ = fabricated
     figs = root / "cli"

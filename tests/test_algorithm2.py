@@ -79,6 +79,7 @@ def test_interrupted_generation_resumes_to_the_same_data(tmp_path, monkeypatch):
         np.testing.assert_array_equal(full[key], resumed[key], err_msg=key)
 
 
+@pytest.mark.slow  # > 15 s on the 2 cores: make test-slow
 def test_pipeline_trains_logs_to_mlflow_and_exports(app_cfg, tmp_path):
     from zubov_exp.app import run
     from zubov_exp.models import load_model
@@ -122,6 +123,7 @@ def test_calibrated_threshold_bounds_false_stable_rate():
     assert calibrate_threshold(np.full(10, 0.9), 0.5) == 0.5  # never above 0.5
 
 
+@pytest.mark.slow  # > 15 s on the 2 cores: make test-slow
 def test_classifier_regressor_pipeline_round_trip(app_cfg, tmp_path):
     from zubov_exp.app import run
     from zubov_exp.models import load_model
@@ -184,6 +186,7 @@ def test_predict_cli_on_a_saved_model(tmp_path):
     assert main([str(folder), str(tmp_path / "bad.csv")]) == 2
 
 
+@pytest.mark.slow  # > 15 s on the 2 cores: make test-slow
 def test_classifier_can_have_its_own_architecture(app_cfg, tmp_path):
     from zubov_exp.app import run
     from zubov_exp.models import load_model

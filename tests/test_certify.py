@@ -175,6 +175,7 @@ def _fitted_quadratic():
     return ZubovModel(net, [-3.0, -3.0], [3.0, 3.0], system="vdp", alpha=0.1, M=200.0)
 
 
+@pytest.mark.slow  # > 15 s on the 2 cores: make test-slow
 def test_formal_certificate_set_lies_in_the_doa():
     """The certified set of a network fitted to a quadratic Lyapunov function lies inside the
     exact DOA (the limit cycle, computed independently) and V_NN decreases along f there
@@ -199,6 +200,7 @@ def test_formal_certificate_set_lies_in_the_doa():
     assert np.all(dv < 0)
 
 
+@pytest.mark.slow  # > 15 s on the 2 cores: make test-slow
 def test_arb_recheck_confirms_closing_boxes_and_rejects_a_false_one():
     from zubov_exp.certify.recheck import recheck_boxes
 

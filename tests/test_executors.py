@@ -36,6 +36,7 @@ def _same(a: dict, b: dict) -> None:
         np.testing.assert_array_equal(a[key], b[key], err_msg=key)
 
 
+@pytest.mark.slow  # > 15 s on the 2 cores: make test-slow
 def test_dataset_on_dask_is_bit_identical_to_serial(tmp_path, dask_executor):
     serial = build_dataset(VDP, VDP.region, folder=tmp_path / "serial", **DATA)
     dask = build_dataset(VDP, VDP.region, folder=tmp_path / "dask", executor=dask_executor, **DATA)
@@ -45,6 +46,7 @@ def test_dataset_on_dask_is_bit_identical_to_serial(tmp_path, dask_executor):
         sorted(p.name for p in (tmp_path / "serial").iterdir())
 
 
+@pytest.mark.slow  # > 15 s on the 2 cores: make test-slow
 def test_zubov_values_on_dask_equals_serial(dask_executor):
     x = np.random.default_rng(0).uniform(-3, 3, size=(30, 2))
     a = zubov_values(VDP, x, M=200.0, batch_size=8)
@@ -70,6 +72,7 @@ def _dies_once(marker_dir):
     return compute
 
 
+@pytest.mark.slow  # > 15 s on the 2 cores: make test-slow
 def test_killed_worker_shard_is_recomputed(tmp_path, dask_executor):
     x = np.arange(60, dtype=float).reshape(-1, 1)
     marks = tmp_path / "marks"
@@ -82,6 +85,7 @@ def test_killed_worker_shard_is_recomputed(tmp_path, dask_executor):
     _same(out, ref)
 
 
+@pytest.mark.slow  # > 15 s on the 2 cores: make test-slow
 def test_interrupted_run_resumes_on_dask(tmp_path, dask_executor):
     x = np.arange(50, dtype=float).reshape(-1, 1)
     calls = []
@@ -130,6 +134,7 @@ def test_unreachable_scheduler_is_named():
         zubov_values(VDP, [[0.1, 0.1]], M=10.0, executor=ex)
 
 
+@pytest.mark.slow  # > 15 s on the 2 cores: make test-slow
 def test_config_executor_errors(app_cfg):
     """The app's checks (the CLI prints them as one line, exit 2: test_cli.py)."""
     from hydra.errors import MissingConfigException
