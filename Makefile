@@ -15,8 +15,8 @@ $(STAMP): pyproject.toml requirements/constraints.txt
 
 venv: $(STAMP)
 
-## The main job: the whole pipeline (every dvc.yaml stage) in its `small` profile, a few
-## minutes; results in outputs/small/ (paper_figures/ and models/ are left as committed).
+## The main job: the whole pipeline (every dvc.yaml stage) in its `small` profile (22 min
+## measured on 2 cores); results in outputs/small/ (paper_figures/ and models/ are left as committed).
 run: small
 
 small: $(STAMP)

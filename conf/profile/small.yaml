@@ -1,6 +1,6 @@
 # @package _global_
-# The `small` profile: every study of dvc.yaml at toy sizes, to check the whole pipeline in a
-# few minutes (`make run`, i.e. `python experiments/small/run.py`). Add `+profile=small`
+# The `small` profile: every study of dvc.yaml at toy sizes, to check the whole pipeline
+# (`make run`, i.e. `python experiments/small/run.py`: 22 min measured on 2 cores). Add `+profile=small`
 # after `+experiment=...`; it wins over the experiment's sizes. Results go to outputs/small/
 # (figures, metrics, data, MLflow store), never to paper_figures/ or models/; the numbers
 # are not meant to be read, only to show that each stage runs. The profile alone makes any

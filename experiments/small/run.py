@@ -1,4 +1,4 @@
-"""The `small` profile: every stage of ``dvc.yaml`` at toy sizes, in a few minutes.
+"""The `small` profile: every stage of ``dvc.yaml`` at toy sizes (about 22 min on 2 cores).
 
     python experiments/small/run.py            # all stages, in dvc.yaml's order
     python experiments/small/run.py vdp ne39   # some of them
