@@ -287,12 +287,19 @@ def _check_one_parent(uri, experiment, n, launcher):
     return parent, children
 
 
+def _launched_sweep(tmp_path, sizes: str, launcher: str, *launcher_args: str) -> list:
+    """A tiny vdp sweep over ``sampler.n=<sizes>`` through ``launcher``: its children, after
+    the one-parent checks of :func:`_check_one_parent`."""
+    p = _cli("-m", *_tiny(tmp_path), f"sampler.n={sizes}", "objective=ivalues.stable_fraction",
+             f"hydra/launcher={launcher}", *launcher_args)
+    assert p.returncode == 0, p.stderr[-3000:]
+    _, children = _check_one_parent(f"sqlite:///{tmp_path}/out/mlflow.db", "vdp", len(sizes.split(",")), launcher)
+    return children
+
+
 @pytest.mark.slow
 def test_joblib_sweep_is_one_parent_with_children_in_two_processes(tmp_path):
-    p = _cli("-m", *_tiny(tmp_path), "sampler.n=40,60,80,100", "objective=ivalues.stable_fraction",
-             "hydra/launcher=joblib", "hydra.launcher.n_jobs=2")
-    assert p.returncode == 0, p.stderr[-3000:]
-    _, children = _check_one_parent(f"sqlite:///{tmp_path}/out/mlflow.db", "vdp", 4, "joblib")
+    children = _launched_sweep(tmp_path, "40,60,80,100", "joblib", "hydra.launcher.n_jobs=2")
     assert len({c.data.tags["zubov.pid"] for c in children}) == 2  # two workers, side by side
     assert sorted(c.info.run_name for c in children) == ["vdp n=100", "vdp n=40", "vdp n=60", "vdp n=80"]
     want = str(max(1, available_cores() // 2))
@@ -301,10 +308,7 @@ def test_joblib_sweep_is_one_parent_with_children_in_two_processes(tmp_path):
 
 @pytest.mark.slow
 def test_submitit_local_sweep(tmp_path):
-    p = _cli("-m", *_tiny(tmp_path), "sampler.n=40,60", "objective=ivalues.stable_fraction",
-             "hydra/launcher=submitit_local", "hydra.launcher.timeout_min=10")
-    assert p.returncode == 0, p.stderr[-3000:]
-    _, children = _check_one_parent(f"sqlite:///{tmp_path}/out/mlflow.db", "vdp", 2, "submitit_local")
+    children = _launched_sweep(tmp_path, "40,60", "submitit_local", "hydra.launcher.timeout_min=10")
     assert {c.data.tags["zubov.torch_threads"] for c in children} == {"1"}  # cpus_per_task unset: 1
 
 
