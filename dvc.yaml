@@ -1187,6 +1187,70 @@ stages:
       - paper_figures/metrics/studies/classifier_scaling.json:
           cache: false
 
+  # Critical clearing times of 16 NE39 faults (issue 12): time-domain simulation (the
+  # reference), Algorithm 1 (no-slip) on grids of clearing times, V_NN of models/ne39 along
+  # the fault-on trajectory (no-trip cases). Resumable case by case (cct_cases.json).
+  ne39_cct:
+    cmd: .venv/bin/python -m zubov_exp +experiment=ne39_cct
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/__main__.py
+      - src/zubov_exp/app/__init__.py
+      - src/zubov_exp/app/cct.py
+      - src/zubov_exp/app/context.py
+      - src/zubov_exp/app/main.py
+      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/config.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting/__init__.py
+      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/sweeps.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/ne39_fault.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/tracking.py
+      - src/zubov_exp/transient/__init__.py
+      - src/zubov_exp/transient/cct.py
+      - src/zubov_exp/transient/criterion.py
+      - src/zubov_exp/transient/faults.py
+      - src/zubov_exp/transient/postfault.py
+      - src/zubov_exp/transient/study.py
+      - models/ne39
+    params:
+      - conf/config.yaml:
+      - conf/experiment/ne39_cct.yaml:
+      - conf/system/ne39.yaml:
+    outs:
+      - paper_figures/metrics/ne39_cct/cct.json:
+          cache: false
+      - paper_figures/metrics/ne39_cct/cct_cases.json:
+          cache: false
+      - paper_figures/ne39_cct_V.png:
+          cache: false
+      - paper_figures/ne39_cct_bars.png:
+          cache: false
+
   # The headline numbers, one small file per result with shared keys, for `dvc metrics show`.
   # < 1 s.
   headline:

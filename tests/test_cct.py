@@ -274,3 +274,49 @@ def test_undecided_is_reported_not_guessed(ne39):
     res = zx.critical_clearing_time(ne39, 16, t_range=(0.05, 1.0), t_max=0.5)
     assert res.status == "undecided" and np.isnan(res.cct)
     assert res.details["undecided_t"] == pytest.approx(0.05)
+
+
+def test_the_pipeline_stage_reads_its_config_and_resumes(app_cfg, monkeypatch, tmp_path):
+    """``+experiment=ne39_cct``: the ``cct`` settings reach the study (tol, range, D of the
+    system, model folder), the summary goes to ``metrics/ne39_cct/cct.json`` and a rerun
+    with the same settings recomputes no case."""
+    from zubov_exp.app.main import run
+    from zubov_exp.transient import study
+
+    calls = []
+
+    def fake_case(system, bus, line, model, settings):
+        calls.append((bus, line, settings, model))
+        r = _fake_result("time_domain", 0.2 + 0.01 * bus / 30, 1.0)
+        return {"case": study.case_label(bus, line), "time_domain": r, "zubov": r, "nn": None,
+                "zubov_error_ms": 0.0, "nn_error_ms": None}
+
+    monkeypatch.setattr(study, "run_case", fake_case)
+    monkeypatch.setattr(study, "v_curves", lambda system, bus, line, model, t_range, n, zkw: {
+        "t_clear": list(np.linspace(*t_range, n)), "V": [0.5] * n})
+    over = ("cct.cases=2", "cct.tol=0.002", "cct.t_range=[0.05,1.5]", "cct.model=null",
+            "cct.curve_points=3", "system.D=80")
+    run(app_cfg(*over, experiment="ne39_cct"))
+    assert [(b, ln) for b, ln, _, _ in calls] == [(30, None), (31, None)]
+    assert calls[0][2] == {"tol": 0.002, "t_range": [0.05, 1.5], "D": 80.0, "model": None,
+                           "method_defaults": "critical_clearing_time"}
+    assert calls[0][3] is None
+    summary = json.loads((tmp_path / "figures/metrics/ne39_cct/cct.json").read_text())
+    assert summary["zubov_cases"] == 2 and summary["zubov_within_3ms"] == 2
+    assert (tmp_path / "figures/ne39_cct_bars.png").is_file()
+    run(app_cfg(*over, experiment="ne39_cct"))
+    assert len(calls) == 2, "the rerun recomputed cases it already held"
+
+
+@pytest.mark.parametrize("override, match", [
+    ("cct.t_range=[1.0,0.5]", r"cct.t_range must be \[lo, hi\].*got \[1.0, 0.5\]"),
+    ("cct.t_range=[0.0,1.0]", r"0 < lo < hi"),
+    ("cct.tol=5.0", r"cct.tol must lie in \(0, 1.99\) s.*got 5.0"),
+    ("cct.cases=0", r"cct.cases must be a positive"),
+])
+def test_bad_stage_settings_are_one_line_errors(app_cfg, override, match):
+    from zubov_exp.config import validate
+    from zubov_exp.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=match):
+        validate(app_cfg(override, experiment="ne39_cct"))

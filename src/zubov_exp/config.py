@@ -272,7 +272,29 @@ class EvaluateConfig:
             raise ConfigError(f"evaluate.level must lie in (0, 1], got {self.level}")
 
 
-STAGES = ("ivalues", "tanh", "levelcurves", "topology", "dags", "generate", "train", "evaluate")
+@dataclass
+class CCTConfig:
+    """Stage ``cct`` (NE39 critical clearing times, :mod:`zubov_exp.transient.study`): the
+    16 cases of the study by ``time_domain``, ``zubov`` and (no trip) ``nn`` with ``model``."""
+
+    tol: float = 1e-3                # final bracket width (s)
+    t_range: list[float] = field(default_factory=lambda: [0.01, 2.0])  # clearing times searched (s)
+    model: Optional[str] = "models/ne39"  # V_NN folder for method nn (null: nn skipped)
+    cases: Optional[int] = None      # the first N cases only (null: all 16)
+    curve_points: int = 40           # clearing times per V(x_f(t_c)) curve of the figure
+
+    def __post_init__(self) -> None:
+        if len(self.t_range) != 2 or not 0 < self.t_range[0] < self.t_range[1]:
+            raise ConfigError(f"cct.t_range must be [lo, hi] clearing times with 0 < lo < hi s, "
+                              f"got {list(self.t_range)}")
+        if not 0 < self.tol < self.t_range[1] - self.t_range[0]:
+            raise ConfigError(f"cct.tol must lie in (0, {self.t_range[1] - self.t_range[0]:g}) s "
+                              f"(the range's width), got {self.tol}")
+        _positive("cct", cases=self.cases, curve_points=self.curve_points)
+
+
+STAGES = ("ivalues", "tanh", "levelcurves", "topology", "dags", "generate", "train", "evaluate",
+          "cct")
 
 
 @dataclass
@@ -289,6 +311,7 @@ class AppConfig:
     model: ModelConfig = field(default_factory=ModelConfig)
     trainer: TrainerConfig = field(default_factory=TrainerConfig)
     evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
+    cct: CCTConfig = field(default_factory=CCTConfig)
     tracking: TrackingConfig = field(default_factory=TrackingConfig)
     executor: ExecutorConfig = field(default_factory=ExecutorConfig)
     paths: PathsConfig = field(default_factory=PathsConfig)

@@ -2,7 +2,7 @@
 to a name of :data:`zubov_exp.config.STAGES` (the list the typed config validates against).
 
 The stage modules (``app/stages.py``, ``app/learning.py``, ``app/topology.py``,
-``app/dags.py``) feed it when imported;
+``app/dags.py``, ``app/cct.py``) feed it when imported;
 ``app/main.py`` imports them and reads :data:`STAGE_FUNCTIONS`.
 """
 

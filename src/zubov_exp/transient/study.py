@@ -1,7 +1,8 @@
 """The NE39 CCT study: 16 fault cases, three methods, one JSON table and two figures.
 
-``python -m zubov_exp.transient.study --out paper_figures/metrics/ne39_cct/cct.json
---figures paper_figures [--model models/ne39]``
+In the pipeline: ``python -m zubov_exp +experiment=ne39_cct`` (app stage ``cct``, the
+``ne39_cct`` stage of ``dvc.yaml``); by hand also ``python -m zubov_exp.transient.study
+--out FILE.json [--figures DIR] [--model models/ne39] [--cases N]``.
 
 Cases: a fault at each generator bus 30-39 cleared without a trip, and six faults cleared by
 opening a branch at the bus. Each case gets a CCT by ``time_domain`` (the reference),
@@ -154,6 +155,52 @@ def plot_bars(rows: list[dict], path):
     return save(fig, path)
 
 
+def run_study(system, model, settings: dict, out: Path, figures: Path | None = None,
+              n_cases: int | None = None, curve_points: int = 40, echo=print) -> dict:
+    """The table for ``CASES[:n_cases]`` (all by default) into ``out`` (JSON, rewritten after
+    every case; a rerun with the same ``settings`` skips the cases it holds), and the two
+    figures into ``figures``. ``settings``: ``tol``, ``t_range`` and what else identifies the
+    run (``D``, the model's folder). Returns the table (``settings``, ``cases``, ``summary``)."""
+    out = Path(out)
+    table = json.loads(out.read_text()) if out.is_file() else {}
+    if table.get("settings") != settings:
+        table = {"settings": settings, "cases": []}
+    done = {r["case"] for r in table["cases"]}
+    for bus, line in CASES[:n_cases]:
+        if case_label(bus, line) in done:
+            continue
+        row = run_case(system, bus, line, model, settings)
+        table["cases"].append(row)
+        table["summary"] = summarize(table["cases"])
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(table, indent=1) + "\n")
+        echo(f"{row['case']:>10}: " + ", ".join(
+            f"{m} {row[m]['cct']:.4f} s ({row[m]['wall_time']:.3g} s)" for m in METHODS
+            if row[m] is not None))
+    table["summary"] = summarize(table["cases"])
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(table, indent=1) + "\n")
+    if figures is not None:
+        t_range = settings["t_range"]
+        by_case = {r["case"]: r for r in table["cases"]}
+        curves = []
+        for bus, line in FIGURE_CASES:
+            row = by_case.get(case_label(bus, line))
+            if row is None:
+                continue
+            td = row["time_domain"]["cct"]
+            hi = min(t_range[1], 2.0 * td) if np.isfinite(td) else t_range[1]
+            c = v_curves(system, bus, line, model, (t_range[0], hi), curve_points,
+                         {"M": DEFAULT_M, "alpha": DEFAULT_ALPHA})
+            c.update(case=row["case"], **{m: None if row[m] is None else row[m]["cct"]
+                                          for m in METHODS})
+            curves.append(c)
+        figures = Path(figures)
+        plot_v_curves(curves, figures / "ne39_cct_V.png")
+        plot_bars(table["cases"], figures / "ne39_cct_bars.png")
+    return table
+
+
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", required=True, help="the JSON table")
@@ -171,47 +218,22 @@ def main(argv=None) -> dict:
     import zubov_exp as zx
 
     torch.set_num_threads(1)
-    settings = {"tol": args.tol, "t_range": list(args.t_range), "D": args.D,
-                "model": args.model or None, "method_defaults": "critical_clearing_time"}
     system = zx.load_system("ne39", D=args.D)
     model = zx.load_model(args.model) if args.model else None
-    out = Path(args.out)
-    table = json.loads(out.read_text()) if out.is_file() else {}
-    if table.get("settings") != settings:
-        table = {"settings": settings, "cases": []}
-    done = {r["case"] for r in table["cases"]}
-    for bus, line in CASES[: args.cases]:
-        if case_label(bus, line) in done:
-            continue
-        row = run_case(system, bus, line, model, settings)
-        table["cases"].append(row)
-        table["summary"] = summarize(table["cases"])
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(json.dumps(table, indent=1) + "\n")
-        print(f"{row['case']:>10}: " + ", ".join(
-            f"{m} {row[m]['cct']:.4f} s ({row[m]['wall_time']:.3g} s)" for m in METHODS
-            if row[m] is not None), flush=True)
-    table["summary"] = summarize(table["cases"])
-    out.write_text(json.dumps(table, indent=1) + "\n")
-    if args.figures:
-        by_case = {r["case"]: r for r in table["cases"]}
-        curves = []
-        for bus, line in FIGURE_CASES:
-            row = by_case.get(case_label(bus, line))
-            if row is None:
-                continue
-            td = row["time_domain"]["cct"]
-            hi = min(args.t_range[1], 2.0 * td) if np.isfinite(td) else args.t_range[1]
-            c = v_curves(system, bus, line, model, (args.t_range[0], hi), args.curve_points,
-                         {"M": DEFAULT_M, "alpha": DEFAULT_ALPHA})
-            c.update(case=row["case"], **{m: None if row[m] is None else row[m]["cct"]
-                                          for m in METHODS})
-            curves.append(c)
-        fig = Path(args.figures)
-        plot_v_curves(curves, fig / "ne39_cct_V.png")
-        plot_bars(table["cases"], fig / "ne39_cct_bars.png")
+    table = run_study(system, model, study_settings(args.tol, args.t_range, args.D, args.model),
+                      Path(args.out), Path(args.figures) if args.figures else None,
+                      args.cases, args.curve_points, echo=lambda s: print(s, flush=True))
     print(json.dumps(table["summary"], indent=1))
     return table
+
+
+def study_settings(tol: float, t_range, D, model: str | None) -> dict:
+    """What identifies a study's table (a rerun with other settings starts it afresh).
+    ``D``: one damping for all machines (a number or an array of equal values) or a list."""
+    d = np.atleast_1d(np.asarray(D, dtype=np.float64))
+    return {"tol": float(tol), "t_range": [float(v) for v in t_range],
+            "D": float(d[0]) if np.all(d == d[0]) else d.tolist(),
+            "model": model or None, "method_defaults": "critical_clearing_time"}
 
 
 if __name__ == "__main__":

@@ -1,0 +1,40 @@
+"""App stage ``cct``: critical clearing times of the NE39 fault cases, three methods.
+
+The study itself is :mod:`zubov_exp.transient.study` (also a command line of its own); this
+stage runs it on the configured system (its ``D``) with the ``cct`` settings, writes the
+case table ``metrics/<name>/cct_cases.json`` (resumable: a rerun with the same settings
+computes only the cases it lacks), the summary ``metrics/<name>/cct.json`` (MLflow metrics)
+and the figures ``ne39_cct_V.png`` and ``ne39_cct_bars.png``. A module of its own so that
+only the pipeline stages that run it depend on the transient code.
+"""
+
+from __future__ import annotations
+
+import logging
+
+from zubov_exp.app.context import Context
+from zubov_exp.app.registry import stage
+
+log = logging.getLogger(__name__)
+
+
+@stage("cct")
+def run_cct(ctx: Context) -> dict:
+    from zubov_exp.models import load_model
+    from zubov_exp.systems.ne39 import NE39
+    from zubov_exp.transient.study import run_study, study_settings
+
+    if not isinstance(ctx.system, NE39):
+        raise ValueError(f"stage 'cct' needs the NE39 system, got {ctx.system.name!r}")
+    c = ctx.cfg.cct
+    model = load_model(c.model) if c.model else None
+    settings = study_settings(c.tol, c.t_range, ctx.system.D, c.model)
+    table = run_study(ctx.system, model, settings,
+                      ctx.figures / "metrics" / ctx.cfg.name / "cct_cases.json", ctx.figures,
+                      n_cases=c.cases, curve_points=c.curve_points, echo=log.info)
+    for stem in ("ne39_cct_V", "ne39_cct_bars"):
+        ctx.tracker.artifact(ctx.figure(stem), "figures")
+    ctx.tracker.artifact(ctx.figures / "metrics" / ctx.cfg.name / "cct_cases.json", "metrics")
+    metrics = {k: v for k, v in table["summary"].items() if v is not None}
+    ctx.write_metrics("cct", metrics)
+    return metrics
