@@ -1251,6 +1251,97 @@ stages:
       - paper_figures/ne39_cct_bars.png:
           cache: false
 
+  # Statistical certificates (issue 11, item 4): on 20,000 fresh uniform Algorithm 1 samples
+  # of R (seed 20261216, used by no data set), the largest level c with the one-sided 95 %
+  # Clopper-Pearson bound on P(unstable | V_NN <= c) at most 1 % (src/zubov_exp/certify/).
+  certify_ne39:
+    cmd: .venv/bin/python -m zubov_exp.certify --model models/ne39 --system ne39 --kind statistical --n 20000 --out paper_figures/metrics/ne39/certificate.json --figure paper_figures/ne39_certificate.png
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/registry.py
+      - models/ne39
+    params:
+      - conf/system/ne39.yaml:
+    outs:
+      - paper_figures/metrics/ne39/certificate.json:
+          cache: false
+      - paper_figures/ne39_certificate.png:
+          cache: false
+
+  certify_vdp:
+    cmd: .venv/bin/python -m zubov_exp.certify --model models/vdp --system vdp --kind statistical --n 20000 --out paper_figures/metrics/vdp/certificate_statistical.json --figure paper_figures/vdp_certificate_statistical.png
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems/vdp.py
+      - models/vdp
+    params:
+      - conf/system/vdp.yaml:
+    outs:
+      - paper_figures/metrics/vdp/certificate_statistical.json:
+          cache: false
+      - paper_figures/vdp_certificate_statistical.png:
+          cache: false
+
   # The headline numbers, one small file per result with shared keys, for `dvc metrics show`.
   # < 1 s.
   headline:
