@@ -4,10 +4,12 @@ limit cycle (scipy DOP853, computed independently of the model and of Algorithm 
 of [-3, 3]^2, and its RMSE on fresh points with V < 0.99 is at most 2e-3.
 
 Slow (the limit cycle and Algorithm 1 labels); run after the ``vdp_nn`` stage shipped a model.
+``ZUBOV_VDP_MODEL=<folder>`` checks another model folder (a scratch run's export) instead.
 """
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +19,8 @@ import zubov_exp as zx
 from zubov_exp.analysis import inside_curve, polyline_distance
 from zubov_exp.samplers import grid_2d, sample_box
 
-MODEL = Path(__file__).resolve().parents[1] / "models" / "vdp"
+MODEL = Path(os.environ.get("ZUBOV_VDP_MODEL",
+                           Path(__file__).resolve().parents[1] / "models" / "vdp"))
 pytestmark = pytest.mark.slow
 
 
