@@ -1,32 +1,16 @@
 # @package _global_
-# Algorithm 2 on Example 1 (issue 11, item 3): a classifier of V = 1 decides the region (its
-# threshold calibrated on a separate set), a regressor trained on the stable points only
-# gives V_NN inside (no jump at the boundary to fit). Bisection points between stable and
-# unstable samples pin the limit cycle for the classifier.
+# Algorithm 2 on Example 1: the paper's recipe (16 x 40 tanh, MSE) on van der Pol data,
+# level curves of V_NN beside those of Algorithm 1.
 defaults:
   - vdp
-  - /network@model.classifier: vdp_4x64
-  - override /network: vdp_4x64
-  - override /trainer: large
+  - override /network: paper
+  - override /trainer: paper
 
 name: vdp
 stages: [generate, train, evaluate]
 data:
-  n_traj: 3000            # validation and calibration sets built like the paper's
-  n_traj_train: 20000
+  n_traj: 3000
   k: 4
-  k_train: 4
   record_t: 40.0
-  boundary_pairs: 4000
-  boundary_steps: 12
-  calib: true
-model:
-  kind: classifier_regressor
-  threshold: null         # calibrated on the calibration set
-  false_stable_target: 0.002
-trainer:
-  max_epochs: 150
-  early_stopping_patience: 40
-  lbfgs_steps: 60
 evaluate:
   export: models/vdp
