@@ -7,6 +7,7 @@ system:
   _target_: zubov_exp.systems.ne39.NE39
   D: 100.0
   equilibrium: powerflow
+  stability: resync
 sampler:
   kind: uniform
   'n': 6000
@@ -23,6 +24,7 @@ solver:
   dT: 1.0
   t_max: 2000.0
   x_max: 1000000.0
+  compile: false
 zubov:
   M: 250.0
   alpha: 0.08
@@ -51,6 +53,7 @@ data:
   record_t: 60.0
   boundary_pairs: 8000
   boundary_steps: 10
+  boundary_pairs_max: null
 network:
   name: trig_4x80
   depth: 4
@@ -75,7 +78,26 @@ model:
   kind: classifier_regressor
   false_stable_target: 0.005
   threshold: 0.5
-  classifier_network: trig
+  classifier:
+    name: trig
+    depth: 16
+    width: 40
+    activation: tanh
+    residual: false
+    output: linear
+    input: angle_trig
+    angle_indices:
+    - 1
+    - 3
+    - 5
+    - 7
+    - 9
+    - 11
+    - 13
+    - 15
+    - 17
+    - 19
+    dtype: float64
 trainer:
   name: large
   optimizer: adam
@@ -97,10 +119,27 @@ trainer:
 evaluate:
   level: 0.99
   export: models/ne39
+cct:
+  tol: 0.001
+  t_range:
+  - 0.01
+  - 2.0
+  model: models/ne39
+  cases: null
+  curve_points: 40
 tracking:
   enabled: true
   uri: null
   experiment: ne39_algorithm2
   run_name: null
+executor:
+  name: serial
+  address: null
+  n_workers: 2
+  threads_per_worker: 1
+  cluster: null
+  jobs: 1
 progress: true
+profile: null
 shard_size: 3000
+objective: null

@@ -52,6 +52,7 @@ data:
   record_t: 40.0
   boundary_pairs: 0
   boundary_steps: 10
+  boundary_pairs_max: null
 network:
   name: paper
   depth: 16
@@ -88,11 +89,27 @@ trainer:
 evaluate:
   level: 0.99
   export: models/vdp
+cct:
+  tol: 0.001
+  t_range:
+  - 0.01
+  - 2.0
+  model: models/ne39
+  cases: null
+  curve_points: 40
 tracking:
   enabled: true
   uri: null
   experiment: null
   run_name: null
+executor:
+  name: serial
+  address: null
+  n_workers: 2
+  threads_per_worker: 1
+  cluster: null
+  jobs: 1
 progress: true
 profile: null
 shard_size: 3000
+objective: null
