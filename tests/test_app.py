@@ -77,6 +77,10 @@ def test_rerun_resumes_from_shards(app_cfg, tmp_path):
     ("sampler.kind=halton", r"sampler.kind must be 'uniform' or 'sobol', got 'halton'"),
     ("solver.rtol=-1e-3", r"solver.rtol must be a positive"),
     ("stages=[ivalues,plot]", r"unknown stage\(s\) \['plot'\]"),
+    ("cct.t_range=[1.0,0.5]", r"cct.t_range must be \[lo, hi\].*got \[1.0, 0.5\]"),
+    ("cct.t_range=[0.0,1.0]", r"0 < lo < hi"),
+    ("cct.tol=5.0", r"cct.tol must lie in \(0, 1.99\) s.*got 5.0"),
+    ("cct.cases=0", r"cct.cases must be a positive"),
 ])
 def test_out_of_range_config_fails_before_work(app_cfg, override, msg):
     with pytest.raises(ConfigError, match=msg):

@@ -307,16 +307,3 @@ def test_the_pipeline_stage_reads_its_config_and_resumes(app_cfg, monkeypatch, t
     run(app_cfg(*over, experiment="ne39_cct"))
     assert len(calls) == 2, "the rerun recomputed cases it already held"
 
-
-@pytest.mark.parametrize("override, match", [
-    ("cct.t_range=[1.0,0.5]", r"cct.t_range must be \[lo, hi\].*got \[1.0, 0.5\]"),
-    ("cct.t_range=[0.0,1.0]", r"0 < lo < hi"),
-    ("cct.tol=5.0", r"cct.tol must lie in \(0, 1.99\) s.*got 5.0"),
-    ("cct.cases=0", r"cct.cases must be a positive"),
-])
-def test_bad_stage_settings_are_one_line_errors(app_cfg, override, match):
-    from zubov_exp.config import validate
-    from zubov_exp.errors import ConfigError
-
-    with pytest.raises(ConfigError, match=match):
-        validate(app_cfg(override, experiment="ne39_cct"))
