@@ -9,11 +9,9 @@
 defaults:
   - override /system: ne39
 
+# cct.tol (1 ms), cct.t_range (0.01-2 s) and cct.model (models/ne39): the defaults of
+# zubov_exp.config.CCTConfig, set there only.
 name: ne39_cct
 stages: [cct]
-cct:
-  tol: 1.0e-3
-  t_range: [0.01, 2.0]
-  model: models/ne39
 tracking:
   experiment: ne39_cct
