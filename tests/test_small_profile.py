@@ -61,6 +61,16 @@ def test_sweeps_are_thinned_and_scaled(small):
         small.small_command("make everything")
 
 
+def test_certificates_are_shrunk_and_written_to_outputs_small(small):
+    out = small.small_command(".venv/bin/python -m zubov_exp.certify --model models/vdp --system vdp "
+                              "--kind statistical --n 20000 --out paper_figures/metrics/vdp/c.json "
+                              "--figure paper_figures/vdp_c.png")
+    opts = dict(zip(out[3::2], out[4::2]))
+    assert opts["--n"] == "400" and opts["--model"] == "models/vdp"
+    assert opts["--out"] == str(small.FIGS / "metrics/vdp/c.json")
+    assert opts["--figure"] == str(small.FIGS / "vdp_c.png")
+
+
 def test_unknown_stage_is_named(small):
     with pytest.raises(SystemExit, match="nostage"):
         small.main(["nostage"])

@@ -66,6 +66,22 @@ def small_app_command(argv: list[str]) -> list[str]:
 #: the summaries, pointed at the small profile's metrics and figures
 SUMMARIES = {"zubov_exp.studies.summarize_ablations": ["--metrics", str(FIGS / "metrics"), "--figures", str(FIGS)],
              "zubov_exp.studies.summarize_damping": ["--figures", str(FIGS)]}
+#: commands of the shipped models that take sizes as options: the small value of each option
+#: (the certificates: 400 fresh Algorithm 1 samples instead of 20,000, on the committed model)
+SHRINK = {"zubov_exp.certify": {"--n": "400"}}
+
+
+def shrink_options(module: str, argv: list[str]) -> list[str]:
+    """``argv`` with the sizes of SHRINK[module] made small and every path under
+    ``paper_figures/`` moved to ``outputs/small/paper_figures/``."""
+    sizes = SHRINK[module]
+    out = list(argv)
+    for i, a in enumerate(out[:-1]):
+        if a in sizes:
+            out[i + 1] = sizes[a]
+        elif out[i + 1].startswith("paper_figures/"):
+            out[i + 1] = str(FIGS / out[i + 1].removeprefix("paper_figures/"))
+    return out
 
 
 def small_command(cmd: str) -> list[str] | None:
@@ -79,6 +95,8 @@ def small_command(cmd: str) -> list[str] | None:
         module = argv[2] if argv[1] == "-m" else None
         if module in SUMMARIES:
             return argv + SUMMARIES[module]
+        if module in SHRINK:
+            return shrink_options(module, argv)
         if module and module.startswith("zubov_exp.studies."):
             return None
         raise SystemExit(f"small profile: do not know how to shrink {cmd!r}")
