@@ -6,17 +6,25 @@ calibrated on a separate data set so that at most a target fraction of its unsta
 score below it (false stable, the dangerous error). Saved as a folder with ``composite.json``
 and the two models in ``classifier/`` and ``regressor/``; :func:`load_model` reads either kind
 (this module builds on :mod:`zubov_exp.models.io`, never the other way round).
+
+``model(x)`` checks and converts the states once and runs the classifier and the regressor on
+the same batches in one loop (:func:`~zubov_exp.models.io.evaluate_nets`, one feature map for
+both where they share it); in float64 the values are bit for bit those of
+``np.where(classifier(x) > theta, 1, np.clip(regressor(x), 0, 1))``.
+``load_model(folder, dtype="float32")`` or ``model.astype("float32")`` casts both networks'
+weights (see :meth:`ZubovModel.astype <zubov_exp.models.io.ZubovModel.astype>`).
 """
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
+from typing import Any, Optional
 
 import numpy as np
 
-from zubov_exp.models.io import DEFAULT_LEVEL, ZubovModel, load_zubov_model, save_model
+from zubov_exp.models.io import (DEFAULT_BATCH, DEFAULT_LEVEL, ZubovModel, check_dtype,
+                                 evaluate_nets, load_zubov_model, save_model)
 
 COMPOSITE_FILE = "composite.json"
 
@@ -40,12 +48,36 @@ class CompositeModel:
     def n_parameters(self) -> int:
         return int(self.classifier.n_parameters + self.regressor.n_parameters)
 
+    @property
+    def dtype(self) -> str:
+        """The weights' dtype, ``"float64"`` (the default) or ``"float32"`` (see :meth:`astype`)."""
+        a, b = self.classifier.dtype, self.regressor.dtype
+        return a if a == b else f"mixed (classifier {a}, regressor {b})"
+
+    def astype(self, dtype: str) -> "CompositeModel":
+        """A copy with both networks' weights cast to ``dtype`` (``"float64"`` or
+        ``"float32"``), as :meth:`ZubovModel.astype <zubov_exp.models.io.ZubovModel.astype>`;
+        ``theta`` and the float64 feature map unchanged, outputs float64."""
+        check_dtype(dtype)
+        return CompositeModel(self.classifier.astype(dtype), self.regressor.astype(dtype),
+                              self.theta, self.info)
+
     def unstable_score(self, x: Any) -> np.ndarray:
         return self.classifier(x)
 
-    def __call__(self, x: Any, batch_size: int = 65536) -> np.ndarray:
-        v = np.clip(self.regressor(x, batch_size=batch_size), 0.0, 1.0)
-        return np.where(self.classifier(x, batch_size=batch_size) > self.theta, 1.0, v)
+    def parts(self, x: Any, batch_size: int = DEFAULT_BATCH) -> tuple[np.ndarray, np.ndarray]:
+        """``(classifier score p(x), raw regressor value)``, both float64 ``(N,)``, in one pass
+        (the values of ``classifier(x)`` and ``regressor(x)``)."""
+        arr = self.regressor.check_states(x)
+        p, r = evaluate_nets([self.classifier.net, self.regressor.net], arr, batch_size)
+        return p, r
+
+    def __call__(self, x: Any, batch_size: int = DEFAULT_BATCH) -> np.ndarray:
+        """``V_NN(x)``: 1 where ``p(x) > theta``, the regressor's value clipped to [0, 1]
+        elsewhere; ``(N, dim)`` or ``(dim,)`` -> float64 ``(N,)``. Both networks in one pass
+        over the batches of ``batch_size`` states."""
+        p, r = self.parts(x, batch_size)
+        return np.where(p > self.theta, 1.0, np.clip(r, 0.0, 1.0))
 
     def predict_doa(self, x: Any, level: float = DEFAULT_LEVEL) -> np.ndarray:
         if not 0 < level <= 1:
@@ -77,17 +109,27 @@ def save_composite(model: CompositeModel, folder: str | Path) -> Path:
     return folder
 
 
-def load_composite(folder: str | Path, device: str = "cpu") -> CompositeModel:
+def load_composite(folder: str | Path, device: str = "cpu",
+                   dtype: Optional[str] = None) -> CompositeModel:
+    if dtype is not None:
+        check_dtype(dtype)
     folder = Path(folder)
     meta = json.loads((folder / COMPOSITE_FILE).read_text())
     theta = meta.pop("theta")
-    return CompositeModel(load_zubov_model(folder / "classifier", device),
-                          load_zubov_model(folder / "regressor", device), theta, meta)
+    return CompositeModel(load_zubov_model(folder / "classifier", device, dtype),
+                          load_zubov_model(folder / "regressor", device, dtype), theta, meta)
 
 
-def load_model(folder: str | Path, device: str = "cpu") -> ZubovModel | CompositeModel:
+def load_model(folder: str | Path, device: str = "cpu",
+               dtype: Optional[str] = None) -> ZubovModel | CompositeModel:
     """A saved model from ``folder`` alone: a :class:`CompositeModel` where the folder holds
-    ``composite.json``, else a :class:`~zubov_exp.models.io.ZubovModel` (same interface)."""
+    ``composite.json``, else a :class:`~zubov_exp.models.io.ZubovModel` (same interface).
+
+    ``dtype="float32"`` casts the weights to float32 (less time per state; the feature map
+    and normalisation stay float64, outputs are float64; error against float64 in
+    benchmarks/README.md); ``None`` (default) keeps the saved float64 weights, whose results
+    are bit for bit those of the stages. Anything but ``None``, ``"float64"`` and
+    ``"float32"`` raises ``ValueError``."""
     if (Path(folder) / COMPOSITE_FILE).is_file():
-        return load_composite(folder, device)
-    return load_zubov_model(folder, device)
+        return load_composite(folder, device, dtype)
+    return load_zubov_model(folder, device, dtype)

@@ -7,19 +7,27 @@ A saved model is a folder with two small files:
   system name, alpha, M, training config), in plain JSON types and no paths,
 
 so :func:`load_zubov_model` works on a copy of the folder anywhere (a fresh clone, a DVC cache).
+
+Evaluation (:func:`evaluate_nets`) checks and converts the states once per call and runs every
+network of a model (one, or a composite's two) over the same batches; the default float64
+path gives the bits of one ``net(x)`` per batch. ``load_model(folder, dtype="float32")`` or
+``model.astype("float32")`` casts the weights to float32 (the feature map and normalisation stay
+float64, the outputs are float64 arrays): less time per state, max ``|dV|`` 4.7e-7 on the NE39
+validation set (benchmarks/README.md).
 """
 
 from __future__ import annotations
 
+import copy
 import json
-from dataclasses import fields
+from dataclasses import fields, replace
 from pathlib import Path
 from typing import Any, Optional, Sequence
 
 import numpy as np
 import torch
 
-from zubov_exp.models.config import NetworkConfig, TrainerConfig
+from zubov_exp.models.config import DTYPES, NetworkConfig, TrainerConfig
 from zubov_exp.models.network import ZubovNet, count_parameters
 
 WEIGHTS_FILE = "model.pt"
@@ -27,6 +35,94 @@ META_FILE = "model.json"
 FORMAT_VERSION = 1
 #: Default level of :meth:`ZubovModel.predict_doa`, see there.
 DEFAULT_LEVEL = 0.99
+#: Default number of states per batch of ``model(x)``: it fixes which rows share a kernel
+#: call, and so the default path's bits (a ``sigmoid`` output computes the last ``N mod 16``
+#: rows of a batch with the scalar libm); measured near the fastest, benchmarks/README.md.
+DEFAULT_BATCH = 65536
+#: Rows per pass through the layers within a batch (no effect on the float64 bits; measured
+#: fastest per state, benchmarks/README.md).
+DEFAULT_BLOCK = 8192
+_TORCH_DTYPES = {"float64": torch.float64, "float32": torch.float32}
+
+
+def check_dtype(dtype: Any) -> str:
+    """``dtype`` if it is one of :data:`~zubov_exp.models.config.DTYPES`, else ``ValueError``."""
+    if not isinstance(dtype, str) or dtype not in DTYPES:
+        raise ValueError(f"dtype must be one of {list(DTYPES)}, got {dtype!r}")
+    return dtype
+
+
+def check_batch_size(batch_size: Any, what: str = "batch_size") -> int:
+    if isinstance(batch_size, bool) or not isinstance(batch_size, (int, np.integer)) \
+            or batch_size < 1:
+        raise ValueError(f"{what} must be an integer >= 1, got {batch_size!r}")
+    return int(batch_size)
+
+
+def weights_dtype(net: ZubovNet) -> str:
+    """``"float64"`` or ``"float32"``: the dtype of the net's layers."""
+    return str(net.out.weight.dtype).removeprefix("torch.")
+
+
+def cast_net(net: ZubovNet, dtype: str) -> ZubovNet:
+    """A copy of ``net`` with its layers' weights in ``dtype``; the normalisation buffers
+    (``center``, ``halfwidth``) stay float64, so the feature map is computed as before."""
+    net = copy.deepcopy(net)
+    net.cfg = replace(net.cfg, dtype=dtype)
+    for layer in (*net.hidden, net.out):
+        layer.to(_TORCH_DTYPES[dtype])
+    return net.eval()
+
+
+def _blocks(n: int, block: int) -> list[tuple[int, int]]:
+    """``[start, stop)`` row ranges covering ``n`` rows: one block if ``n <= block``, else
+    ``ceil(n / block)`` blocks of nearly equal size (none under ``block // 2`` rows, so never
+    the 1-3 rows for which MKL's GEMM takes another path and other bits)."""
+    k = -(-n // block)
+    edges = [n * i // k for i in range(k + 1)]
+    return list(zip(edges[:-1], edges[1:]))
+
+
+def evaluate_nets(nets: Sequence[ZubovNet], arr: np.ndarray, batch_size: int = DEFAULT_BATCH,
+                  block: int = DEFAULT_BLOCK) -> list[np.ndarray]:
+    """Every net of ``nets`` on the checked float64 ``(N, dim)`` states ``arr``, in one pass.
+
+    One numpy -> torch conversion for the call and one loop over batches of ``batch_size``
+    rows. Within a batch the layers run on blocks of about ``block`` rows (small enough for
+    the activations to stay in cache; see :func:`_blocks`), each block through every net (a
+    feature map shared with an earlier net of the list is computed once,
+    :meth:`ZubovNet.same_features`); the output squash (``sigmoid``) runs on the whole batch,
+    as ``net(batch)`` does. In float64 the values are those of ``net(batch)`` per batch, bit
+    for bit (tests/test_inference.py: the feature map, GEMM and ``tanh`` give each row the
+    same bits whatever the other rows of its block, while ``sigmoid`` computes the last
+    ``len mod 16`` entries of a call with the scalar libm, so it must see the same batches).
+    Returns one float64 ``(N,)`` array per net.
+    """
+    batch_size = check_batch_size(batch_size)
+    block = check_batch_size(block, "block")
+    device = nets[0].center.device
+    share = [next((j for j in range(i) if nets[j].same_features(net)), None)
+             for i, net in enumerate(nets)]
+    outs = [np.empty(arr.shape[0], dtype=np.float64) for _ in nets]
+    for net in nets:
+        net.eval()
+    if any(st < 0 for st in arr.strides):  # a reversed view: torch takes no negative strides
+        arr = np.ascontiguousarray(arr)
+    with torch.inference_mode():
+        xt = torch.as_tensor(arr)  # shares the memory (no copy)
+        for s in range(0, arr.shape[0], batch_size):
+            xs = xt[s:s + batch_size]
+            raw = [torch.empty(xs.shape[0], dtype=torch.float64, device=device) for _ in nets]
+            for a, b in _blocks(xs.shape[0], block):
+                xb = xs[a:b].to(device)  # a no-op on the CPU
+                feats: list[torch.Tensor] = []
+                for net, j, r in zip(nets, share, raw):
+                    z = net.features(xb) if j is None else feats[j]
+                    feats.append(z)
+                    r[a:b] = net.logits(z)
+            for net, r, out in zip(nets, raw, outs):
+                out[s:s + batch_size] = net.squash(r).cpu().numpy()
+    return outs
 
 
 class ZubovModel:
@@ -76,6 +172,23 @@ class ZubovModel:
         return self.net.cfg
 
     @property
+    def dtype(self) -> str:
+        """The weights' dtype, ``"float64"`` (as trained, the default) or ``"float32"``."""
+        return weights_dtype(self.net)
+
+    def astype(self, dtype: str) -> "ZubovModel":
+        """A copy of this model with its weights cast to ``dtype`` (``"float64"`` or
+        ``"float32"``); the feature map and normalisation stay float64 and ``model(x)`` still
+        returns float64. float32 takes less time per state; its error against the float64
+        model is measured in benchmarks/README.md (NE39 validation set: max ``|dV|`` 4.7e-7,
+        no verdict changed) and bounded in tests/test_inference.py.
+        A bad ``dtype`` raises ``ValueError`` naming it and the choices."""
+        net = cast_net(self.net, check_dtype(dtype))
+        return ZubovModel(net, self.region_low, self.region_high, state_names=self.state_names,
+                          trainer=copy.deepcopy(self.trainer), system=self.system,
+                          alpha=self.alpha, M=self.M, extra=copy.deepcopy(self.extra))
+
+    @property
     def n_parameters(self) -> int:
         return count_parameters(self.net)
 
@@ -88,20 +201,14 @@ class ZubovModel:
 
         return state_batch(x, self.dim, self.state_names, "x", f"this model (system {self.system!r})")
 
-    def __call__(self, x: Any, batch_size: int = 65536) -> np.ndarray:
+    def __call__(self, x: Any, batch_size: int = DEFAULT_BATCH) -> np.ndarray:
         """``V_NN(x)``: ``(N, dim)`` or ``(dim,)`` -> float64 ``(N,)`` (``(1,)`` for one state).
 
-        The raw network output (not clipped to [0, 1] unless ``network.output`` says so).
+        The raw network output (not clipped to [0, 1] unless ``network.output`` says so), in
+        batches of ``batch_size`` states (:func:`evaluate_nets`); the weights' dtype is
+        :attr:`dtype` (see :meth:`astype`).
         """
-        arr = self.check_states(x)
-        device = self.net.center.device
-        self.net.eval()
-        out = np.empty(arr.shape[0], dtype=np.float64)
-        with torch.no_grad():
-            for s in range(0, arr.shape[0], batch_size):
-                xb = torch.as_tensor(arr[s:s + batch_size], device=device)
-                out[s:s + batch_size] = self.net(xb).cpu().numpy()
-        return out
+        return evaluate_nets([self.net], self.check_states(x), batch_size)[0]
 
     def predict_doa(self, x: Any, level: float = DEFAULT_LEVEL) -> np.ndarray:
         """``True`` where ``x`` is predicted inside the DOA, i.e. ``V_NN(x) < level``.
@@ -159,12 +266,17 @@ def _plain(obj: Any):
     raise TypeError(f"model metadata must be plain JSON types; got {type(obj).__name__}: {obj!r}")
 
 
-def load_zubov_model(folder: str | Path, device: str = "cpu") -> ZubovModel:
+def load_zubov_model(folder: str | Path, device: str = "cpu",
+                     dtype: Optional[str] = None) -> ZubovModel:
     """Rebuild a :class:`ZubovModel` saved by :func:`save_model` from ``folder`` alone.
 
+    ``dtype`` (``"float64"`` or ``"float32"``) casts the weights after loading, as
+    :meth:`ZubovModel.astype`; ``None`` keeps the saved ones (``network.dtype``).
     :func:`zubov_exp.models.load_model` reads this kind and the classifier + regressor pair
     (:mod:`zubov_exp.models.composite`).
     """
+    if dtype is not None:
+        check_dtype(dtype)
     folder = Path(folder)
     missing = [n for n in (WEIGHTS_FILE, META_FILE) if not (folder / n).is_file()]
     if missing:
@@ -187,7 +299,8 @@ def load_zubov_model(folder: str | Path, device: str = "cpu") -> ZubovModel:
     state = torch.load(folder / WEIGHTS_FILE, map_location=device, weights_only=True)
     net.load_state_dict(state)
     net.to(device)
-    return ZubovModel(net, meta["region_low"], meta["region_high"],
-                      state_names=meta.get("state_names"), trainer=meta.get("trainer"),
-                      system=meta.get("system"), alpha=meta.get("alpha"), M=meta.get("M"),
-                      extra=meta.get("extra"))
+    model = ZubovModel(net, meta["region_low"], meta["region_high"],
+                       state_names=meta.get("state_names"), trainer=meta.get("trainer"),
+                       system=meta.get("system"), alpha=meta.get("alpha"), M=meta.get("M"),
+                       extra=meta.get("extra"))
+    return model if dtype is None or dtype == model.dtype else model.astype(dtype)

@@ -117,6 +117,13 @@ class ZubovNet(nn.Module):
         self.ref_index = int(angles[-1]) if angles is not None else -1
         self.register_buffer("keep", torch.as_tensor(keep, dtype=torch.long), persistent=False)
         self.register_buffer("is_angle", torch.as_tensor(is_angle), persistent=False)
+        # the trig features as plain gathers (the same values as the boolean masks, without a
+        # nonzero() per call): state index of each non-reference angle, feature position of
+        # each non-angle feature
+        self.register_buffer("angle_states", torch.as_tensor(keep[is_angle], dtype=torch.long),
+                             persistent=False)
+        self.register_buffer("plain_features", torch.as_tensor(np.flatnonzero(~is_angle),
+                                                               dtype=torch.long), persistent=False)
         self.register_buffer("center", torch.as_tensor(0.5 * (flo + fhi), dtype=torch.float64))
         self.register_buffer("halfwidth", torch.as_tensor(0.5 * (fhi - flo), dtype=torch.float64))
 
@@ -148,21 +155,44 @@ class ZubovNet(nn.Module):
             z = z - torch.where(self.is_angle, x[:, self.ref_index : self.ref_index + 1], 0.0)
         z = (z - self.center) / self.halfwidth
         if self.trig:
-            d = x[:, self.keep][:, self.is_angle] - x[:, self.ref_index : self.ref_index + 1]
-            z = torch.cat([z[:, ~self.is_angle], torch.sin(d), torch.cos(d)], dim=1)
+            d = x[:, self.angle_states] - x[:, self.ref_index : self.ref_index + 1]
+            z = torch.cat([z[:, self.plain_features], torch.sin(d), torch.cos(d)], dim=1)
         return z
+
+    def same_features(self, other: "ZubovNet") -> bool:
+        """Whether ``other.features`` is this net's feature map (same input kind, indices and
+        normalisation box, on the same device): a composite computes it once for both."""
+        mine, theirs = (self.keep, self.is_angle, self.center, self.halfwidth), (
+            other.keep, other.is_angle, other.center, other.halfwidth)
+        return (self.dim == other.dim and self.trig == other.trig
+                and self.ref_index == other.ref_index
+                and all(a.device == b.device and a.dtype == b.dtype and a.shape == b.shape
+                        and torch.equal(a, b) for a, b in zip(mine, theirs)))
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         """``V_NN`` on a batch: ``(N, dim) -> (N,)`` float64."""
         if x.ndim != 2 or x.shape[1] != self.dim:
             raise ValueError(
                 f"ZubovNet expects input of shape (N, {self.dim}), got {tuple(x.shape)}")
-        z = self.features(x)
+        return self.head(self.features(x))
+
+    def head(self, z: torch.Tensor) -> torch.Tensor:
+        """The layers after the feature map: ``(N, in_features)`` float64 -> ``(N,)`` float64,
+        ``squash(logits(z))``."""
+        return self.squash(self.logits(z))
+
+    def logits(self, z: torch.Tensor) -> torch.Tensor:
+        """The hidden layers and the output neuron before ``cfg.output``: ``(N, in_features)``
+        float64 -> ``(N,)`` float64 (cast to the weights' dtype before the first layer, back
+        to float64 after the last)."""
         h = z.to(self.out.weight.dtype)
         for k, layer in enumerate(self.hidden):
             a = self.act(layer(h))
             h = h + a if (self.cfg.residual and k > 0) else a
-        v = self.out(h).squeeze(-1).to(z.dtype)
+        return self.out(h).squeeze(-1).to(z.dtype)
+
+    def squash(self, v: torch.Tensor) -> torch.Tensor:
+        """``cfg.output`` applied to the output neuron's raw values (``linear``: unchanged)."""
         if self.cfg.output == "sigmoid":
             v = torch.sigmoid(v)
         elif self.cfg.output == "clamp":

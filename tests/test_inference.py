@@ -1,0 +1,249 @@
+"""V_NN inference (issue 13, item 3): the one-pass evaluation gives the old bits in float64,
+float32 stays within its rounding-error estimate, and bad dtypes are one-line errors.
+
+The reference here is the code ``model(x)`` ran before the one-pass evaluation, written out:
+per network, ``net(batch)`` on batches of 65,536 rows with the boolean-mask feature map, and for
+the composite ``np.where(classifier(x) > theta, 1, np.clip(regressor(x), 0, 1))`` from two
+such calls. Every shipped stage's metrics come from that path, so it must not move a bit.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from zubov_exp import load_system
+from zubov_exp.models import load_model
+from zubov_exp.models.io import DEFAULT_BATCH, DEFAULT_BLOCK, evaluate_nets
+from zubov_exp.paths import REPO_ROOT
+from zubov_exp.samplers import sample_box
+
+MODELS = REPO_ROOT / "models"
+OLD_BATCH = 65536  # the batch size of the old path
+
+
+def _need(name: str) -> Path:
+    folder = MODELS / name
+    if not folder.is_dir():
+        pytest.skip(f"no model at {folder}")
+    return folder
+
+
+@pytest.fixture(scope="module")
+def ne39():
+    return load_model(_need("ne39"))
+
+
+@pytest.fixture(scope="module")
+def vdp():
+    return load_model(_need("vdp"))
+
+
+@pytest.fixture
+def threads(request):
+    before = torch.get_num_threads()
+    torch.set_num_threads(request.param)
+    yield request.param
+    torch.set_num_threads(before)
+
+
+# --- the old path, verbatim ----------------------------------------------------------------
+
+def _old_features(net, x):
+    x = x.to(net.center.dtype)
+    z = x[:, net.keep]
+    if net.ref_index >= 0:
+        z = z - torch.where(net.is_angle, x[:, net.ref_index: net.ref_index + 1], 0.0)
+    z = (z - net.center) / net.halfwidth
+    if net.trig:
+        d = x[:, net.keep][:, net.is_angle] - x[:, net.ref_index: net.ref_index + 1]
+        z = torch.cat([z[:, ~net.is_angle], torch.sin(d), torch.cos(d)], dim=1)
+    return z
+
+
+def _old_forward(net, x):
+    z = _old_features(net, x)
+    h = z.to(net.out.weight.dtype)
+    for k, layer in enumerate(net.hidden):
+        a = net.act(layer(h))
+        h = h + a if (net.cfg.residual and k > 0) else a
+    v = net.out(h).squeeze(-1).to(z.dtype)
+    if net.cfg.output == "sigmoid":
+        v = torch.sigmoid(v)
+    elif net.cfg.output == "clamp":
+        v = v + (v.clamp(0.0, 1.0) - v).detach()
+    return v
+
+
+def _old_net_call(net, arr, batch_size=OLD_BATCH):
+    out = np.empty(arr.shape[0], dtype=np.float64)
+    with torch.no_grad():
+        for s in range(0, arr.shape[0], batch_size):
+            xb = torch.as_tensor(arr[s:s + batch_size])
+            out[s:s + batch_size] = _old_forward(net, xb).numpy()
+    return out
+
+
+def _old_call(model, x, batch_size=OLD_BATCH):
+    return _old_net_call(model.net, model.check_states(x), batch_size)
+
+
+def _old_composite(model, x, batch_size=OLD_BATCH):
+    v = np.clip(_old_call(model.regressor, x, batch_size), 0.0, 1.0)
+    return np.where(_old_call(model.classifier, x, batch_size) > model.theta, 1.0, v)
+
+
+def _old(model, x, batch_size=OLD_BATCH):
+    if hasattr(model, "classifier"):
+        return _old_composite(model, x, batch_size)
+    return _old_call(model, x, batch_size)
+
+
+# --- float64: bit for bit -----------------------------------------------------------------
+
+# 12,000 rows: one batch in 2 blocks; 8,194: one batch whose naive 8,192-row blocks would leave
+# 2 rows (MKL's GEMM gives 1-3 rows other bits than the same rows in a longer call); 5,000: one
+# block
+SIZES = [(12_000, 0), (8_194, 1), (5_000, 2)]
+
+
+@pytest.mark.parametrize("threads", [1, 2], indirect=True)
+@pytest.mark.parametrize("name", ["ne39", "vdp"])
+def test_default_path_is_bit_identical_to_the_old_per_network_path(name, threads, request):
+    model = request.getfixturevalue(name)
+    assert model.dtype == "float64" and DEFAULT_BATCH == OLD_BATCH
+    region = load_system(name).region
+    for n, seed in SIZES:
+        x = sample_box(region, n, seed=seed)
+        ref = _old(model, x)
+        V = model(x)
+        assert V.dtype == np.float64 and V.shape == (n,)
+        assert np.array_equal(V, ref), (name, n, int((V != ref).sum()))
+        assert np.array_equal(model.predict_doa(x), ref < 0.99)
+        if name == "ne39":
+            # the pieces too: the score (a sigmoid, whose last len mod 16 entries per call
+            # use the scalar libm) and the raw regressor value, from one pass
+            p, r = model.parts(x)
+            assert np.array_equal(p, _old_call(model.classifier, x))
+            assert np.array_equal(r, _old_call(model.regressor, x))
+            assert np.array_equal(model.unstable_score(x), p)
+    assert np.array_equal(model(x[3]), _old(model, x[3]))  # one state (a 1-row GEMM)
+
+
+@pytest.mark.parametrize("name", ["ne39", "vdp"])
+def test_batches_and_blocks_as_the_old_path_with_that_batch_size(name, request):
+    """Smaller batches and blocks, odd sizes: the bits of the old path at that batch size,
+    whatever the block size (the layers' bits do not depend on the other rows of a block)."""
+    model = request.getfixturevalue(name)
+    x = sample_box(load_system(name).region, 3_003, seed=3)
+    nets = [model.classifier.net, model.regressor.net] if name == "ne39" else [model.net]
+    for batch in (1_000, 1_001, 4_096):
+        ref = [_old_net_call(net, x, batch) for net in nets]
+        for block in (7, 250, 999, DEFAULT_BLOCK):
+            got = evaluate_nets(nets, x, batch, block)
+            for g, r in zip(got, ref):
+                assert np.array_equal(g, r), (batch, block, int((g != r).sum()))
+        assert np.array_equal(model(x, batch_size=batch), _old(model, x, batch))
+
+
+# --- float32 -------------------------------------------------------------------------------
+
+U32 = 2.0 ** -24  # float32 unit roundoff
+
+
+def _estimate(net) -> float:
+    """A priori size of the float32 error of one net's output (an estimate, not a rigorous
+    bound): each of its ``depth + 1`` layers adds a dot product's rounding error, about
+    ``sqrt(K) u`` for length ``K`` and entries of size <= 1 (tanh activations, features in
+    [-1, 1]; Higham's statistical estimate), and the errors add up through the layers (tanh'
+    <= 1; the weights' gains assumed near 1). The sigmoid (slope <= 1/4) only shrinks it."""
+    widths = [net.in_features] + [layer.out_features for layer in net.hidden]
+    return sum(math.sqrt(k) for k in widths) * U32
+
+
+def _val_sets() -> list[Path]:
+    return sorted((REPO_ROOT / "outputs" / "datasets").glob("ne39-val-*.npz"))
+
+
+def _float32_case(model, x, level=0.99):
+    m32 = model.astype("float32")
+    V64, V32 = model(x), m32(x)
+    assert V32.dtype == np.float64
+    if hasattr(model, "classifier"):
+        p64, r64 = model.parts(x)
+        p32, r32 = m32.parts(x)
+        bound_p, bound_v = _estimate(model.classifier.net), _estimate(model.regressor.net)
+        assert np.abs(p32 - p64).max() <= bound_p
+        # the classifier's verdict may change only within bound_p of theta
+        flip = (p64 > model.theta) != (p32 > model.theta)
+        assert np.all(np.abs(p64[flip] - model.theta) <= bound_p)
+    else:
+        bound_v, flip = _estimate(model.net), np.zeros(len(x), dtype=bool)
+    dv = np.abs(V32 - V64)[~flip]
+    assert dv.max() <= bound_v, (dv.max(), bound_v)
+    changed = model.predict_doa(x, level=level) != m32.predict_doa(x, level=level)
+    assert np.all(flip[changed] | (np.abs(V64[changed] - level) <= bound_v))
+    return dv.max(), bound_v
+
+
+@pytest.mark.parametrize("name", ["ne39", "vdp"])
+def test_float32_within_its_rounding_estimate_and_verdicts_only_near_the_level(name, request):
+    model = request.getfixturevalue(name)
+    x = sample_box(load_system(name).region, 6_000, seed=0)
+    dv, bound = _float32_case(model, x)
+    assert bound < 1e-5  # the estimate itself: far below the validation RMSE (2e-3)
+    if name == "ne39":
+        _float32_case(model, x, level=model.theta)
+
+
+@pytest.mark.parametrize("path", _val_sets() or [None], ids=lambda p: p.stem if p else "none")
+def test_float32_on_the_ne39_validation_sets(path, ne39):
+    if path is None:
+        pytest.skip("no outputs/datasets/ne39-val-*.npz (made by the ne39 stage)")
+    _float32_case(ne39, np.load(path)["x"])
+
+
+def test_float32_casts_only_the_weights_and_round_trips(vdp, tmp_path):
+    from zubov_exp.models import save_model
+
+    m32 = vdp.astype("float32")
+    assert vdp.dtype == "float64" and m32.dtype == "float32" and m32.network.dtype == "float32"
+    net = m32.net
+    assert all(p.dtype == torch.float32 for p in net.parameters())
+    assert net.center.dtype == net.halfwidth.dtype == torch.float64  # normalisation in float64
+    x = sample_box(load_system("vdp").region, 500, seed=4)
+    assert np.array_equal(vdp(x), _old(vdp, x))  # the original is untouched
+    assert not np.array_equal(m32(x), vdp(x))
+    again = load_model(save_model(m32, tmp_path / "m32"))
+    assert again.dtype == "float32" and np.array_equal(again(x), m32(x))
+    assert np.array_equal(load_model(MODELS / "vdp", dtype="float32")(x), m32(x))
+    assert np.array_equal(load_model(MODELS / "vdp", dtype="float64")(x), vdp(x))
+
+
+def test_composite_float32(ne39):
+    m32 = load_model(MODELS / "ne39", dtype="float32")
+    assert m32.dtype == "float32" and ne39.dtype == "float64" and m32.theta == ne39.theta
+    x = sample_box(load_system("ne39").region, 300, seed=5)
+    assert np.array_equal(m32(x), ne39.astype("float32")(x))
+
+
+@pytest.mark.parametrize("bad", ["float16", "half", "Float32", torch.float32, None, 32])
+def test_bad_dtype_is_one_line_naming_value_and_choices(bad, vdp):
+    with pytest.raises(ValueError) as exc:
+        vdp.astype(bad)
+    msg = str(exc.value)
+    assert "\n" not in msg and repr(bad) in msg and "['float64', 'float32']" in msg, msg
+    if bad is not None:  # None is load_model's "as saved"
+        for folder in ("vdp", "ne39"):
+            with pytest.raises(ValueError, match=r"dtype must be one of \['float64', 'float32'\]"):
+                load_model(MODELS / folder, dtype=bad)
+
+
+@pytest.mark.parametrize("bad", [0, -5, 2.5, True, "100"])
+def test_bad_batch_size(bad, vdp):
+    with pytest.raises(ValueError, match="batch_size must be an integer >= 1"):
+        vdp(np.zeros((3, 2)), batch_size=bad)
