@@ -105,9 +105,9 @@ def _old(model, x, batch_size=OLD_BATCH):
 
 # --- float64: bit for bit -----------------------------------------------------------------
 
-# 12,000 rows: one batch in 2 blocks; 8,194: one batch whose naive 8,192-row blocks would leave
-# 2 rows (MKL's GEMM gives 1-3 rows other bits than the same rows in a longer call); 5,000: one
-# block
+# with one thread (blocks of 8,192 rows): 12,000 rows, one batch in 2 blocks; 8,194, one batch
+# whose naive 8,192-row blocks would leave 2 rows (MKL's GEMM gives 1-3 rows other bits than the
+# same rows in a longer call); 5,000, one block. With two threads, whole batches.
 SIZES = [(12_000, 0), (8_194, 1), (5_000, 2)]
 
 

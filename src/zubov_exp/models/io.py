@@ -39,8 +39,11 @@ DEFAULT_LEVEL = 0.99
 #: call, and so the default path's bits (a ``sigmoid`` output computes the last ``N mod 16``
 #: rows of a batch with the scalar libm); measured near the fastest, benchmarks/README.md.
 DEFAULT_BATCH = 65536
-#: Rows per pass through the layers within a batch (no effect on the float64 bits; measured
-#: fastest per state, benchmarks/README.md).
+#: Rows per pass through the layers within a batch when torch runs one thread (no effect on
+#: the float64 bits): 1.6x faster per state than whole batches, the activations stay in
+#: cache. With several threads every op is a parallel region whose threads must all get a
+#: core, and on a shared machine such small blocks waited 2.7x longer than whole batches
+#: (benchmarks/README.md), so there the layers run on whole batches (see evaluate_nets).
 DEFAULT_BLOCK = 8192
 _TORCH_DTYPES = {"float64": torch.float64, "float32": torch.float32}
 
@@ -84,12 +87,13 @@ def _blocks(n: int, block: int) -> list[tuple[int, int]]:
 
 
 def evaluate_nets(nets: Sequence[ZubovNet], arr: np.ndarray, batch_size: int = DEFAULT_BATCH,
-                  block: int = DEFAULT_BLOCK) -> list[np.ndarray]:
+                  block: Optional[int] = None) -> list[np.ndarray]:
     """Every net of ``nets`` on the checked float64 ``(N, dim)`` states ``arr``, in one pass.
 
     One numpy -> torch conversion for the call and one loop over batches of ``batch_size``
-    rows. Within a batch the layers run on blocks of about ``block`` rows (small enough for
-    the activations to stay in cache; see :func:`_blocks`), each block through every net (a
+    rows. Within a batch the layers run on blocks of about ``block`` rows (see
+    :func:`_blocks`; ``None``: :data:`DEFAULT_BLOCK` when torch runs one thread, the whole
+    batch with more), each block through every net (a
     feature map shared with an earlier net of the list is computed once,
     :meth:`ZubovNet.same_features`); the output squash (``sigmoid``) runs on the whole batch,
     as ``net(batch)`` does. In float64 the values are those of ``net(batch)`` per batch, bit
@@ -99,6 +103,8 @@ def evaluate_nets(nets: Sequence[ZubovNet], arr: np.ndarray, batch_size: int = D
     Returns one float64 ``(N,)`` array per net.
     """
     batch_size = check_batch_size(batch_size)
+    if block is None:
+        block = DEFAULT_BLOCK if torch.get_num_threads() == 1 else batch_size
     block = check_batch_size(block, "block")
     device = nets[0].center.device
     share = [next((j for j in range(i) if nets[j].same_features(net)), None)
