@@ -34,20 +34,30 @@ def timed(fn, *args, **kw):
     return out, time.perf_counter() - t0
 
 
-def run_benchmark(benchmark, fn, *, rounds: int = 1):
+def timed_cpu(fn, *args, **kw):
+    """``(fn(*args, **kw), wall seconds, CPU seconds of this process)``: on a shared machine
+    the CPU time (all threads) is what the work cost, the wall time also what others took."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    out = fn(*args, **kw)
+    return out, time.perf_counter() - t0, time.process_time() - c0
+
+
+def run_benchmark(benchmark, fn, *, rounds: int = 1, cpu: bool = False):
     """Time ``fn`` with pytest-benchmark (``rounds`` rounds, one call each); returns
-    ``(last result, best seconds)``. The best round is measured by us as well, so the ratio
-    is there even with ``--benchmark-disable``."""
-    best = [float("inf")]
+    ``(last result, best seconds)``, with ``cpu=True`` ``(last result, best seconds, best CPU
+    seconds)``. The best round is measured by us as well, so the ratio is there even with
+    ``--benchmark-disable``."""
+    best = [float("inf"), float("inf")]
     out = [None]
 
     def wrapped():
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         out[0] = fn()
         best[0] = min(best[0], time.perf_counter() - t0)
+        best[1] = min(best[1], time.process_time() - c0)
 
     benchmark.pedantic(wrapped, rounds=rounds, iterations=1, warmup_rounds=0)
-    return out[0], best[0]
+    return (out[0], best[0], best[1]) if cpu else (out[0], best[0])
 
 
 def accuracy(res, ref, rows=None) -> dict:

@@ -195,7 +195,7 @@ def test_float32_within_its_rounding_estimate_and_verdicts_only_near_the_level(n
     model = request.getfixturevalue(name)
     x = sample_box(load_system(name).region, 6_000, seed=0)
     dv, bound = _float32_case(model, x)
-    assert bound < 1e-5  # the estimate itself: far below the validation RMSE (2e-3)
+    assert bound < 1e-5  # the estimate itself: far below any model's validation RMSE (>= 2e-3)
     if name == "ne39":
         _float32_case(model, x, level=model.theta)
 
