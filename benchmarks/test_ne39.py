@@ -1,9 +1,12 @@
-"""Algorithm 1 on NE39 (paper settings, ``resync`` notion) against scipy DOP853 per sample.
+"""Algorithm 1 on NE39 (paper settings) against scipy DOP853 per sample, in both stability
+notions.
 
 12,000 uniform samples of R (seed 0), M = 250, alpha = 0.08, delta_I = 1e-6, t_max = 2,000,
-default tolerances. Target: 12,000 trajectories in under 30 s on 2 cores. The baseline is
-scipy DOP853 at 1e-12 per sample on a random subset (also the accuracy reference; its mix of
-stable and unstable samples sets its cost, so the ratio is of per-point averages).
+default tolerances. Targets: 12,000 trajectories in under 30 s on 2 cores in the paper's
+``resync`` notion, under 15 s in ``no_slip`` (an unstable sample stops at its first pole slip
+instead of running until z > M). The baseline is scipy DOP853 at 1e-12 per sample on a random
+subset, in the same notion (also the accuracy reference; its mix of stable and unstable
+samples sets its cost, so the ratio is of per-point averages).
 """
 
 from __future__ import annotations
@@ -16,7 +19,8 @@ from zubov_exp import load_system, zubov_values
 from zubov_exp.samplers import sample_box
 
 KW = dict(M=250.0, alpha=0.08, delta_I=1e-6, t_max=2000.0)
-TARGET_S = 30.0
+#: seconds for 12,000 samples, by stability notion (issue 13)
+TARGET_S = {"resync": 30.0, "no_slip": 15.0}
 N_FULL = 12_000
 
 
@@ -25,14 +29,14 @@ def sizes(small):
     return dict(n=200, n_ref=4) if small else dict(n=N_FULL, n_ref=30)
 
 
-@pytest.fixture(scope="module")
-def system():
-    return load_system("ne39")
+@pytest.fixture(scope="module", params=list(TARGET_S))
+def system(request):
+    return load_system("ne39", stability=request.param)
 
 
 @pytest.fixture(scope="module")
 def points(system, sizes):
-    return sample_box(system.region, sizes["n"], seed=0)
+    return sample_box(system.region, sizes["n"], seed=0)  # the same states in both notions
 
 
 @pytest.fixture(scope="module")
@@ -53,9 +57,9 @@ def test_ne39(benchmark, system, points, ref, variant):
     sub, ref_res, ref_s = ref
     acc = accuracy(res, ref_res, rows=sub)
     n = len(points)
-    record(benchmark, f"ne39 N={n} resync {variant}", sec / n, ref_s,
+    record(benchmark, f"ne39 N={n} {system.stability} {variant}", sec / n, ref_s,
            f"scipy DOP853 1e-12 per sample ({sub.size} pts)", wall_s=sec,
-           wall_s_for_12k=sec * N_FULL / n, target_wall_s=TARGET_S,
+           wall_s_for_12k=sec * N_FULL / n, target_wall_s=TARGET_S[system.stability],
            stable=float(res.converged.mean()), **acc, **info)
     assert acc["max_dV"] <= 1e-6 and acc["verdicts_agree"], acc
 

@@ -212,7 +212,9 @@ def test_command_line_reaches_the_classifier(app_cfg, monkeypatch):
     from zubov_exp.config import validate
     from zubov_exp.systems.registry import build_system
 
-    cfg = app_cfg("model.classifier.width=20", "model.classifier.depth=3", experiment="ne39")
+    cfg = app_cfg("model.classifier.width=20", "model.classifier.depth=3",
+                  "+trainer@model.classifier_trainer=tiny", "model.classifier_trainer.lbfgs_steps=3",
+                  experiment="ne39")
     ctx = Context(validate(cfg), build_system(cfg.system))
     fake = {"x": np.zeros((4, 20)), "V": np.array([0.2, 0.5, 1.0, 1.0]), "kind": np.zeros(4, np.int8)}
     monkeypatch.setattr(learning, "load_split", lambda _ctx, _split: dict(fake))
@@ -221,8 +223,11 @@ def test_command_line_reaches_the_classifier(app_cfg, monkeypatch):
     class Stop(Exception):
         pass
 
-    def no_training(train_data, val_data, *, network, **kw):
+    trainers = []
+
+    def no_training(train_data, val_data, *, network, trainer, **kw):
         nets.append(network)
+        trainers.append(trainer)
         if len(nets) == 2:
             raise Stop  # the classifier's call: enough seen
         return type("M", (), {"net": None})(), {}
@@ -236,6 +241,10 @@ def test_command_line_reaches_the_classifier(app_cfg, monkeypatch):
     assert (classifier.name, classifier.depth, classifier.width) == ("trig", 3, 20)
     assert classifier.output == "sigmoid" and regressor.output == "linear"
     assert classifier.angle_indices == angles and regressor.angle_indices == angles
+    # the classifier's own trainer (tiny, L-BFGS from the command line); the regressor's is
+    # the experiment's
+    assert (trainers[1].name, trainers[1].lbfgs_steps) == ("tiny", 3)
+    assert trainers[0].name == cfg.trainer.name != "tiny"
 
 
 def test_unknown_classifier_network_is_rejected(app_cfg):

@@ -307,3 +307,28 @@ def test_the_pipeline_stage_reads_its_config_and_resumes(app_cfg, monkeypatch, t
     run(app_cfg(*over, experiment="ne39_cct"))
     assert len(calls) == 2, "the rerun recomputed cases it already held"
 
+
+
+def test_stage_and_command_line_defaults_are_the_apis(monkeypatch):
+    """One set of numbers: the ``cct`` stage's tol and t_range are those of
+    ``critical_clearing_time``, and the study's command line takes the stage's."""
+    import inspect
+
+    from zubov_exp.config import CCTConfig
+    from zubov_exp.transient import study
+
+    api = inspect.signature(zx.critical_clearing_time).parameters
+    cfg = CCTConfig()
+    assert cfg.tol == api["tol"].default
+    assert tuple(cfg.t_range) == tuple(api["t_range"].default)
+    seen = {}
+
+    def fake_study(system, model, settings, out, figures, n, points, echo):
+        seen.update(settings=settings, n=n, points=points, D=system.D.tolist())
+        return {"summary": {}}
+
+    monkeypatch.setattr(study, "run_study", fake_study)
+    study.main(["--out", "x.json", "--model", ""])
+    assert seen["settings"]["tol"] == cfg.tol and seen["settings"]["t_range"] == list(cfg.t_range)
+    assert (seen["n"], seen["points"]) == (cfg.cases, cfg.curve_points)
+    assert seen["D"] == zx.load_system("ne39").D.tolist()

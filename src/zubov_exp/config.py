@@ -248,6 +248,10 @@ class ModelConfig:
     #: ``/network@model.classifier: trig``; on the command line ``network@model.classifier=paper``
     #: or ``model.classifier.width=20``); its output is always a sigmoid. null = ``network``
     classifier: Optional[NetworkConfig] = None
+    #: how the classifier is fitted, composed from the ``trainer`` group (a defaults entry
+    #: ``/trainer@model.classifier_trainer: large``; on the command line
+    #: ``model.classifier_trainer.lbfgs_steps=0``); null = ``trainer``, as for the regressor
+    classifier_trainer: Optional[TrainerConfig] = None
 
     def __post_init__(self) -> None:
         if self.kind not in ("regressor", "classifier_regressor"):
@@ -275,7 +279,9 @@ class EvaluateConfig:
 @dataclass
 class CCTConfig:
     """Stage ``cct`` (NE39 critical clearing times, :mod:`zubov_exp.transient.study`): the
-    16 cases of the study by ``time_domain``, ``zubov`` and (no trip) ``nn`` with ``model``."""
+    16 cases of the study by ``time_domain``, ``zubov`` and (no trip) ``nn`` with ``model``.
+    ``tol`` and ``t_range`` default to those of ``critical_clearing_time`` (tests/test_cct.py
+    holds them equal); the study's command line takes its defaults from here."""
 
     tol: float = 1e-3                # final bracket width (s)
     t_range: list[float] = field(default_factory=lambda: [0.01, 2.0])  # clearing times searched (s)

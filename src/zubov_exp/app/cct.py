@@ -29,12 +29,12 @@ def run_cct(ctx: Context) -> dict:
     c = ctx.cfg.cct
     model = load_model(c.model) if c.model else None
     settings = study_settings(c.tol, c.t_range, ctx.system.D, c.model)
-    table = run_study(ctx.system, model, settings,
-                      ctx.figures / "metrics" / ctx.cfg.name / "cct_cases.json", ctx.figures,
+    cases = ctx.figures / "metrics" / ctx.cfg.name / "cct_cases.json"
+    table = run_study(ctx.system, model, settings, cases, ctx.figures,
                       n_cases=c.cases, curve_points=c.curve_points, echo=log.info)
     for stem in ("ne39_cct_V", "ne39_cct_bars"):
         ctx.tracker.artifact(ctx.figure(stem), "figures")
-    ctx.tracker.artifact(ctx.figures / "metrics" / ctx.cfg.name / "cct_cases.json", "metrics")
+    ctx.tracker.artifact(cases, "metrics")
     metrics = {k: v for k, v in table["summary"].items() if v is not None}
     ctx.write_metrics("cct", metrics)
     return metrics

@@ -214,8 +214,10 @@ def run_train(ctx: Context) -> dict:
                                    **common)
         clf_net = classifier_network(cfg)
         label = lambda d: {**d, "V": (d["V"] >= 1).astype(np.float64)}  # noqa: E731
+        clf_trainer = cfg.model.classifier_trainer or cfg.trainer
         clf, clf_history = train_model(label(_subset(train)), label(_subset(val)),
-                                       network=clf_net, out_dir=out / "classifier", **common)
+                                       network=clf_net, out_dir=out / "classifier",
+                                       **{**common, "trainer": clf_trainer})
         calib = load_split(ctx, "calib")
         unstable = (calib["kind"] == PointKind.SAMPLE) & (calib["V"] >= 1)
         score = clf(calib["x"][unstable])

@@ -166,20 +166,22 @@ def run_study(system, model, settings: dict, out: Path, figures: Path | None = N
     if table.get("settings") != settings:
         table = {"settings": settings, "cases": []}
     done = {r["case"] for r in table["cases"]}
+
+    def save():  # after every case, so that an interrupted run resumes where it stopped
+        table["summary"] = summarize(table["cases"])
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(table, indent=1) + "\n")
+
     for bus, line in CASES[:n_cases]:
         if case_label(bus, line) in done:
             continue
         row = run_case(system, bus, line, model, settings)
         table["cases"].append(row)
-        table["summary"] = summarize(table["cases"])
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(json.dumps(table, indent=1) + "\n")
+        save()
         echo(f"{row['case']:>10}: " + ", ".join(
             f"{m} {row[m]['cct']:.4f} s ({row[m]['wall_time']:.3g} s)" for m in METHODS
             if row[m] is not None))
-    table["summary"] = summarize(table["cases"])
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(table, indent=1) + "\n")
+    save()
     if figures is not None:
         t_range = settings["t_range"]
         by_case = {r["case"]: r for r in table["cases"]}
@@ -202,15 +204,18 @@ def run_study(system, model, settings: dict, out: Path, figures: Path | None = N
 
 
 def main(argv=None) -> dict:
+    from zubov_exp.config import CCTConfig  # the stage's settings: one set of defaults
+
+    d = CCTConfig()
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", required=True, help="the JSON table")
     ap.add_argument("--figures", help="folder for ne39_cct_V.png and ne39_cct_bars.png")
-    ap.add_argument("--model", default="models/ne39", help="V_NN folder ('' for none)")
-    ap.add_argument("--tol", type=float, default=1e-3)
-    ap.add_argument("--t-range", type=float, nargs=2, default=(0.01, 2.0))
-    ap.add_argument("--D", type=float, default=100.0)
-    ap.add_argument("--cases", type=int, default=len(CASES), help="the first N cases only")
-    ap.add_argument("--curve-points", type=int, default=40)
+    ap.add_argument("--model", default=d.model, help="V_NN folder ('' for none)")
+    ap.add_argument("--tol", type=float, default=d.tol)
+    ap.add_argument("--t-range", type=float, nargs=2, default=tuple(d.t_range))
+    ap.add_argument("--D", type=float, help="damping of every machine (default: the system's)")
+    ap.add_argument("--cases", type=int, default=d.cases, help="the first N cases only")
+    ap.add_argument("--curve-points", type=int, default=d.curve_points)
     args = ap.parse_args(argv)
 
     import torch
@@ -218,9 +223,9 @@ def main(argv=None) -> dict:
     import zubov_exp as zx
 
     torch.set_num_threads(1)
-    system = zx.load_system("ne39", D=args.D)
+    system = zx.load_system("ne39", **({} if args.D is None else {"D": args.D}))
     model = zx.load_model(args.model) if args.model else None
-    table = run_study(system, model, study_settings(args.tol, args.t_range, args.D, args.model),
+    table = run_study(system, model, study_settings(args.tol, args.t_range, system.D, args.model),
                       Path(args.out), Path(args.figures) if args.figures else None,
                       args.cases, args.curve_points, echo=lambda s: print(s, flush=True))
     print(json.dumps(table["summary"], indent=1))
