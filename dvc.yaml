@@ -146,12 +146,14 @@ stages:
       - conf/system/vdp.yaml:
       - conf/sampler/uniform.yaml:
       - conf/solver/batched.yaml:
-      - conf/network/paper.yaml:
-      - conf/trainer/paper.yaml:
+      - conf/network/vdp_4x64.yaml:
+      - conf/trainer/large.yaml:
     outs:
       - paper_figures/vdp_V_histogram.png:
           cache: false
       - paper_figures/vdp_learning_curves.png:
+          cache: false
+      - paper_figures/vdp_learning_curves_classifier.png:
           cache: false
       - paper_figures/vdp_network.png:
           cache: false

@@ -9,7 +9,6 @@ such calls. Every shipped stage's metrics come from that path, so it must not mo
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
@@ -41,6 +40,13 @@ def ne39():
 @pytest.fixture(scope="module")
 def vdp():
     return load_model(_need("vdp"))
+
+
+@pytest.fixture(scope="module")
+def vdp_regressor():
+    """A single-network model: the regressor half of the vdp composite (a ZubovModel, loaded
+    from its own folder as any single net is)."""
+    return load_model(_need("vdp") / "regressor")
 
 
 @pytest.fixture
@@ -111,12 +117,15 @@ def _old(model, x, batch_size=OLD_BATCH):
 SIZES = [(12_000, 0), (8_194, 1), (5_000, 2)]
 
 
+MODEL_CASES = {"ne39": "ne39", "vdp": "vdp", "vdp_regressor": "vdp"}  # fixture: system
+
+
 @pytest.mark.parametrize("threads", [1, 2], indirect=True)
-@pytest.mark.parametrize("name", ["ne39", "vdp"])
+@pytest.mark.parametrize("name", list(MODEL_CASES))
 def test_default_path_is_bit_identical_to_the_old_per_network_path(name, threads, request):
     model = request.getfixturevalue(name)
     assert model.dtype == "float64" and DEFAULT_BATCH == OLD_BATCH
-    region = load_system(name).region
+    region = load_system(MODEL_CASES[name]).region
     for n, seed in SIZES:
         x = sample_box(region, n, seed=seed)
         ref = _old(model, x)
@@ -124,7 +133,7 @@ def test_default_path_is_bit_identical_to_the_old_per_network_path(name, threads
         assert V.dtype == np.float64 and V.shape == (n,)
         assert np.array_equal(V, ref), (name, n, int((V != ref).sum()))
         assert np.array_equal(model.predict_doa(x), ref < 0.99)
-        if name == "ne39":
+        if hasattr(model, "classifier"):
             # the pieces too: the score (a sigmoid, whose last len mod 16 entries per call
             # use the scalar libm) and the raw regressor value, from one pass
             p, r = model.parts(x)
@@ -134,13 +143,14 @@ def test_default_path_is_bit_identical_to_the_old_per_network_path(name, threads
     assert np.array_equal(model(x[3]), _old(model, x[3]))  # one state (a 1-row GEMM)
 
 
-@pytest.mark.parametrize("name", ["ne39", "vdp"])
+@pytest.mark.parametrize("name", list(MODEL_CASES))
 def test_batches_and_blocks_as_the_old_path_with_that_batch_size(name, request):
     """Smaller batches and blocks, odd sizes: the bits of the old path at that batch size,
     whatever the block size (the layers' bits do not depend on the other rows of a block)."""
     model = request.getfixturevalue(name)
-    x = sample_box(load_system(name).region, 3_003, seed=3)
-    nets = [model.classifier.net, model.regressor.net] if name == "ne39" else [model.net]
+    x = sample_box(load_system(MODEL_CASES[name]).region, 3_003, seed=3)
+    composite = hasattr(model, "classifier")
+    nets = [model.classifier.net, model.regressor.net] if composite else [model.net]
     for batch in (1_000, 1_001, 4_096):
         ref = [_old_net_call(net, x, batch) for net in nets]
         for block in (7, 250, 999, DEFAULT_BLOCK):
@@ -155,14 +165,13 @@ def test_batches_and_blocks_as_the_old_path_with_that_batch_size(name, request):
 U32 = 2.0 ** -24  # float32 unit roundoff
 
 
-def _estimate(net) -> float:
-    """A priori size of the float32 error of one net's output (an estimate, not a rigorous
-    bound): each of its ``depth + 1`` layers adds a dot product's rounding error, about
-    ``sqrt(K) u`` for length ``K`` and entries of size <= 1 (tanh activations, features in
-    [-1, 1]; Higham's statistical estimate), and the errors add up through the layers (tanh'
-    <= 1; the weights' gains assumed near 1). The sigmoid (slope <= 1/4) only shrinks it."""
-    widths = [net.in_features] + [layer.out_features for layer in net.hidden]
-    return sum(math.sqrt(k) for k in widths) * U32
+#: what float32 may cost: a hundredth of the smallest validation RMSE of a shipped model
+#: (models/vdp, 1.0e-3, paper_figures/metrics/vdp/evaluate.json), so that float32 moves no
+#: accuracy number a user reads. An a priori rounding estimate with the weights' gains taken
+#: as 1 (sqrt(K) u per layer) held for the ne39 nets (2-5x above the measured error) but not
+#: for vdp's 4 x 64 nets, whose layers' spectral norms are 3-8 (measured 4.4e-6 against an
+#: estimate of 2.0e-6); the worst-case estimate with those norms (up to 3e4) says nothing.
+FLOAT32_BUDGET = 1e-5
 
 
 def _val_sets() -> list[Path]:
@@ -176,27 +185,26 @@ def _float32_case(model, x, level=0.99):
     if hasattr(model, "classifier"):
         p64, r64 = model.parts(x)
         p32, r32 = m32.parts(x)
-        bound_p, bound_v = _estimate(model.classifier.net), _estimate(model.regressor.net)
-        assert np.abs(p32 - p64).max() <= bound_p
-        # the classifier's verdict may change only within bound_p of theta
+        assert np.abs(p32 - p64).max() <= FLOAT32_BUDGET
+        assert np.abs(r32 - r64).max() <= FLOAT32_BUDGET
+        # the classifier's verdict may change only within the budget of theta
         flip = (p64 > model.theta) != (p32 > model.theta)
-        assert np.all(np.abs(p64[flip] - model.theta) <= bound_p)
+        assert np.all(np.abs(p64[flip] - model.theta) <= FLOAT32_BUDGET)
     else:
-        bound_v, flip = _estimate(model.net), np.zeros(len(x), dtype=bool)
+        flip = np.zeros(len(x), dtype=bool)
     dv = np.abs(V32 - V64)[~flip]
-    assert dv.max() <= bound_v, (dv.max(), bound_v)
+    assert dv.max() <= FLOAT32_BUDGET, dv.max()
     changed = model.predict_doa(x, level=level) != m32.predict_doa(x, level=level)
-    assert np.all(flip[changed] | (np.abs(V64[changed] - level) <= bound_v))
-    return dv.max(), bound_v
+    assert np.all(flip[changed] | (np.abs(V64[changed] - level) <= FLOAT32_BUDGET))
+    return dv.max()
 
 
-@pytest.mark.parametrize("name", ["ne39", "vdp"])
-def test_float32_within_its_rounding_estimate_and_verdicts_only_near_the_level(name, request):
+@pytest.mark.parametrize("name", list(MODEL_CASES))
+def test_float32_within_its_budget_and_verdicts_only_near_the_level(name, request):
     model = request.getfixturevalue(name)
-    x = sample_box(load_system(name).region, 6_000, seed=0)
-    dv, bound = _float32_case(model, x)
-    assert bound < 1e-5  # the estimate itself: far below any model's validation RMSE (>= 2e-3)
-    if name == "ne39":
+    x = sample_box(load_system(MODEL_CASES[name]).region, 6_000, seed=0)
+    assert _float32_case(model, x) > 0  # float32 really ran (else the check is empty)
+    if hasattr(model, "classifier"):
         _float32_case(model, x, level=model.theta)
 
 
@@ -207,9 +215,10 @@ def test_float32_on_the_ne39_validation_sets(path, ne39):
     _float32_case(ne39, np.load(path)["x"])
 
 
-def test_float32_casts_only_the_weights_and_round_trips(vdp, tmp_path):
+def test_float32_casts_only_the_weights_and_round_trips(vdp_regressor, tmp_path):
     from zubov_exp.models import save_model
 
+    vdp = vdp_regressor
     m32 = vdp.astype("float32")
     assert vdp.dtype == "float64" and m32.dtype == "float32" and m32.network.dtype == "float32"
     net = m32.net
@@ -220,8 +229,9 @@ def test_float32_casts_only_the_weights_and_round_trips(vdp, tmp_path):
     assert not np.array_equal(m32(x), vdp(x))
     again = load_model(save_model(m32, tmp_path / "m32"))
     assert again.dtype == "float32" and np.array_equal(again(x), m32(x))
-    assert np.array_equal(load_model(MODELS / "vdp", dtype="float32")(x), m32(x))
-    assert np.array_equal(load_model(MODELS / "vdp", dtype="float64")(x), vdp(x))
+    folder = MODELS / "vdp" / "regressor"
+    assert np.array_equal(load_model(folder, dtype="float32")(x), m32(x))
+    assert np.array_equal(load_model(folder, dtype="float64")(x), vdp(x))
 
 
 def test_composite_float32(ne39):

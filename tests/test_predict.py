@@ -12,7 +12,7 @@ from zubov_exp.paths import REPO_ROOT
 from zubov_exp.predict import main
 
 MODEL = REPO_ROOT / "models" / "vdp"
-pytestmark = pytest.mark.skipif(not (MODEL / "model.json").exists(),
+pytestmark = pytest.mark.skipif(not any((MODEL / f).exists() for f in ("model.json", "composite.json")),
                                 reason="models/vdp not exported (python -m zubov_exp +experiment=vdp_nn)")
 X = np.array([[0.0, 0.1], [2.9, 2.9], [-0.5, 0.5], [1.5, -2.0]])
 

@@ -37,9 +37,9 @@ levelcurves:
   boundary_margin: 0.02
 data:
   n_traj: 3000
-  n_traj_train: null
+  n_traj_train: 20000
   k: 4
-  k_train: null
+  k_train: 4
   unstable_points_train: 0
   sampler: uniform
   train_seed: 100
@@ -47,16 +47,16 @@ data:
   test_seed: 102
   test: false
   calib_seed: 103
-  calib: false
+  calib: true
   record_n: 241
   record_t: 40.0
-  boundary_pairs: 0
-  boundary_steps: 10
+  boundary_pairs: 4000
+  boundary_steps: 12
   boundary_pairs_max: null
 network:
-  name: paper
-  depth: 16
-  width: 40
+  name: vdp_4x64
+  depth: 4
+  width: 64
   activation: tanh
   residual: false
   output: linear
@@ -64,22 +64,49 @@ network:
   angle_indices: null
   dtype: float64
 model:
-  kind: regressor
-  false_stable_target: 0.005
+  kind: classifier_regressor
+  false_stable_target: 0.002
   threshold: null
-  classifier: null
+  classifier:
+    name: vdp_4x64
+    depth: 4
+    width: 64
+    activation: tanh
+    residual: false
+    output: linear
+    input: state
+    angle_indices: null
+    dtype: float64
+  classifier_trainer:
+    name: large
+    optimizer: adam
+    lr: 0.002
+    lr_min: 1.0e-05
+    weight_decay: 0.0
+    batch_size: 1024
+    max_epochs: 150
+    schedule: cosine
+    lbfgs_steps: 0
+    lbfgs_max_iter: 20
+    early_stopping_patience: 40
+    seed: 0
+    loss: mse
+    pde_weight: 0.0
+    num_threads: 1
+    log_every_n_steps: 50
+    accelerator: cpu
 trainer:
-  name: paper
+  name: large
   optimizer: adam
-  lr: 0.001
-  lr_min: 0.0
+  lr: 0.002
+  lr_min: 1.0e-05
   weight_decay: 0.0
-  batch_size: 512
-  max_epochs: 300
+  batch_size: 1024
+  max_epochs: 150
   schedule: cosine
-  lbfgs_steps: 0
+  lbfgs_steps: 60
   lbfgs_max_iter: 20
-  early_stopping_patience: 50
+  early_stopping_patience: 40
   seed: 0
   loss: mse
   pde_weight: 0.0
