@@ -98,6 +98,7 @@ model:
     - 17
     - 19
     dtype: float64
+  classifier_trainer: null
 trainer:
   name: large
   optimizer: adam
