@@ -16,6 +16,7 @@ import time
 from collections import Counter
 
 import numpy as np
+import torch
 
 from zubov_exp.solvers import Status, zubov_values
 from zubov_exp.studies.common import SYSTEM, load_sets, parser, uniform_samples, write_result
@@ -27,6 +28,10 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--M", type=float, default=1e5)
     ap.add_argument("--t-max", type=float, default=3000.0)
     args = ap.parse_args(argv)
+    # one torch thread: Algorithm 1's small per-step ops wait for the second core whenever
+    # another job holds it (475 NE39 samples to t = 20 beside two other jobs: 30-34 s with one
+    # thread, 115-175 s with two)
+    torch.set_num_threads(1)
     va, = load_sets(args, "val")
     x, unstable = uniform_samples(va)
     t0 = time.perf_counter()
