@@ -39,14 +39,34 @@ class TanhMLP:
             raise ValueError(
                 f"formal certificates need a single-network ZubovModel, got {type(model).__name__}"
                 " (a classifier + regressor composite is discontinuous at its threshold)")
+        return cls.from_net(net)
+
+    @classmethod
+    def logits_of(cls, model) -> "TanhMLP":
+        """The pre-sigmoid network of a classifier (``output: sigmoid``): ``p = sigmoid(.)``.
+
+        The returned network's :meth:`value` / :meth:`enclose` are the logits; a ``linear``
+        output is accepted too (then the logits are the output)."""
+        net = getattr(model, "net", None)
+        if net is None:
+            raise ValueError(f"a classifier must be a single-network ZubovModel, "
+                             f"got {type(model).__name__}")
+        return cls.from_net(net, outputs=("sigmoid", "linear"))
+
+    @classmethod
+    def from_net(cls, net, outputs=("linear", "clamp")) -> "TanhMLP":
+        """The affine layers of ``net`` (a ``ZubovNet``); ``outputs``: the output kinds accepted
+        (the squash is dropped: the layers compute the output neuron's raw value)."""
         cfg = net.cfg
         bad = {k: v for k, v in (("activation", cfg.activation), ("input", cfg.input),
                                  ("residual", cfg.residual), ("output", cfg.output))
                if v != {"activation": "tanh", "input": "state", "residual": False,
-                        "output": "linear"}[k] and not (k == "output" and v == "clamp")}
+                        "output": "linear"}[k] and not (k == "output" and v in outputs)}
         if bad:
+            out = ("linear (or clamp)" if tuple(outputs) == ("linear", "clamp")
+                   else " or ".join(outputs))
             raise ValueError(f"formal certificates support tanh networks on the raw state with a "
-                             f"linear (or clamp) output, no residual layers; this one has {bad}")
+                             f"{out} output, no residual layers; this one has {bad}")
         get = lambda t: t.detach().cpu().double().numpy().copy()  # noqa: E731
         layers = list(net.hidden) + [net.out]
         return cls(get(net.center), get(net.halfwidth), tuple(get(l.weight) for l in layers),

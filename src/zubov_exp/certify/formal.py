@@ -30,7 +30,7 @@ import numpy as np
 
 from zubov_exp.certify.bounds import TanhMLP, lie_derivative, quarter
 from zubov_exp.certify.fields import field_for
-from zubov_exp.certify.interval import down
+from zubov_exp.certify.interval import down, up
 
 
 class CertificationError(RuntimeError):
@@ -49,9 +49,15 @@ class FormalCertificate:
     quadratic_region: dict
     recheck: dict = field(default_factory=dict)
     kind: str = "formal"
+    domain: dict | None = None  # composite only: the box D the regressor's proof ran on
+    classifier: dict | None = None  # composite only: the proof that p > theta on R \ D
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        out = asdict(self)
+        for k in ("domain", "classifier"):  # single networks: the dictionary of before
+            if out[k] is None:
+                del out[k]
+        return out
 
 
 def _evaluate(net: TanhMLP, fld, region, lo, hi, c0):
@@ -68,13 +74,17 @@ def _evaluate(net: TanhMLP, fld, region, lo, hi, c0):
 def certify_formal(model, system, *, level: float | None = None, c0: float | None = None,
                    initial: int = 32, min_width: float = 2e-3, max_boxes: int = 3_000_000,
                    max_seconds: float = 900.0, batch: int = 8192, area_grid: int = 1201,
-                   recheck: bool = True, progress: bool = False) -> FormalCertificate:
+                   recheck: bool = True, progress: bool = False, domain=None,
+                   domain_margin: float = 0.02, domain_grid: int = 601,
+                   classifier_min_width: float | None = None) -> FormalCertificate:
     """Prove ``{V_NN <= c} subset DOA`` by interval branch and bound; return the certificate.
 
     Parameters
     ----------
-    model : ZubovModel
-        A single tanh network on the state (``load_model``).
+    model : ZubovModel or CompositeModel
+        A single tanh network on the state (``load_model``), or a classifier + regressor
+        composite of two such networks (the classifier with a sigmoid output); see
+        :func:`certify_composite` for the composite's proof and the ``domain*`` arguments.
     system : System
         The system (``vdp``); its dimension must equal the model's.
     level : float, optional
@@ -99,6 +109,15 @@ def certify_formal(model, system, *, level: float | None = None, c0: float | Non
         raise ValueError(f"level must lie in (0, 1), got {level!r}")
     if not min_width > 0:
         raise ValueError(f"min_width must be > 0, got {min_width!r}")
+    if is_composite(model):
+        return certify_composite(
+            model, system, level=level, c0=c0, initial=initial, min_width=min_width,
+            max_boxes=max_boxes, max_seconds=max_seconds, batch=batch, area_grid=area_grid,
+            recheck=recheck, progress=progress, domain=domain, domain_margin=domain_margin,
+            domain_grid=domain_grid, classifier_min_width=classifier_min_width)
+    if domain is not None:
+        raise ValueError("domain is for a classifier + regressor composite; this model is a "
+                         "single network (its proof runs on its region box)")
     t0 = time.perf_counter()
     net = TanhMLP.from_model(model)
     fld = field_for(system)
@@ -109,14 +128,54 @@ def certify_formal(model, system, *, level: float | None = None, c0: float | Non
     if not c0 > 0:
         raise CertificationError(f"V_NN is not positive on the quadratic region's boundary "
                                  f"(c0 = {c0:.4g}): no inner level to start from")
+    c, counts, n_boxes, closed = _lyapunov(
+        net, fld, region, R_lo, R_hi, level=level, c0=c0, initial=initial, min_width=min_width,
+        max_boxes=max_boxes, max_seconds=max_seconds, batch=batch, progress=progress, t0=t0)
+    rec = {}
+    if recheck:
+        from zubov_exp.certify.recheck import recheck_boxes
 
-    g = np.linspace(0.0, 1.0, initial + 1)
-    a, b = np.meshgrid(g[:-1], g[:-1], indexing="ij")
-    span = R_hi - R_lo
-    lo = np.stack([R_lo[0] + a.ravel() * span[0], R_lo[1] + b.ravel() * span[1]], 1)
-    hi = np.stack([R_lo[0] + (a.ravel() + 1 / initial) * span[0],
-                   R_lo[1] + (b.ravel() + 1 / initial) * span[1]], 1)
-    hi[np.isclose(hi, R_hi)] = np.broadcast_to(R_hi, hi.shape)[np.isclose(hi, R_hi)]
+        rec = recheck_boxes(net, fld, region, closed, c0, c, R_lo, R_hi)
+        if rec["n_failed"]:
+            raise CertificationError(
+                f"Arb re-check failed on {rec['n_failed']} of {rec['n_checked']} boxes: "
+                "no certificate")
+    frac = _fraction_of_doa(net, system, c, R_lo, R_hi, area_grid)
+    return FormalCertificate(level=c, c0=float(c0), certified_fraction_of_doa=frac,
+                             n_boxes=int(n_boxes), n_closed=counts, min_width=float(min_width),
+                             seconds=time.perf_counter() - t0,
+                             quadratic_region=region.proof, recheck=rec)
+
+
+def _grid_boxes(B_lo, B_hi, n0: int, n1: int):
+    """An ``n0 x n1`` grid of boxes exactly covering ``[B_lo, B_hi]`` (outer edges exact)."""
+    g0 = np.linspace(B_lo[0], B_hi[0], n0 + 1)
+    g1 = np.linspace(B_lo[1], B_hi[1], n1 + 1)
+    g0[0], g0[-1], g1[0], g1[-1] = B_lo[0], B_hi[0], B_lo[1], B_hi[1]
+    a, b = np.meshgrid(np.arange(n0), np.arange(n1), indexing="ij")
+    a, b = a.ravel(), b.ravel()
+    return np.stack([g0[a], g1[b]], 1), np.stack([g0[a + 1], g1[b + 1]], 1)
+
+
+def _lyapunov(net: TanhMLP, fld, region, R_lo, R_hi, *, level, c0, initial, min_width,
+              max_boxes, max_seconds, batch, progress, t0, name: str = "V_NN"):
+    """Conditions 2-4 of the module's proof for ``net`` on the box ``[R_lo, R_hi]``.
+
+    Returns ``(c, counts, n_boxes, closed)``: the level reached, the closing reasons, the boxes
+    evaluated and the closed boxes (for the Arb re-check). Raises :class:`CertificationError`.
+    """
+    if initial & (initial - 1) == 0:
+        # the grid of before, bit for bit; k / initial + 1 / initial is exact for a power of
+        # two, so neighbouring boxes share their edge exactly
+        g = np.linspace(0.0, 1.0, initial + 1)
+        a, b = np.meshgrid(g[:-1], g[:-1], indexing="ij")
+        span = R_hi - R_lo
+        lo = np.stack([R_lo[0] + a.ravel() * span[0], R_lo[1] + b.ravel() * span[1]], 1)
+        hi = np.stack([R_lo[0] + (a.ravel() + 1 / initial) * span[0],
+                       R_lo[1] + (b.ravel() + 1 / initial) * span[1]], 1)
+        hi[np.isclose(hi, R_hi)] = np.broadcast_to(R_hi, hi.shape)[np.isclose(hi, R_hi)]
+    else:
+        lo, hi = _grid_boxes(R_lo, R_hi, initial, initial)
 
     cap = 1.0 if level is None else float(level)  # levels at or above cap are not sought
     stuck_lo = np.inf  # min V_lo over stuck boxes: c must stay below it
@@ -140,8 +199,8 @@ def certify_formal(model, system, *, level: float | None = None, c0: float | Non
             small = work & (width <= min_width)
             if (small & bad_c0).any():
                 raise CertificationError(
-                    f"could not prove {{V_NN <= c0}} inside the quadratic region (c0 = {c0:.4g}): "
-                    f"a box of width {min_width:g} outside it has V_NN <= c0 ({n_boxes} boxes)")
+                    f"could not prove {{{name} <= c0}} inside the quadratic region (c0 = {c0:.4g}): "
+                    f"a box of width {min_width:g} outside it has {name} <= c0 ({n_boxes} boxes)")
             if small.any():
                 stuck_lo = min(stuck_lo, float(V_lo[small].min()))
                 counts["stuck_above_level"] += int(small.sum())
@@ -172,28 +231,15 @@ def certify_formal(model, system, *, level: float | None = None, c0: float | Non
     c = float(down(np.array(min(cap, stuck_lo))))
     if level is not None and c < level:
         raise CertificationError(
-            f"could not prove level {level:g}: boxes of width {min_width:g} where grad V_NN . f "
-            f"< 0 is not proven have V_NN down to {stuck_lo:.4g} ({n_boxes} boxes)")
+            f"could not prove level {level:g}: boxes of width {min_width:g} where grad {name} . f "
+            f"< 0 is not proven have {name} down to {stuck_lo:.4g} ({n_boxes} boxes)")
     if c <= c0:
         raise CertificationError(
             f"the level reached ({c:.4g}) is not above the inner level c0 = {c0:.4g}: "
-            f"grad V_NN . f < 0 is not proven near {{V_NN = c0}} ({n_boxes} boxes)")
+            f"grad {name} . f < 0 is not proven near {{{name} = c0}} ({n_boxes} boxes)")
     counts["above_level"] = int(len(pool["V_lo"]))
     closed.append((pool["lo"], pool["hi"], np.zeros(len(pool["V_lo"]), bool)))
-    rec = {}
-    if recheck:
-        from zubov_exp.certify.recheck import recheck_boxes
-
-        rec = recheck_boxes(net, fld, region, closed, c0, c, R_lo, R_hi)
-        if rec["n_failed"]:
-            raise CertificationError(
-                f"Arb re-check failed on {rec['n_failed']} of {rec['n_checked']} boxes: "
-                "no certificate")
-    frac = _fraction_of_doa(net, system, c, R_lo, R_hi, area_grid)
-    return FormalCertificate(level=c, c0=float(c0), certified_fraction_of_doa=frac,
-                             n_boxes=int(n_boxes), n_closed=counts, min_width=float(min_width),
-                             seconds=time.perf_counter() - t0,
-                             quadratic_region=region.proof, recheck=rec)
+    return c, counts, n_boxes, closed
 
 
 def _default_c0(net: TanhMLP, region, n: int = 4000, frac: float = 0.7) -> float:
@@ -216,3 +262,228 @@ def _fraction_of_doa(net: TanhMLP, system, c, R_lo, R_hi, n) -> float | None:
     V = net.value(np.stack([X.ravel(), Y.ravel()], 1))
     cell = (R_hi[0] - R_lo[0]) * (R_hi[1] - R_lo[1]) / n ** 2
     return float((V <= c).sum() * cell / area_lc)
+
+
+# ---- classifier + regressor composites ------------------------------------------------------
+
+def is_composite(model) -> bool:
+    """Whether ``model`` is a classifier + regressor composite (``CompositeModel``)."""
+    return all(hasattr(model, a) for a in ("classifier", "regressor", "theta"))
+
+
+def logit_upper(theta: float) -> float:
+    """A float64 ``L >= logit(theta) = log(theta / (1 - theta))`` (Arb, then one step up), so
+    that a logit ``z > L`` proves ``sigmoid(z) > theta`` (sigmoid is increasing)."""
+    import flint
+
+    t = flint.arb(float(theta))
+    L = (t.log() - (1 - t).log()).upper()
+    return float(up(np.array(float(L))))
+
+
+def certify_composite(model, system, *, level=None, c0=None, initial=32, min_width=2e-3,
+                      max_boxes=3_000_000, max_seconds=900.0, batch=8192, area_grid=1201,
+                      recheck=True, progress=False, domain=None, domain_margin=0.02,
+                      domain_grid=601, classifier_min_width=None) -> FormalCertificate:
+    """Formal certificate of a composite ``V_NN = 1 if p > theta else clip(r, 0, 1)``.
+
+    The proof (``R`` the regressor's region box, ``D = [D_lo, D_hi]`` a box inside ``R``):
+
+    A. The classifier says unstable on ``R \\ D``: on every box of a cover of the closed frame
+       ``cl(R \\ D)``, the enclosure of the classifier's pre-sigmoid output (its logit) has a
+       lower end above ``L >= logit(theta)``, so ``p > theta`` there, hence ``V_NN = 1``.
+    B. Conditions 1-4 of the module's proof for the regressor ``r`` on ``D`` instead of ``R``
+       (the boundary condition 4 is ``r > c`` on the boundary of ``D``), at a level ``c < 1``.
+
+    For ``c < 1``, ``V_NN(x) <= c`` iff ``p(x) <= theta`` and ``r(x) <= c``; by A such ``x``
+    in ``R`` lie in ``D``, so ``{x in R : V_NN <= c} subset S_D = {x in D : r(x) <= c}``, and by
+    B ``S_D`` is compact, forward invariant and in the DOA (the argument of the module's
+    docstring with ``D`` for ``R``). The classifier's errors inside ``D`` only shrink the
+    composite's set below ``S_D``; they cannot make it unsound.
+
+    ``domain``: ``D`` as ``(low, high)`` (each ``(2,)``), or ``None``: the smallest box around the
+    points of a ``domain_grid``-squared grid of ``R`` where ``p <= theta``, widened by
+    ``domain_margin`` times ``R``'s side on each side and clipped to ``R``.
+    ``classifier_min_width``: smallest box side for part A (default ``min_width``); a box of
+    that width where ``p > theta`` is not proven raises :class:`CertificationError`.
+
+    ``n_boxes`` / ``n_closed`` / ``c0`` / ``level`` are those of the regressor's proof (B),
+    ``classifier`` holds part A's, ``domain`` the box ``D``; ``certified_fraction_of_doa`` is
+    the area of the composite's ``{V_NN <= c}`` over the area inside the limit cycle.
+    """
+    t0 = time.perf_counter()
+    reg = model.regressor
+    net = TanhMLP.from_model(reg)
+    cls_net = TanhMLP.logits_of(model.classifier)
+    fld = field_for(system)
+    region = fld.quadratic_region()
+    R_lo, R_hi = np.asarray(reg.region_low, float), np.asarray(reg.region_high, float)
+    theta = float(model.theta)
+    L = logit_upper(theta)
+    cmw = min_width if classifier_min_width is None else float(classifier_min_width)
+    if not cmw > 0:
+        raise ValueError(f"classifier_min_width must be > 0, got {cmw!r}")
+    D_lo, D_hi, dom = _choose_domain(cls_net, L, R_lo, R_hi, domain, domain_margin, domain_grid)
+
+    # A. p > theta on R \ D
+    cls = _classifier_unstable(cls_net, L, R_lo, R_hi, D_lo, D_hi, initial=initial,
+                               min_width=cmw, max_boxes=max_boxes, max_seconds=max_seconds,
+                               batch=batch, t0=t0, progress=progress)
+    # B. the Lyapunov proof for r on D
+    if c0 is None:
+        c0 = _default_c0(net, region)
+    if not c0 > 0:
+        raise CertificationError(f"the regressor r is not positive on the quadratic region's "
+                                 f"boundary (c0 = {c0:.4g}): no inner level to start from "
+                                 f"(classifier part proven on {cls['n_boxes']} boxes)")
+    try:
+        c, counts, n_boxes, closed = _lyapunov(
+            net, fld, region, D_lo, D_hi, level=level, c0=c0, initial=initial,
+            min_width=min_width, max_boxes=max_boxes, max_seconds=max_seconds, batch=batch,
+            progress=progress, t0=t0, name="r")
+    except CertificationError as err:
+        raise CertificationError(
+            f"composite: the classifier part closed (p > theta on R \\ D, {cls['n_boxes']} "
+            f"boxes, D = {_fmt_box(D_lo, D_hi)}), the regressor's proof on D did not: {err}"
+        ) from None
+    rec, cls_rec = {}, {}
+    if recheck:
+        from zubov_exp.certify.recheck import recheck_boxes, recheck_logit_boxes
+
+        cls_rec = recheck_logit_boxes(cls_net, cls.pop("closed"), L)
+        if cls_rec["n_failed"]:
+            raise CertificationError(
+                f"Arb re-check of the classifier part failed on {cls_rec['n_failed']} of "
+                f"{cls_rec['n_checked']} boxes: no certificate")
+        rec = recheck_boxes(net, fld, region, closed, c0, c, D_lo, D_hi)
+        if rec["n_failed"]:
+            raise CertificationError(
+                f"Arb re-check of the regressor part failed on {rec['n_failed']} of "
+                f"{rec['n_checked']} boxes: no certificate")
+    cls.pop("closed", None)
+    cls = {"theta": theta, **cls, "recheck": cls_rec}
+    frac, frac_D = _composite_fraction(model, net, system, c, R_lo, R_hi, D_lo, D_hi, area_grid)
+    dom["fraction_of_doa_regressor_set"] = frac_D
+    return FormalCertificate(level=c, c0=float(c0), certified_fraction_of_doa=frac,
+                             n_boxes=int(n_boxes), n_closed=counts, min_width=float(min_width),
+                             seconds=time.perf_counter() - t0,
+                             quadratic_region=region.proof, recheck=rec, domain=dom,
+                             classifier=cls)
+
+
+def _fmt_box(lo, hi) -> str:
+    return "[" + ", ".join(f"{a:.4g}..{b:.4g}" for a, b in zip(lo, hi)) + "]"
+
+
+def _choose_domain(cls_net, L, R_lo, R_hi, domain, margin, n):
+    """``D_lo, D_hi`` and the certificate's description of ``D`` (see :func:`certify_composite`)."""
+    if domain is not None:
+        D_lo, D_hi = (np.asarray(v, float).reshape(-1) for v in domain)
+        if D_lo.shape != R_lo.shape or D_hi.shape != R_hi.shape:
+            raise ValueError(f"domain needs (low, high) with {R_lo.size} entries each")
+        if not (np.all(R_lo <= D_lo) and np.all(D_lo < D_hi) and np.all(D_hi <= R_hi)):
+            raise ValueError(f"domain {_fmt_box(D_lo, D_hi)} must be a box inside the region "
+                             f"{_fmt_box(R_lo, R_hi)} with low < high")
+        return D_lo, D_hi, {"low": D_lo.tolist(), "high": D_hi.tolist(), "source": "given"}
+    if not margin >= 0:
+        raise ValueError(f"domain_margin must be >= 0, got {margin!r}")
+    g0, g1 = np.linspace(R_lo[0], R_hi[0], n), np.linspace(R_lo[1], R_hi[1], n)
+    X, Y = np.meshgrid(g0, g1, indexing="ij")
+    pts = np.stack([X.ravel(), Y.ravel()], 1)
+    stable = cls_net.value(pts) <= L  # p <= theta (up to the float evaluation)
+    if not stable.any():
+        raise CertificationError(f"the classifier scores p > theta on all of a {n} x {n} grid "
+                                 "of the region: {V_NN <= c} is (nearly) empty, nothing to prove")
+    s_lo, s_hi = pts[stable].min(0), pts[stable].max(0)
+    w = margin * (R_hi - R_lo) + (R_hi - R_lo) / max(n - 1, 1)  # one grid step at least
+    D_lo, D_hi = np.maximum(s_lo - w, R_lo), np.minimum(s_hi + w, R_hi)
+    return D_lo, D_hi, {"low": D_lo.tolist(), "high": D_hi.tolist(), "source": "auto",
+                        "margin": float(margin), "grid": int(n),
+                        "stable_grid_low": s_lo.tolist(), "stable_grid_high": s_hi.tolist()}
+
+
+def _frame(R_lo, R_hi, D_lo, D_hi):
+    """Up to four closed boxes whose union is the closure of ``R \\ D``."""
+    out = []
+    if D_lo[0] > R_lo[0]:
+        out.append(([R_lo[0], R_lo[1]], [D_lo[0], R_hi[1]]))
+    if D_hi[0] < R_hi[0]:
+        out.append(([D_hi[0], R_lo[1]], [R_hi[0], R_hi[1]]))
+    if D_lo[1] > R_lo[1]:
+        out.append(([D_lo[0], R_lo[1]], [D_hi[0], D_lo[1]]))
+    if D_hi[1] < R_hi[1]:
+        out.append(([D_lo[0], D_hi[1]], [D_hi[0], R_hi[1]]))
+    return [(np.array(a, float), np.array(b, float)) for a, b in out]
+
+
+def _classifier_unstable(cls_net, L, R_lo, R_hi, D_lo, D_hi, *, initial, min_width, max_boxes,
+                         max_seconds, batch, t0, progress) -> dict:
+    """Part A: the logit's lower bound is above ``L`` on a cover of ``cl(R \\ D)``."""
+    ts = time.perf_counter()
+    step = (R_hi - R_lo) / initial
+    los, his = [np.zeros((0, 2))], [np.zeros((0, 2))]
+    for a, b in _frame(R_lo, R_hi, D_lo, D_hi):
+        n = np.maximum(np.ceil((b - a) / step).astype(int), 1)
+        lo, hi = _grid_boxes(a, b, int(n[0]), int(n[1]))
+        los.append(lo)
+        his.append(hi)
+    todo_lo, todo_hi = np.concatenate(los), np.concatenate(his)
+    n_initial = len(todo_lo)
+    n_boxes, n_split, margin = 0, 0, np.inf
+    closed_lo, closed_hi = [], []
+    while len(todo_lo):
+        if n_boxes > max_boxes or time.perf_counter() - t0 > max_seconds:
+            raise CertificationError(
+                f"the classifier part (p > theta on R \\ D, D = {_fmt_box(D_lo, D_hi)}) did not "
+                f"close within the budget: {n_boxes} boxes closed or split, {len(todo_lo)} open")
+        lo, hi = todo_lo[:batch], todo_hi[:batch]
+        todo_lo, todo_hi = todo_lo[batch:], todo_hi[batch:]
+        (z_lo, _), _ = cls_net.enclose(lo, hi)
+        n_boxes += len(lo)
+        ok = z_lo > L
+        if ok.any():
+            margin = min(margin, float((z_lo[ok] - L).min()))
+            closed_lo.append(lo[ok])
+            closed_hi.append(hi[ok])
+        bad = ~ok
+        if bad.any():
+            width = (hi - lo).max(1)
+            stuck = bad & (width <= min_width)
+            if stuck.any():
+                j = int(np.nonzero(stuck)[0][0])
+                raise CertificationError(
+                    f"could not prove that the classifier says unstable (p > theta) on R \\ D, "
+                    f"D = {_fmt_box(D_lo, D_hi)}: on the box {_fmt_box(lo[j], hi[j])} (width "
+                    f"{min_width:g}) its logit is down to {z_lo[j]:.4g} <= logit(theta) = "
+                    f"{L:.4g} ({n_boxes} classifier boxes); pass a larger domain")
+            q_lo, q_hi = quarter(lo[bad], hi[bad])
+            n_split += int(bad.sum())
+            todo_lo, todo_hi = np.concatenate([todo_lo, q_lo]), np.concatenate([todo_hi, q_hi])
+        if progress:
+            print(f"classifier boxes {n_boxes}, open {len(todo_lo)}", flush=True)
+    closed_lo = np.concatenate(closed_lo) if closed_lo else np.zeros((0, 2))
+    closed_hi = np.concatenate(closed_hi) if closed_hi else np.zeros((0, 2))
+    return {"logit_threshold_upper": float(L), "n_boxes": int(n_boxes),
+            "n_initial": int(n_initial), "n_split": int(n_split), "n_closed": int(len(closed_lo)),
+            "min_width": float(min_width),
+            "min_logit_margin": None if not np.isfinite(margin) else float(margin),
+            "seconds": time.perf_counter() - ts, "closed": (closed_lo, closed_hi)}
+
+
+def _composite_fraction(model, net, system, c, R_lo, R_hi, D_lo, D_hi, n):
+    """Areas over the area inside the limit cycle: the composite's ``{V_NN <= c}`` (the model's
+    own evaluation) and the regressor's proven set ``{x in D : r <= c}``."""
+    if not hasattr(system, "limit_cycle") or not n:
+        return None, None
+    lc = system.limit_cycle()
+    area_lc = 0.5 * abs(np.dot(lc[:, 0], np.roll(lc[:, 1], -1)) - np.dot(lc[:, 1], np.roll(lc[:, 0], -1)))
+    gx = R_lo[0] + (np.arange(n) + 0.5) * (R_hi[0] - R_lo[0]) / n
+    gy = R_lo[1] + (np.arange(n) + 0.5) * (R_hi[1] - R_lo[1]) / n
+    X, Y = np.meshgrid(gx, gy)
+    pts = np.stack([X.ravel(), Y.ravel()], 1)
+    cell = (R_hi[0] - R_lo[0]) * (R_hi[1] - R_lo[1]) / n ** 2
+    V = model(pts)
+    in_D = np.all((pts >= D_lo) & (pts <= D_hi), axis=1)
+    r = net.value(pts)
+    return (float((V <= c).sum() * cell / area_lc),
+            float((in_D & (r <= c)).sum() * cell / area_lc))

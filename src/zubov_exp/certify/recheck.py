@@ -157,3 +157,50 @@ def recheck_boxes(net, fld, region, closed, c0: float, c: float, R_lo, R_hi,
         n_checked += len(lo)
     return {"n_checked": int(n_checked), "n_failed": int((~ok).sum()), "n_split": n_split,
             "seconds": time.perf_counter() - t0, "backend": f"python-flint {flint.__version__}"}
+
+
+def _check_logit_batch(net, lo, hi, L: float):
+    """Whether the Arb enclosure (natural or mean-value form) of ``net`` is above ``L``."""
+    import flint
+
+    arb = flint.arb
+    nb = len(lo)
+    mid = 0.5 * (lo + hi)
+    rad = np.maximum(hi - mid, mid - lo)
+    X = [[arb(float(mid[j, d]), float(rad[j, d]) * (1 + 2.0 ** -50)) for j in range(nb)]
+         for d in range(2)]
+    V_nat, G = _forward(net, X, with_grad=True)
+    Vm, _ = _forward(net, [[arb(float(mid[j, d])) for j in range(nb)] for d in range(2)], False)
+    L_ = arb(float(L))
+    ok = np.zeros(nb, bool)
+    for j in range(nb):
+        dx = [arb(0, float(rad[j, d]) * (1 + 2.0 ** -50)) for d in range(2)]
+        V_mv = Vm[j] + G[0][j] * dx[0] + G[1][j] * dx[1]
+        # arb comparisons are True only when certain: the whole ball lies above L
+        ok[j] = bool(V_nat[j] > L_) or bool(V_mv > L_)
+    return ok
+
+
+def recheck_logit_boxes(net, closed, L: float, chunk: int = 2000, max_split: int = 3) -> dict:
+    """Arb re-check that ``net`` (a classifier's logits) exceeds ``L`` on every box of
+    ``closed = (lo, hi)``; a failing box is quartered up to ``max_split`` times, as in
+    :func:`recheck_boxes`. Returns ``{'n_checked', 'n_failed', 'n_split', ...}``."""
+    import flint
+
+    from zubov_exp.certify.bounds import quarter
+
+    t0 = time.perf_counter()
+    lo, hi = closed
+    n_checked, n_split = len(lo), 0
+    ok = np.ones(len(lo), bool)
+    for depth in range(max_split + 1):
+        ok = np.ones(len(lo), bool)
+        for s in range(0, len(lo), chunk):
+            ok[s:s + chunk] = _check_logit_batch(net, lo[s:s + chunk], hi[s:s + chunk], L)
+        if ok.all() or depth == max_split:
+            break
+        n_split += int((~ok).sum())
+        lo, hi = quarter(lo[~ok], hi[~ok])
+        n_checked += len(lo)
+    return {"n_checked": int(n_checked), "n_failed": int((~ok).sum()), "n_split": n_split,
+            "seconds": time.perf_counter() - t0, "backend": f"python-flint {flint.__version__}"}
