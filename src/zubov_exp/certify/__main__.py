@@ -25,6 +25,13 @@ def main(argv=None) -> int:
     p.add_argument("--level", type=float, default=None, help="formal: level to prove")
     p.add_argument("--min-width", type=float, default=2e-3, help="formal: smallest box side")
     p.add_argument("--max-seconds", type=float, default=900.0, help="formal: time budget")
+    p.add_argument("--domain", type=float, nargs=4, default=None,
+                   metavar=("LOW1", "LOW2", "HIGH1", "HIGH2"),
+                   help="formal, composite: the box D of the regressor's proof (default: chosen "
+                        "from the classifier on a grid)")
+    p.add_argument("--no-recheck", action="store_true",
+                   help="formal: skip the Arb re-check of the closing boxes (float64 outward-"
+                        "rounded bounds only, libm's tanh assumed within 8 ulp)")
     args = p.parse_args(argv)
 
     import zubov_exp as zx
@@ -34,8 +41,11 @@ def main(argv=None) -> int:
         model = zx.load_model(args.model)
         system = zx.load_system(args.system)
         if args.kind == "formal":
+            dom = None if args.domain is None else (args.domain[:2], args.domain[2:])
+            extra = {} if dom is None else {"domain": dom}
             cert = certify_formal(model, system, level=args.level, min_width=args.min_width,
-                                  max_seconds=args.max_seconds)
+                                  max_seconds=args.max_seconds, recheck=not args.no_recheck,
+                                  **extra)
         else:
             cert = certify_statistical(model, system, args.n, epsilon=args.epsilon,
                                        seed=args.seed)

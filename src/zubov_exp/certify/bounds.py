@@ -94,6 +94,85 @@ class TanhMLP:
         V = (np.maximum(V_nat[0], V_mv[0]), np.minimum(V_nat[1], V_mv[1]))
         return V, G
 
+    def enclose_affine(self, lo: np.ndarray, hi: np.ndarray):
+        """Tighter enclosures of ``V``, ``grad V`` (same returns as :meth:`enclose`).
+
+        Each layer's values are carried as affine forms in the box's normalised coordinates
+        ``e in [-1, 1]^dim``: ``h = c + A e + [-r, r]`` (``c`` (B, n), ``A`` (B, n, dim), ``r``
+        (B, n) >= 0), so the dependence on the input is not lost from layer to layer as in the
+        natural interval extension (whose widths grow with ``|W|`` row sums, ~10x a layer on
+        a trained 64-wide net). Affine layers are exact on the forms; every float64 product
+        and sum is enclosed by :func:`interval.matvec` and its excess moved into ``r``.
+        ``tanh`` on ``z = c + A e +- r`` (range ``[l, u]``) is linearised at ``c``:
+        ``tanh(z) = tanh(c) + lam (z - c) + g``, ``lam`` the midpoint of the enclosure
+        ``[d_lo, d_hi]`` of ``tanh'`` on ``[l, u]``; by the mean value theorem
+        ``|g| <= (d_hi - d_lo) / 2 * max|z - c|``. The Jacobian is the interval forward mode
+        of :meth:`enclose` with ``tanh'`` enclosed on the (much tighter) ranges ``[l, u]``.
+        The value is intersected with the mean-value form, as in :meth:`enclose`.
+        """
+        B, dim = lo.shape
+        m = 0.5 * (lo + hi)
+        rad = ia.up(np.maximum(ia.up(hi - m), ia.up(m - lo)))  # box = m + rad * e
+        # normalised input (x - center) / halfwidth = c + A e + [-r, r]
+        cz = ia.sub(ia.point(m), ia.point(self.center))
+        cz = (ia.down(np.minimum(cz[0] / self.halfwidth, cz[1] / self.halfwidth)),
+              ia.up(np.maximum(cz[0] / self.halfwidth, cz[1] / self.halfwidth)))
+        c = 0.5 * (cz[0] + cz[1])
+        r = ia.up(np.maximum(ia.up(cz[1] - c), ia.up(c - cz[0])))
+        a_hi = ia.up(rad / self.halfwidth)  # the diagonal of A, rounded up
+        A = np.zeros((B, dim, dim))
+        for i in range(dim):
+            A[:, i, i] = rad[:, i] / self.halfwidth[i]
+        r = ia.up(r + ia.up(a_hi - np.diagonal(A, axis1=1, axis2=2)))  # A's rounding
+        inv = 1.0 / self.halfwidth
+        J = (np.broadcast_to(np.diag(ia.down(inv)), (B, dim, dim)),
+             np.broadcast_to(np.diag(ia.up(inv)), (B, dim, dim)))
+
+        def affine(W, b, c, A, r):
+            y = ia.matvec(W, (c, c), b)  # W c + b enclosed
+            c2 = 0.5 * (y[0] + y[1])
+            r2 = ia.up(np.maximum(ia.up(y[1] - c2), ia.up(c2 - y[0])))
+            AT = np.swapaxes(A, 1, 2)  # (B, dim, n)
+            Ay = ia.matvec(W, (AT, AT))  # (B, dim, n_out)
+            A2 = 0.5 * (Ay[0] + Ay[1])
+            eA = ia.up(np.maximum(ia.up(Ay[1] - A2), ia.up(A2 - Ay[0]))).sum(1)
+            Wr = ia.matvec(np.abs(W), (r, r))[1]  # |W| r, rounded up
+            r2 = ia.up(ia.up(r2 + eA) + np.maximum(Wr, 0.0))
+            return c2, np.swapaxes(A2, 1, 2), r2
+
+        def span(c, A, r):
+            s = ia.up(ia.up(np.abs(A).sum(2)) + r)  # |A e| + r <= s (sum rounded up)
+            s = ia.up(s * (1.0 + 4 * dim * ia.U))
+            return s, (ia.down(c - s), ia.up(c + s))
+
+        for W, b in zip(self.weights[:-1], self.biases[:-1]):
+            c, A, r = affine(W, b, c, A, r)
+            s, z = span(c, A, r)
+            d = ia.dtanh(z, ia.tanh(z))
+            Jz = ia.matmul_cols(W, J)
+            J = ia.mul((d[0][..., None], d[1][..., None]), Jz)
+            lam = 0.5 * (d[0] + d[1])
+            t = np.tanh(c)
+            t_err = np.abs(t) * ia.TANH_REL + ia.TINY
+            lamA = lam[..., None] * A
+            lamA_err = ia.up(np.abs(lamA) * 2.0 ** -52).sum(2)
+            g = ia.up(ia.up(d[1] - d[0]) * 0.5 * s) * (1.0 + 4 * ia.U)  # the linearisation
+            r = ia.up(ia.up(ia.up(ia.up(lam * r) + g) + t_err) + lamA_err)
+            r = ia.up(ia.up(r) + ia.TINY)
+            c, A = t, lamA
+        c, A, r = affine(self.weights[-1], self.biases[-1], c, A, r)
+        s, v = span(c, A, r)
+        v = (v[0][:, 0], v[1][:, 0])
+        G = ia.matmul_cols(self.weights[-1], J)
+        G = (G[0][:, 0, :], G[1][:, 0, :])
+        Vm, _ = self._forward((m, m.copy()), with_grad=False)
+        d = (ia.down(lo - m), ia.up(hi - m))
+        V_mv = Vm
+        for i in range(dim):
+            V_mv = ia.add(V_mv, ia.mul((G[0][:, i], G[1][:, i]), (d[0][:, i], d[1][:, i])))
+        V = (np.maximum(v[0], V_mv[0]), np.minimum(v[1], V_mv[1]))
+        return V, G
+
     def _forward(self, box, with_grad: bool):
         dim = box[0].shape[1]
         # (x - center) / halfwidth: subtraction then division, each rounded outward

@@ -14,7 +14,8 @@ def plot_formal(model, system, cert, path, n: int = 401) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    lo, hi = np.asarray(model.region_low), np.asarray(model.region_high)
+    box = model if hasattr(model, "region_low") else model.regressor  # a composite: its regressor's
+    lo, hi = np.asarray(box.region_low), np.asarray(box.region_high)
     g1, g2 = np.linspace(lo[0], hi[0], n), np.linspace(lo[1], hi[1], n)
     X, Y = np.meshgrid(g1, g2)
     V = model(np.stack([X.ravel(), Y.ravel()], 1)).reshape(X.shape)
@@ -29,6 +30,11 @@ def plot_formal(model, system, cert, path, n: int = 401) -> Path:
     t = np.linspace(0, 2 * np.pi, 400)
     ell = (np.stack([np.cos(t), np.sin(t)], 1) * np.sqrt(r / w)) @ U.T
     ax.plot(ell[:, 0], ell[:, 1], color="#31a354", lw=1.2, label="quadratic region")
+    dom = getattr(cert, "domain", None)
+    if dom:  # a composite: the box D of the regressor's proof (p > theta proven outside it)
+        (a0, a1), (b0, b1) = dom["low"], dom["high"]
+        ax.plot([a0, b0, b0, a0, a0], [a1, a1, b1, b1, a1], color="#e6550d", lw=1.0,
+                label="D (classifier: unstable outside)")
     if hasattr(system, "limit_cycle"):
         lc = system.limit_cycle()
         lc = np.vstack([lc, lc[:1]])
