@@ -124,47 +124,72 @@ class TanhMLP:
         for i in range(dim):
             A[:, i, i] = rad[:, i] / self.halfwidth[i]
         r = ia.up(r + ia.up(a_hi - np.diagonal(A, axis1=1, axis2=2)))  # A's rounding
-        inv = 1.0 / self.halfwidth
-        J = (np.broadcast_to(np.diag(ia.down(inv)), (B, dim, dim)),
-             np.broadcast_to(np.diag(ia.up(inv)), (B, dim, dim)))
 
         def affine(W, b, c, A, r):
-            y = ia.matvec(W, (c, c), b)  # W c + b enclosed
-            c2 = 0.5 * (y[0] + y[1])
-            r2 = ia.up(np.maximum(ia.up(y[1] - c2), ia.up(c2 - y[0])))
-            AT = np.swapaxes(A, 1, 2)  # (B, dim, n)
-            Ay = ia.matvec(W, (AT, AT))  # (B, dim, n_out)
-            A2 = 0.5 * (Ay[0] + Ay[1])
-            eA = ia.up(np.maximum(ia.up(Ay[1] - A2), ia.up(A2 - Ay[0]))).sum(1)
-            Wr = ia.matvec(np.abs(W), (r, r))[1]  # |W| r, rounded up
-            r2 = ia.up(ia.up(r2 + eA) + np.maximum(Wr, 0.0))
-            return c2, np.swapaxes(A2, 1, 2), r2
+            """``W h + b`` on the form ``h = c + A e +- r``: exact in the reals; the float
+            products' errors (Higham's a priori bound) go into the radius."""
+            c2, e1 = _point_matvec(W, c, b)
+            A2, e2 = _point_matvec(W, A)  # A (B, n, dim) on its axis 1
+            Wr = _nonneg_matvec(np.abs(W), r)
+            return c2, A2, _inflate(e1 + e2.sum(2) + Wr)
 
         def span(c, A, r):
-            s = ia.up(ia.up(np.abs(A).sum(2)) + r)  # |A e| + r <= s (sum rounded up)
-            s = ia.up(s * (1.0 + 4 * dim * ia.U))
+            s = _inflate(np.abs(A).sum(2) + r)  # |A e| + r <= s
             return s, (ia.down(c - s), ia.up(c + s))
+
+        # the Jacobian d h / d u (u the normalised input) as affine forms too, one column per
+        # input: Jc (B, n, dim), JA (B, n, dim, dim) (last axis: the symbols e), Jr (B, n, dim)
+        Jc = np.broadcast_to(np.eye(dim), (B, dim, dim)).copy()
+        JA = np.zeros((B, dim, dim, dim))
+        Jr = np.zeros((B, dim, dim))
+
+        def jac_affine(W, Jc, JA, Jr):
+            out = [affine(W, None, Jc[:, :, j], JA[:, :, j, :], Jr[:, :, j]) for j in range(dim)]
+            return (np.stack([o[0] for o in out], 2), np.stack([o[1] for o in out], 2),
+                    np.stack([o[2] for o in out], 2))
 
         for W, b in zip(self.weights[:-1], self.biases[:-1]):
             c, A, r = affine(W, b, c, A, r)
             s, z = span(c, A, r)
-            d = ia.dtanh(z, ia.tanh(z))
-            Jz = ia.matmul_cols(W, J)
-            J = ia.mul((d[0][..., None], d[1][..., None]), Jz)
+            t_box = ia.tanh(z)
+            d = ia.dtanh(z, t_box)
+            # tanh'(z) = tanh'(c) + mu (z - c) + g2, mu the midpoint of an enclosure of
+            # tanh'' = -2 tanh tanh' on [l, u], |g2| <= its half-width * max|z - c|
+            dd = ia.scale(-2.0, ia.mul(t_box, d))
+            mu = 0.5 * (dd[0] + dd[1])
+            sc = ia.dtanh((c, c), ia.tanh((c, c)))
+            dc = 0.5 * (sc[0] + sc[1])
+            dA = mu[..., None] * A
+            dr = _inflate(np.maximum(ia.up(sc[1] - dc), ia.up(dc - sc[0]))
+                          + np.abs(mu) * r + ia.up(dd[1] - dd[0]) * 0.5 * s
+                          + (np.abs(dA) * 2.0 ** -52).sum(2))
+            # Jh = d * Jz, entrywise (d broadcast over the Jacobian's columns)
+            jc, jA, jr = jac_affine(W, Jc, JA, Jr)
+            dc_, dA_, dr_ = dc[:, :, None], dA[:, :, None, :], dr[:, :, None]
+            nc = dc_ * jc
+            p1, p2 = dc_[..., None] * jA, jc[..., None] * dA_
+            nA = p1 + p2
+            a1, j1 = np.abs(dA_).sum(3), np.abs(jA).sum(3)  # |dA|_1, |jA|_1
+            Jr = _inflate(a1 * j1  # the quadratic term (dA e)(jA e)
+                          + dr_ * (np.abs(jc) + j1 + jr) + (np.abs(dc_) + a1) * jr
+                          + np.abs(nc) * 2.0 ** -52
+                          + ((np.abs(p1) + np.abs(p2)) * 2.0 ** -51).sum(3))
+            Jc, JA = nc, nA
+            # the value: tanh linearised at c, tanh(z) = tanh(c) + lam (z - c) + g
             lam = 0.5 * (d[0] + d[1])
             t = np.tanh(c)
-            t_err = np.abs(t) * ia.TANH_REL + ia.TINY
             lamA = lam[..., None] * A
-            lamA_err = ia.up(np.abs(lamA) * 2.0 ** -52).sum(2)
-            g = ia.up(ia.up(d[1] - d[0]) * 0.5 * s) * (1.0 + 4 * ia.U)  # the linearisation
-            r = ia.up(ia.up(ia.up(ia.up(lam * r) + g) + t_err) + lamA_err)
-            r = ia.up(ia.up(r) + ia.TINY)
+            r = _inflate(lam * r + ia.up(d[1] - d[0]) * 0.5 * s + np.abs(t) * ia.TANH_REL
+                         + (np.abs(lamA) * 2.0 ** -52).sum(2))
             c, A = t, lamA
         c, A, r = affine(self.weights[-1], self.biases[-1], c, A, r)
         s, v = span(c, A, r)
         v = (v[0][:, 0], v[1][:, 0])
-        G = ia.matmul_cols(self.weights[-1], J)
-        G = (G[0][:, 0, :], G[1][:, 0, :])
+        gc, gA, gr = jac_affine(self.weights[-1], Jc, JA, Jr)  # (B, 1, dim), ...
+        gs = _inflate(np.abs(gA).sum(3) + gr)[:, 0, :]
+        Gu = (ia.down(gc[:, 0, :] - gs), ia.up(gc[:, 0, :] + gs))
+        inv = (ia.down(1.0 / self.halfwidth), ia.up(1.0 / self.halfwidth))
+        G = ia.mul(Gu, (np.broadcast_to(inv[0], Gu[0].shape), np.broadcast_to(inv[1], Gu[0].shape)))
         Vm, _ = self._forward((m, m.copy()), with_grad=False)
         d = (ia.down(lo - m), ia.up(hi - m))
         V_mv = Vm
@@ -199,6 +224,48 @@ class TanhMLP:
             return v, None
         G = ia.matmul_cols(self.weights[-1], J)
         return v, (G[0][:, 0, :], G[1][:, 0, :])
+
+
+INFLATE = 1.0 + 2.0 ** -40  # covers the round-off of <= 500 float ops on nonnegative terms
+
+
+def _inflate(x):
+    """An upper bound on the exact value of a nonnegative expression ``x`` computed in float64
+    with at most a few hundred ``+``, ``*`` of nonnegative terms in round-to-nearest (each op
+    loses at most a factor ``1 - u``): ``x (1 + 2^-40) + TINY``."""
+    return x * INFLATE + ia.TINY
+
+
+def _point_matvec(W, a, b=None):
+    """``y = W a (+ b)`` in float64 over the axis -2 of ``a`` (``(B, k)`` or ``(B, k, p)``),
+    and a bound ``err >= |y - exact|`` (Higham eq. 3.5: ``gamma_k |W| |a|``, plus the bias
+    addition's ``u |y|``)."""
+    k = W.shape[1]
+    x = a if a.ndim == 2 else np.swapaxes(a, 1, 2)
+    shape = x.shape
+    x2 = x.reshape(-1, k)
+    y = x2 @ W.T
+    err = ia._gamma(k) * _inflate(np.abs(x2) @ np.abs(W).T)
+    if b is not None:
+        y = y + b
+        err = err + np.abs(y) * 2.0 ** -52
+    y, err = y.reshape(shape[:-1] + (-1,)), _inflate(err).reshape(shape[:-1] + (-1,))
+    if a.ndim == 3:
+        y, err = np.swapaxes(y, 1, 2), np.swapaxes(err, 1, 2)
+    return y, err
+
+
+def _nonneg_matvec(W_abs, r):
+    """An upper bound on ``|W| r`` for ``r >= 0`` of shape ``(B, k)``."""
+    return _inflate(r @ W_abs.T)
+
+
+def _matvec2d(W, a, b=None):
+    """:func:`interval.matvec` with the batch axes flattened first: one BLAS product instead of
+    numpy's loop over the leading axes of a stacked ``matmul`` (same enclosure)."""
+    shape = a[0].shape
+    lo, hi = ia.matvec(W, (a[0].reshape(-1, shape[-1]), a[1].reshape(-1, shape[-1])), b)
+    return lo.reshape(shape[:-1] + (-1,)), hi.reshape(shape[:-1] + (-1,))
 
 
 def lie_derivative(G, F):

@@ -225,13 +225,16 @@ def _lyapunov(net: TanhMLP, fld, region, R_lo, R_hi, *, level, c0, initial, min_
                 f"{time.perf_counter() - t0:.0f} s): levels below {reached:.4g} were settled, "
                 f"{below.size} boxes below {limit:.4g} still open; no certificate")
         take = below[np.argsort(pool["V_lo"][below])[:batch]]
+        V_lo_taken = pool["V_lo"][take[0]]
         lo, hi = pool["lo"][take], pool["hi"][take]
         rest = np.ones(len(pool["V_lo"]), bool)
         rest[take] = False
         pool = {k: v[rest] for k, v in pool.items()}
         new_lo, new_hi = quarter(lo, hi)
         if progress:
-            print(f"boxes {n_boxes}, pool {len(pool['V_lo'])}, cap {limit:.5f}", flush=True)
+            print(f"boxes {n_boxes}, pool {len(pool['V_lo'])}, cap {limit:.5f}, settled below "
+                  f"{min(float(np.min(pool['V_lo'], initial=limit)), float(V_lo_taken)):.5f}",
+                  flush=True)
 
     c = float(down(np.array(min(cap, stuck_lo))))
     if level is not None and c < level:
