@@ -23,7 +23,8 @@ def main(argv=None) -> int:
     p.add_argument("--epsilon", type=float, default=0.01, help="statistical: bound")
     p.add_argument("--seed", type=int, default=20_261_216, help="statistical: sample seed")
     p.add_argument("--level", type=float, default=None, help="formal: level to prove")
-    p.add_argument("--min-width", type=float, default=2e-3, help="formal: smallest box side")
+    p.add_argument("--min-width", type=float, default=None,
+                   help="formal: smallest box side (default 2e-3, a composite 5e-4)")
     p.add_argument("--max-seconds", type=float, default=900.0, help="formal: time budget")
     p.add_argument("--domain", type=float, nargs=4, default=None,
                    metavar=("LOW1", "LOW2", "HIGH1", "HIGH2"),

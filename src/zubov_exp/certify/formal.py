@@ -19,6 +19,12 @@ split into four until closed, or stuck at ``min_width``. A stuck box caps ``c`` 
 ``V_lo``; the search ends when no unresolved box lies below the cap. Boxes above the cap are
 closed by ``V_lo > c``. A run that exceeds ``max_boxes`` or ``max_seconds`` first raises
 :class:`CertificationError` with the level it had reached (not a certificate).
+
+A classifier + regressor composite (``V_NN = 1`` where the classifier's ``p > theta``, else
+``clip(r, 0, 1)``) is certified by :func:`certify_composite`: ``p > theta`` is proven on
+``R \ D`` for a box ``D`` (so ``{V_NN <= c} subset {x in D : r <= c}`` for ``c < 1``), then
+the proof above runs for the regressor ``r`` on ``D`` instead of ``R``, with the affine-form
+enclosure :meth:`TanhMLP.enclose_affine` (the interval form is too wide on 4 x 64 nets).
 """
 
 from __future__ import annotations
@@ -75,7 +81,8 @@ def _evaluate(net: TanhMLP, fld, region, lo, hi, c0, affine: bool = False):
 
 
 def certify_formal(model, system, *, level: float | None = None, c0: float | None = None,
-                   initial: int = 32, min_width: float = 2e-3, max_boxes: int = 3_000_000,
+                   initial: int = 32, min_width: float | None = None,
+                   max_boxes: int = 3_000_000,
                    max_seconds: float = 900.0, batch: int = 8192, area_grid: int = 1201,
                    recheck: bool = True, progress: bool = False, domain=None,
                    domain_margin: float = 0.02, domain_grid: int = 601,
@@ -97,7 +104,10 @@ def certify_formal(model, system, *, level: float | None = None, c0: float | Non
         Inner level (``{V_NN <= c0}`` inside the quadratic region); default 0.7 times the
         minimum of ``V_NN`` on the region's boundary ellipse.
     initial, min_width : int, float
-        Initial grid of ``initial x initial`` boxes over the model's region; smallest side.
+        Initial grid of ``initial x initial`` boxes over the model's region; smallest side
+        (default 2e-3 for a single network, 5e-4 for a composite, whose 4 x 64 regressor is
+        steep near the limit cycle: at 2e-3 the level on the candidate vdp model stops at 0.770,
+        at 5e-4 at 0.880).
     area_grid : int
         ``certified_fraction_of_doa`` from an ``area_grid``-squared grid (0: not computed).
     recheck : bool
@@ -110,6 +120,8 @@ def certify_formal(model, system, *, level: float | None = None, c0: float | Non
         raise ValueError(f"model dimension {dim} != system {system.name!r} dimension {system.dim}")
     if level is not None and not 0 < level < 1:
         raise ValueError(f"level must lie in (0, 1), got {level!r}")
+    if min_width is None:
+        min_width = 5e-4 if is_composite(model) else 2e-3
     if not min_width > 0:
         raise ValueError(f"min_width must be > 0, got {min_width!r}")
     if is_composite(model):
@@ -162,7 +174,7 @@ def _grid_boxes(B_lo, B_hi, n0: int, n1: int):
 
 def _lyapunov(net: TanhMLP, fld, region, R_lo, R_hi, *, level, c0, initial, min_width,
               max_boxes, max_seconds, batch, progress, t0, name: str = "V_NN",
-              affine: bool = False):
+              affine: bool = False, return_cap: bool = False):
     """Conditions 2-4 of the module's proof for ``net`` on the box ``[R_lo, R_hi]``.
 
     Returns ``(c, counts, n_boxes, closed)``: the level reached, the closing reasons, the boxes
@@ -183,6 +195,7 @@ def _lyapunov(net: TanhMLP, fld, region, R_lo, R_hi, *, level, c0, initial, min_
 
     cap = 1.0 if level is None else float(level)  # levels at or above cap are not sought
     stuck_lo = np.inf  # min V_lo over stuck boxes: c must stay below it
+    capped_by = None  # the stuck box with that V_lo
     counts = {"decreasing": 0, "inner": 0, "above_level": 0, "stuck_above_level": 0}
     n_boxes = 0
     closed = []  # (lo, hi, reason) of every closed box, for the re-check
@@ -207,6 +220,11 @@ def _lyapunov(net: TanhMLP, fld, region, R_lo, R_hi, *, level, c0, initial, min_
                     f"could not prove {{{name} <= c0}} inside the quadratic region (c0 = {c0:.4g}): "
                     f"a box of width {min_width:g} outside it has {name} <= c0 ({n_boxes} boxes)")
             if small.any():
+                j = int(np.nonzero(small)[0][np.argmin(V_lo[small])])
+                if V_lo[j] < stuck_lo:
+                    capped_by = {"V_lo": float(V_lo[j]), "box_low": new_lo[j].tolist(),
+                                 "box_high": new_hi[j].tolist(), "D_hi": float(D_hi[j]),
+                                 "touches_boundary": bool(touches[j])}
                 stuck_lo = min(stuck_lo, float(V_lo[small].min()))
                 counts["stuck_above_level"] += int(small.sum())
                 closed.append((new_lo[small], new_hi[small], np.zeros(int(small.sum()), bool)))
@@ -247,6 +265,8 @@ def _lyapunov(net: TanhMLP, fld, region, R_lo, R_hi, *, level, c0, initial, min_
             f"grad {name} . f < 0 is not proven near {{{name} = c0}} ({n_boxes} boxes)")
     counts["above_level"] = int(len(pool["V_lo"]))
     closed.append((pool["lo"], pool["hi"], np.zeros(len(pool["V_lo"]), bool)))
+    if return_cap:
+        return c, counts, n_boxes, closed, capped_by
     return c, counts, n_boxes, closed
 
 
@@ -289,7 +309,7 @@ def logit_upper(theta: float) -> float:
     return float(up(np.array(float(L))))
 
 
-def certify_composite(model, system, *, level=None, c0=None, initial=32, min_width=2e-3,
+def certify_composite(model, system, *, level=None, c0=None, initial=32, min_width=5e-4,
                       max_boxes=3_000_000, max_seconds=900.0, batch=8192, area_grid=1201,
                       recheck=True, progress=False, domain=None, domain_margin=0.02,
                       domain_grid=601, classifier_min_width=None) -> FormalCertificate:
@@ -345,10 +365,10 @@ def certify_composite(model, system, *, level=None, c0=None, initial=32, min_wid
                                  f"boundary (c0 = {c0:.4g}): no inner level to start from "
                                  f"(classifier part proven on {cls['n_boxes']} boxes)")
     try:
-        c, counts, n_boxes, closed = _lyapunov(
+        c, counts, n_boxes, closed, capped_by = _lyapunov(
             net, fld, region, D_lo, D_hi, level=level, c0=c0, initial=initial,
             min_width=min_width, max_boxes=max_boxes, max_seconds=max_seconds, batch=batch,
-            progress=progress, t0=t0, name="r", affine=True)
+            progress=progress, t0=t0, name="r", affine=True, return_cap=True)
     except CertificationError as err:
         raise CertificationError(
             f"composite: the classifier part closed (p > theta on R \\ D, {cls['n_boxes']} "
@@ -369,6 +389,9 @@ def certify_composite(model, system, *, level=None, c0=None, initial=32, min_wid
     cls = {"theta": theta, **cls, "recheck": cls_rec}
     frac, frac_D = _composite_fraction(model, net, system, c, R_lo, R_hi, D_lo, D_hi, area_grid)
     dom["fraction_of_doa_regressor_set"] = frac_D
+    # what stops c from going higher: the smallest box (lowest r) left unresolved at
+    # min_width; touches_boundary: r > c on the boundary of D not proven, else grad r . f < 0
+    dom["level_capped_by"] = capped_by
     return FormalCertificate(level=c, c0=float(c0), certified_fraction_of_doa=frac,
                              n_boxes=int(n_boxes), n_closed=counts, min_width=float(min_width),
                              seconds=time.perf_counter() - t0,
