@@ -22,7 +22,7 @@ closed by ``V_lo > c``. A run that exceeds ``max_boxes`` or ``max_seconds`` firs
 
 A classifier + regressor composite (``V_NN = 1`` where the classifier's ``p > theta``, else
 ``clip(r, 0, 1)``) is certified by :func:`certify_composite`: ``p > theta`` is proven on
-``R \ D`` for a box ``D`` (so ``{V_NN <= c} subset {x in D : r <= c}`` for ``c < 1``), then
+``R \\ D`` for a box ``D`` (so ``{V_NN <= c} subset {x in D : r <= c}`` for ``c < 1``), then
 the proof above runs for the regressor ``r`` on ``D`` instead of ``R``, with the affine-form
 enclosure :meth:`TanhMLP.enclose_affine` (the interval form is too wide on 4 x 64 nets).
 """
