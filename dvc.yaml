@@ -1344,6 +1344,52 @@ stages:
       - paper_figures/vdp_certificate_statistical.png:
           cache: false
 
+  # Formal certificate of models/vdp (issue 11 item 4): a proof by interval branch and bound
+  # that {V_NN <= c} lies in the DOA (src/zubov_exp/certify/formal.py; ~9 min on one core).
+  certify_vdp_formal:
+    cmd: .venv/bin/python -m zubov_exp.certify --model models/vdp --system vdp --kind formal --max-seconds 1800 --out paper_figures/metrics/vdp/certificate.json --figure paper_figures/vdp_certificate.png
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems/vdp.py
+      - models/vdp
+    params:
+      - conf/system/vdp.yaml:
+    outs:
+      - paper_figures/metrics/vdp/certificate.json:
+          cache: false
+      - paper_figures/vdp_certificate.png:
+          cache: false
+
   # The headline numbers, one small file per result with shared keys, for `dvc metrics show`.
   # < 1 s.
   headline:

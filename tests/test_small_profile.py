@@ -69,6 +69,10 @@ def test_certificates_are_shrunk_and_written_to_outputs_small(small):
     assert opts["--n"] == "400" and opts["--model"] == "models/vdp"
     assert opts["--out"] == str(small.FIGS / "metrics/vdp/c.json")
     assert opts["--figure"] == str(small.FIGS / "vdp_c.png")
+    formal = small.small_command(".venv/bin/python -m zubov_exp.certify --model models/vdp --system vdp "
+                                 "--kind formal --out paper_figures/metrics/vdp/f.json")
+    assert formal[-2:] == ["--min-width", "0.02"] and "--n" not in formal
+    assert formal[formal.index("--out") + 1] == str(small.FIGS / "metrics/vdp/f.json")
 
 
 def test_unknown_stage_is_named(small):

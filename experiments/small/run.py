@@ -67,8 +67,11 @@ def small_app_command(argv: list[str]) -> list[str]:
 SUMMARIES = {"zubov_exp.studies.summarize_ablations": ["--metrics", str(FIGS / "metrics"), "--figures", str(FIGS)],
              "zubov_exp.studies.summarize_damping": ["--figures", str(FIGS)]}
 #: commands of the shipped models that take sizes as options: the small value of each option
-#: (the certificates: 400 fresh Algorithm 1 samples instead of 20,000, on the committed model)
+#: (the certificates, on the committed model: 400 fresh Algorithm 1 samples instead of 20,000;
+#: the formal proof with boxes no smaller than 0.02, about a minute instead of nine)
 SHRINK = {"zubov_exp.certify": {"--n": "400"}}
+#: options added to a command that has ``--kind VALUE`` (the formal proof's coarse boxes)
+ADD = {("zubov_exp.certify", "formal"): ["--min-width", "0.02"]}
 
 
 def shrink_options(module: str, argv: list[str]) -> list[str]:
@@ -81,7 +84,8 @@ def shrink_options(module: str, argv: list[str]) -> list[str]:
             out[i + 1] = sizes[a]
         elif out[i + 1].startswith("paper_figures/"):
             out[i + 1] = str(FIGS / out[i + 1].removeprefix("paper_figures/"))
-    return out
+    kind = out[out.index("--kind") + 1] if "--kind" in out[:-1] else None
+    return out + ADD.get((module, kind), [])
 
 
 def small_command(cmd: str) -> list[str] | None:
