@@ -84,7 +84,10 @@ def test_pipeline_trains_logs_to_mlflow_and_exports(app_cfg, tmp_path):
     from zubov_exp.app import run
     from zubov_exp.models import load_model
 
-    cfg = app_cfg("data.n_traj=200", "trainer=tiny", "trainer.max_epochs=60",
+    # vdp_nn at toy sizes, as one regressor (the paper's Algorithm 2)
+    cfg = app_cfg("data.n_traj=200", "data.n_traj_train=200", "data.boundary_pairs=0",
+                  "data.calib=false", "model.kind=regressor", "trainer=tiny",
+                  "trainer.max_epochs=60", "trainer.lbfgs_steps=0",
                   f"evaluate.export={tmp_path}/exported", "levelcurves.n=21",
                   experiment="vdp_nn")
     out = run(cfg, ["+experiment=vdp_nn"])
@@ -129,8 +132,9 @@ def test_classifier_regressor_pipeline_round_trip(app_cfg, tmp_path):
     from zubov_exp.models import load_model
     from zubov_exp.models.composite import CompositeModel
 
-    cfg = app_cfg("data.n_traj=200", "trainer=tiny", "model.kind=classifier_regressor",
-                  "data.calib=true", "data.unstable_points_train=2",
+    cfg = app_cfg("data.n_traj=200", "data.n_traj_train=200", "data.boundary_pairs=20",
+                  "trainer=tiny", "trainer.lbfgs_steps=0", "trainer@model.classifier_trainer=tiny",
+                  "model.kind=classifier_regressor", "data.calib=true", "data.unstable_points_train=2",
                   f"evaluate.export={tmp_path}/exported", "levelcurves.n=21",
                   "tracking.enabled=false", experiment="vdp_nn")
     out = run(cfg)
@@ -149,7 +153,7 @@ def test_classifier_regressor_needs_calibration_set(app_cfg):
     from zubov_exp.config import ConfigError, validate
 
     with pytest.raises(ConfigError, match="needs data.calib=true"):
-        validate(app_cfg("model.kind=classifier_regressor", experiment="vdp_nn"))
+        validate(app_cfg("model.kind=classifier_regressor", "data.calib=false", experiment="vdp_nn"))
 
 
 def test_bisection_points_close_in_on_the_exact_boundary(vdp, vdp_cycle):
@@ -191,10 +195,11 @@ def test_classifier_can_have_its_own_architecture(app_cfg, tmp_path):
     from zubov_exp.app import run
     from zubov_exp.models import load_model
 
-    cfg = app_cfg("data.n_traj=150", "trainer=tiny", "model.kind=classifier_regressor",
-                  "data.calib=true", "network=wide", "+network@model.classifier=paper",
-                  f"evaluate.export={tmp_path}/m", "levelcurves.n=11", "tracking.enabled=false",
-                  experiment="vdp_nn")
+    cfg = app_cfg("data.n_traj=150", "data.n_traj_train=150", "data.boundary_pairs=20",
+                  "trainer=tiny", "trainer@model.classifier_trainer=tiny",
+                  "model.kind=classifier_regressor", "data.calib=true", "network=wide",
+                  "network@model.classifier=paper", f"evaluate.export={tmp_path}/m",
+                  "levelcurves.n=11", "tracking.enabled=false", experiment="vdp_nn")
     run(cfg)
     model = load_model(tmp_path / "m")
     assert (model.classifier.network.depth, model.classifier.network.width) == (16, 40)
@@ -253,4 +258,4 @@ def test_unknown_classifier_network_is_rejected(app_cfg):
     with pytest.raises(ConfigCompositionException, match=r"Could not find 'network/papr'"):
         app_cfg("network@model.classifier=papr", experiment="ne39")
     with pytest.raises(ConfigCompositionException, match=r"Could not find 'network/papr'"):
-        app_cfg("+network@model.classifier=papr", experiment="vdp_nn")
+        app_cfg("+network@model.classifier=papr", experiment="vdp")  # no classifier default
