@@ -155,15 +155,17 @@ def test_quadratic_region_decreases_on_dense_points():
 
 # ---- formal certificate ---------------------------------------------------------------------
 
-def _fitted_quadratic():
-    """A 1 x 16 network fitted to x'Px / 10 (P: a Lyapunov function of the linearisation)."""
+def fitted_quadratic(n_points: int = 4000, max_iter: int = 500):
+    """A 1 x 16 network fitted to x'Px / 10 (P: a Lyapunov function of the linearisation) on
+    ``n_points`` uniform states of [-3, 3]^2 (also the regressor of test_certify_composite's toy
+    composite)."""
     system = zx.load_system("vdp")
     P = VanDerPolField(system).quadratic_region().P
     torch.manual_seed(0)
     net = ZubovNet(2, NetworkConfig(depth=1, width=16), [-3.0, -3.0], [3.0, 3.0])
-    x = torch.as_tensor(np.random.default_rng(8).uniform(-3, 3, (4000, 2)))
+    x = torch.as_tensor(np.random.default_rng(8).uniform(-3, 3, (n_points, 2)))
     y = torch.einsum("ni,ij,nj->n", x, torch.as_tensor(P), x) / 10.0
-    opt = torch.optim.LBFGS(net.parameters(), max_iter=500, line_search_fn="strong_wolfe")
+    opt = torch.optim.LBFGS(net.parameters(), max_iter=max_iter, line_search_fn="strong_wolfe")
 
     def closure():
         opt.zero_grad()
@@ -184,7 +186,7 @@ def test_formal_certificate_set_lies_in_the_doa():
     from zubov_exp.certify import certify_formal
 
     system = zx.load_system("vdp")
-    model = _fitted_quadratic()
+    model = fitted_quadratic()
     cert = certify_formal(model, system, min_width=0.05, recheck=False, area_grid=201)
     assert cert.level > cert.c0 > 0
     assert 0 < cert.certified_fraction_of_doa < 1
@@ -205,7 +207,7 @@ def test_arb_recheck_confirms_closing_boxes_and_rejects_a_false_one():
     from zubov_exp.certify.recheck import recheck_boxes
 
     system = zx.load_system("vdp")
-    model = _fitted_quadratic()
+    model = fitted_quadratic()
     net = TanhMLP.from_model(model)
     fld = VanDerPolField(system)
     reg = fld.quadratic_region()

@@ -46,21 +46,9 @@ def _grad_fd(f, x, h=1e-6):
 @pytest.fixture(scope="module")
 def quadratic():
     """A 1 x 16 tanh regressor fitted to x'Px / 10 (P: the linearisation's Lyapunov matrix)."""
-    P = VanDerPolField(zx.load_system("vdp")).quadratic_region().P
-    torch.manual_seed(0)
-    net = ZubovNet(2, NetworkConfig(depth=1, width=16), *BOX)
-    x = torch.as_tensor(np.random.default_rng(8).uniform(-3, 3, (1500, 2)))
-    y = torch.einsum("ni,ij,nj->n", x, torch.as_tensor(P), x) / 10.0
-    opt = torch.optim.LBFGS(net.parameters(), max_iter=120, line_search_fn="strong_wolfe")
+    from test_certify import fitted_quadratic
 
-    def closure():
-        opt.zero_grad()
-        loss = ((net(x) - y) ** 2).mean()
-        loss.backward()
-        return loss
-
-    opt.step(closure)
-    return _wrap(net)
+    return fitted_quadratic(n_points=1500, max_iter=120)
 
 
 def _box_classifier(a, s=10.0, k=2.0):

@@ -89,7 +89,9 @@ def _forward(net, X, with_grad: bool):
     return V, G
 
 
-def _check_batch(net, fld, region, lo, hi, c0, c, touches):
+def _enclosures(net, lo, hi):
+    """Arb enclosures on each box: the state balls ``X`` (per coordinate, per box), the
+    natural form ``V_nat`` of ``net``, its gradient ``G`` and the mean-value form ``V_mv``."""
     import flint
 
     arb = flint.arb
@@ -100,12 +102,24 @@ def _check_batch(net, fld, region, lo, hi, c0, c, touches):
          for d in range(2)]
     V_nat, G = _forward(net, X, with_grad=True)
     Vm, _ = _forward(net, [[arb(float(mid[j, d])) for j in range(nb)] for d in range(2)], False)
+    V_mv = []
+    for j in range(nb):
+        dx = [arb(0, float(rad[j, d]) * (1 + 2.0 ** -50)) for d in range(2)]
+        V_mv.append(Vm[j] + G[0][j] * dx[0] + G[1][j] * dx[1])
+    return X, V_nat, G, V_mv
+
+
+def _check_batch(net, fld, region, lo, hi, c0, c, touches):
+    import flint
+
+    arb = flint.arb
+    nb = len(lo)
+    X, V_nat, G, V_mvs = _enclosures(net, lo, hi)
     mu = arb(fld.mu)
     P, r = region.P, arb(region.r)
     ok = np.zeros(nb, bool)
     for j in range(nb):
-        dx = [arb(0, float(rad[j, d]) * (1 + 2.0 ** -50)) for d in range(2)]
-        V_mv = Vm[j] + G[0][j] * dx[0] + G[1][j] * dx[1]
+        V_mv = V_mvs[j]
         V_lo = max(float(V_nat[j].lower()), float(V_mv.lower()))
         V_hi = min(float(V_nat[j].upper()), float(V_mv.upper()))
         x1, x2 = X[0][j], X[1][j]
@@ -136,20 +150,30 @@ def recheck_boxes(net, fld, region, closed, c0: float, c: float, R_lo, R_hi,
     a box that fails is quartered and its children checked, up to ``max_split`` times (the
     closing conditions are pointwise, so proving them on the children proves them on the box).
     """
+    lo = np.concatenate([b[0] for b in closed])
+    hi = np.concatenate([b[1] for b in closed])
+
+    def check(lo, hi):
+        touches = np.any(np.isclose(lo, R_lo) | np.isclose(hi, R_hi), axis=1)
+        return _check_batch(net, fld, region, lo, hi, c0, c, touches)
+
+    return _split_and_check(check, lo, hi, chunk, max_split)
+
+
+def _split_and_check(check, lo, hi, chunk: int, max_split: int) -> dict:
+    """``check(lo, hi) -> ok`` on the boxes in chunks; the failing ones quartered and checked
+    again, up to ``max_split`` times. The counts and seconds of :func:`recheck_boxes`."""
     import flint
 
     from zubov_exp.certify.bounds import quarter
 
     t0 = time.perf_counter()
-    lo = np.concatenate([b[0] for b in closed])
-    hi = np.concatenate([b[1] for b in closed])
     n_checked, n_split = len(lo), 0
+    ok = np.ones(len(lo), bool)
     for depth in range(max_split + 1):
-        touches = np.any(np.isclose(lo, R_lo) | np.isclose(hi, R_hi), axis=1)
         ok = np.ones(len(lo), bool)
         for s in range(0, len(lo), chunk):
-            ok[s:s + chunk] = _check_batch(net, fld, region, lo[s:s + chunk], hi[s:s + chunk],
-                                           c0, c, touches[s:s + chunk])
+            ok[s:s + chunk] = check(lo[s:s + chunk], hi[s:s + chunk])
         if ok.all() or depth == max_split:
             break
         n_split += int((~ok).sum())
@@ -163,44 +187,16 @@ def _check_logit_batch(net, lo, hi, L: float):
     """Whether the Arb enclosure (natural or mean-value form) of ``net`` is above ``L``."""
     import flint
 
-    arb = flint.arb
-    nb = len(lo)
-    mid = 0.5 * (lo + hi)
-    rad = np.maximum(hi - mid, mid - lo)
-    X = [[arb(float(mid[j, d]), float(rad[j, d]) * (1 + 2.0 ** -50)) for j in range(nb)]
-         for d in range(2)]
-    V_nat, G = _forward(net, X, with_grad=True)
-    Vm, _ = _forward(net, [[arb(float(mid[j, d])) for j in range(nb)] for d in range(2)], False)
-    L_ = arb(float(L))
-    ok = np.zeros(nb, bool)
-    for j in range(nb):
-        dx = [arb(0, float(rad[j, d]) * (1 + 2.0 ** -50)) for d in range(2)]
-        V_mv = Vm[j] + G[0][j] * dx[0] + G[1][j] * dx[1]
-        # arb comparisons are True only when certain: the whole ball lies above L
-        ok[j] = bool(V_nat[j] > L_) or bool(V_mv > L_)
-    return ok
+    _, V_nat, _, V_mv = _enclosures(net, lo, hi)
+    L_ = flint.arb(float(L))
+    # arb comparisons are True only when certain: the whole ball lies above L
+    return np.array([bool(a > L_) or bool(b > L_) for a, b in zip(V_nat, V_mv)], dtype=bool)
 
 
 def recheck_logit_boxes(net, closed, L: float, chunk: int = 2000, max_split: int = 3) -> dict:
     """Arb re-check that ``net`` (a classifier's logits) exceeds ``L`` on every box of
     ``closed = (lo, hi)``; a failing box is quartered up to ``max_split`` times, as in
     :func:`recheck_boxes`. Returns ``{'n_checked', 'n_failed', 'n_split', ...}``."""
-    import flint
-
-    from zubov_exp.certify.bounds import quarter
-
-    t0 = time.perf_counter()
     lo, hi = closed
-    n_checked, n_split = len(lo), 0
-    ok = np.ones(len(lo), bool)
-    for depth in range(max_split + 1):
-        ok = np.ones(len(lo), bool)
-        for s in range(0, len(lo), chunk):
-            ok[s:s + chunk] = _check_logit_batch(net, lo[s:s + chunk], hi[s:s + chunk], L)
-        if ok.all() or depth == max_split:
-            break
-        n_split += int((~ok).sum())
-        lo, hi = quarter(lo[~ok], hi[~ok])
-        n_checked += len(lo)
-    return {"n_checked": int(n_checked), "n_failed": int((~ok).sum()), "n_split": n_split,
-            "seconds": time.perf_counter() - t0, "backend": f"python-flint {flint.__version__}"}
+    return _split_and_check(lambda a, b: _check_logit_batch(net, a, b, L), lo, hi, chunk,
+                            max_split)
