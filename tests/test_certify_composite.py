@@ -35,12 +35,9 @@ def _random_model(depth, width, seed, scale=1.0):
 
 
 def _grad_fd(f, x, h=1e-6):
-    g = np.zeros_like(x)
-    for d in range(2):
-        e = np.zeros(2)
-        e[d] = h
-        g[:, d] = (f(x + e) - f(x - e)) / (2 * h)
-    return g
+    from test_certify import _grad_fd as central_differences
+
+    return central_differences(f, x, h)
 
 
 @pytest.fixture(scope="module")
