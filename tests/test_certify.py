@@ -91,6 +91,24 @@ def test_tanh_and_derivative_enclosures_hold_on_dense_points():
 
 # ---- network enclosures against dense grids --------------------------------------------------
 
+def assert_encloses_dense_grid(model, lo, hi, V, G, D):
+    """On a 9 x 9 grid of points in every box: the value in ``V``, the central-difference
+    gradient in ``G`` and the Lie derivative along vdp's f in ``D`` (tolerances: the
+    finite-difference error). Also used by test_certify_composite."""
+    f = zx.load_system("vdp").f
+    s = np.linspace(0, 1, 9)
+    for a in s:
+        for b in s:
+            x = lo + np.stack([a * (hi[:, 0] - lo[:, 0]), b * (hi[:, 1] - lo[:, 1])], 1)
+            v = model(x)
+            g = _grad_fd(model, x)
+            assert np.all((V[0] <= v) & (v <= V[1]))
+            tol = 1e-6  # finite-difference error
+            assert np.all((G[0] - tol <= g) & (g <= G[1] + tol))
+            dv = (g * f(x)).sum(1)
+            assert np.all((D[0] - 1e-5 <= dv) & (dv <= D[1] + 1e-5))
+
+
 @pytest.mark.parametrize("width", [0.3, 0.02])
 def test_network_value_gradient_and_lie_derivative_enclose_dense_grid(width):
     model = _random_model(depth=3, width=16, seed=3)
@@ -101,18 +119,7 @@ def test_network_value_gradient_and_lie_derivative_enclose_dense_grid(width):
     hi = lo + width
     (V_lo, V_hi), G = net.enclose(lo, hi)
     D = lie_derivative(G, fld.interval(lo, hi))
-    s = np.linspace(0, 1, 9)
-    for a in s:
-        for b in s:
-            x = lo + np.stack([a * (hi[:, 0] - lo[:, 0]), b * (hi[:, 1] - lo[:, 1])], 1)
-            v = model(x)
-            g = _grad_fd(model, x)
-            f = zx.load_system("vdp").f(x)
-            assert np.all((V_lo <= v) & (v <= V_hi))
-            tol = 1e-6  # finite-difference error
-            assert np.all((G[0] - tol <= g) & (g <= G[1] + tol))
-            dv = (g * f).sum(1)
-            assert np.all((D[0] - 1e-5 <= dv) & (dv <= D[1] + 1e-5))
+    assert_encloses_dense_grid(model, lo, hi, (V_lo, V_hi), G, D)
     # the enclosures are useful, not just sound: small boxes give narrow value bounds
     if width < 0.1:
         assert np.median(V_hi - V_lo) < 0.2

@@ -26,12 +26,9 @@ def _wrap(net):
 
 
 def _random_model(depth, width, seed, scale=1.0):
-    torch.manual_seed(seed)
-    net = ZubovNet(2, NetworkConfig(depth=depth, width=width), *BOX)
-    with torch.no_grad():
-        for p in net.parameters():
-            p.mul_(scale)
-    return _wrap(net)
+    from test_certify import _random_model as random_model
+
+    return random_model(depth, width, seed, scale)
 
 
 def _grad_fd(f, x, h=1e-6):
@@ -80,17 +77,9 @@ def test_affine_enclosure_contains_dense_grid_and_is_tighter(width, scale):
     (V_lo, V_hi), G = net.enclose_affine(lo, hi)
     D = lie_derivative(G, fld.interval(lo, hi))
     (W_lo, W_hi), H = net.enclose(lo, hi)
-    f = zx.load_system("vdp").f
-    s = np.linspace(0, 1, 9)
-    for a in s:
-        for b in s:
-            x = lo + np.stack([a * (hi[:, 0] - lo[:, 0]), b * (hi[:, 1] - lo[:, 1])], 1)
-            v = model(x)
-            g = _grad_fd(model, x)
-            assert np.all((V_lo <= v) & (v <= V_hi))
-            assert np.all((G[0] - 1e-6 <= g) & (g <= G[1] + 1e-6))
-            dv = (g * f(x)).sum(1)
-            assert np.all((D[0] - 1e-5 <= dv) & (dv <= D[1] + 1e-5))
+    from test_certify import assert_encloses_dense_grid
+
+    assert_encloses_dense_grid(model, lo, hi, (V_lo, V_hi), G, D)
     # never wider than the interval form's value (it is intersected with the same mean-value
     # form), and its gradient enclosure is no wider on average
     assert np.all(V_hi - V_lo <= W_hi - W_lo + 1e-15)
