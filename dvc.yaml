@@ -1270,6 +1270,8 @@ stages:
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
+      - src/zubov_exp/metrics/__init__.py
+      - src/zubov_exp/metrics/regression.py
       - src/zubov_exp/models/__init__.py
       - src/zubov_exp/models/composite.py
       - src/zubov_exp/models/config.py
@@ -1278,6 +1280,7 @@ stages:
       - src/zubov_exp/models/network.py
       - src/zubov_exp/models/train.py
       - src/zubov_exp/paths.py
+      - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers/__init__.py
       - src/zubov_exp/solvers/batched.py
@@ -1314,6 +1317,8 @@ stages:
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
+      - src/zubov_exp/metrics/__init__.py
+      - src/zubov_exp/metrics/regression.py
       - src/zubov_exp/models/__init__.py
       - src/zubov_exp/models/composite.py
       - src/zubov_exp/models/config.py
@@ -1322,6 +1327,7 @@ stages:
       - src/zubov_exp/models/network.py
       - src/zubov_exp/models/train.py
       - src/zubov_exp/paths.py
+      - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers/__init__.py
       - src/zubov_exp/solvers/batched.py
@@ -1360,6 +1366,8 @@ stages:
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
+      - src/zubov_exp/metrics/__init__.py
+      - src/zubov_exp/metrics/regression.py
       - src/zubov_exp/models/__init__.py
       - src/zubov_exp/models/composite.py
       - src/zubov_exp/models/config.py
@@ -1368,6 +1376,7 @@ stages:
       - src/zubov_exp/models/network.py
       - src/zubov_exp/models/train.py
       - src/zubov_exp/paths.py
+      - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers/__init__.py
       - src/zubov_exp/solvers/batched.py

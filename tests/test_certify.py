@@ -343,6 +343,34 @@ def test_statistical_certificate_on_a_system_with_known_doa(labels):
     assert cert.n_unstable_below >= 1 and cert.bound <= 0.01
     assert cert.fraction_of_stable == 1.0
     assert cert.fraction_of_region == pytest.approx(np.mean(v <= best))
+    # the model's own verdict V_NN < 0.99 on the same samples: |x| < 1.98 called stable
+    called, stable = np.abs(x[:, 0]) < 1.98, ~unstable
+    assert cert.verdict["fp"] == int((called & unstable).sum()) > 0
+    assert cert.verdict["fn"] == 0 and cert.verdict["tp"] == int(stable.sum())
+    assert cert.verdict["false_stable_rate"] == pytest.approx((called & unstable).sum() / unstable.sum())
+
+
+def test_command_line_certifies_against_the_system_the_model_was_trained_on(tmp_path):
+    """``--system ne39`` takes D, equilibrium and stability from the model's config.yaml
+    (so a no-slip model is certified on no-slip labels); ``--system-param`` overrides them."""
+    from zubov_exp.certify.__main__ import main, system_params
+
+    (tmp_path / "config.yaml").write_text(
+        "system:\n  _target_: zubov_exp.systems.ne39.NE39\n  D: 50.0\n  equilibrium: powerflow\n"
+        "  stability: no_slip\nname: x\n")
+    assert system_params(tmp_path, "ne39", []) == {"D": 50.0, "equilibrium": "powerflow",
+                                                   "stability": "no_slip"}
+    got = system_params(tmp_path, "ne39", ["stability=resync", "D=[1, 2]"])
+    assert got["stability"] == "resync" and got["D"] == [1, 2]
+    assert system_params(tmp_path, "vdp", ["mu=2"]) == {"mu": 2}  # another system: not the model's
+    with pytest.raises(ValueError, match="KEY=VALUE"):
+        system_params(tmp_path, "ne39", ["stability"])
+    with pytest.raises(ValueError, match="unknown system"):
+        system_params(tmp_path, "ne40", [])
+    out = tmp_path / "c.json"
+    assert main(["--model", "models/vdp", "--system", "vdp", "--kind", "statistical",
+                 "--system-param", "nu=2", "--out", str(out)]) == 2  # unknown parameter
+    assert not out.exists()
 
 
 def test_statistical_certificate_rejects_bad_input():

@@ -2,6 +2,11 @@
 
 Writes the certificate JSON (and ``--figure``) only after the whole run succeeded; bad input
 or a failed proof prints one line and exits with status 2, writing nothing.
+
+The system is the one the model was trained on: ``--system NAME`` with the parameters recorded
+in the model's ``config.yaml`` (NE39's ``D``, ``equilibrium``, ``stability``), so that
+``--model models/ne39_noslip --system ne39`` labels the samples in the no-slip notion;
+``--system-param KEY=VALUE`` (repeatable) overrides one of them.
 """
 
 from __future__ import annotations
@@ -12,10 +17,36 @@ import sys
 from pathlib import Path
 
 
+def system_params(model_dir, name: str, overrides: list[str]) -> dict:
+    """The parameters of system ``name`` that the model in ``model_dir`` was trained with (its
+    ``config.yaml``, if that names the same system class), updated by ``KEY=VALUE`` strings
+    (values parsed as YAML)."""
+    import yaml
+    from omegaconf import OmegaConf
+
+    from zubov_exp.systems.registry import system_config
+
+    target = system_config(name)["_target_"]  # also: a clear error for an unknown system
+    path = Path(model_dir) / "config.yaml"
+    params = {}
+    if path.is_file():
+        trained = OmegaConf.to_container(OmegaConf.load(path)).get("system") or {}
+        if trained.pop("_target_", None) == target:
+            params = trained
+    for item in overrides:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"--system-param {item!r}: expected KEY=VALUE")
+        params[key] = yaml.safe_load(value)
+    return params
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m zubov_exp.certify", description=__doc__)
     p.add_argument("--model", required=True, help="model folder (load_model)")
     p.add_argument("--system", required=True, help="system name (load_system)")
+    p.add_argument("--system-param", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a system parameter the model was trained with (repeatable)")
     p.add_argument("--kind", choices=["formal", "statistical"], required=True)
     p.add_argument("--out", required=True, help="certificate JSON")
     p.add_argument("--figure", default=None, help="figure (png)")
@@ -40,7 +71,8 @@ def main(argv=None) -> int:
 
     try:
         model = zx.load_model(args.model)
-        system = zx.load_system(args.system)
+        params = system_params(args.model, args.system, args.system_param)
+        system = zx.load_system(args.system, **params)
         if args.kind == "formal":
             dom = None if args.domain is None else (args.domain[:2], args.domain[2:])
             extra = {} if dom is None else {"domain": dom}
@@ -53,7 +85,8 @@ def main(argv=None) -> int:
     except (ValueError, FileNotFoundError, CertificationError) as err:
         print(f"certify: {err}", file=sys.stderr)
         return 2
-    out = {"model": str(args.model), "system": args.system, **cert.to_dict()}
+    out = {"model": str(args.model), "system": args.system, "system_params": params,
+           **cert.to_dict()}
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(out, indent=2) + "\n")
     if args.figure:

@@ -38,6 +38,9 @@ class StatisticalCertificate:
     alpha: float
     seconds: float
     kind: str = "statistical"
+    #: the model's own verdict (``V_NN < 0.99``, as ``predict_doa``) on the same fresh samples
+    #: against their labels: :func:`~zubov_exp.metrics.regression.verdict_confusion`
+    verdict: dict = field(default_factory=dict)
     #: the samples' V_NN and labels (for the figure; not written to JSON)
     samples: dict = field(default_factory=dict, repr=False)
 
@@ -111,6 +114,8 @@ def certify_statistical(model, system, n: int, *, epsilon: float = 0.01, seed: i
     labels : callable, optional
         ``labels(x) -> bool array`` (True = unstable) in place of Algorithm 1 (tests).
     """
+    from zubov_exp.metrics.regression import verdict_confusion
+    from zubov_exp.models.io import DEFAULT_LEVEL
     from zubov_exp.samplers import sample_box
 
     dim = getattr(model, "dim", None)
@@ -142,4 +147,5 @@ def certify_statistical(model, system, n: int, *, epsilon: float = 0.01, seed: i
         n_unstable_below=k, bound=bound, fraction_of_region=float(below.mean()),
         fraction_of_stable=float((below & stable).sum() / max(stable.sum(), 1)),
         n_stable=int(stable.sum()), seed=int(seed), M=M, alpha=alpha,
-        seconds=time.perf_counter() - t0, samples={"v_nn": v_nn, "unstable": unstable})
+        seconds=time.perf_counter() - t0,
+        verdict=verdict_confusion(v_nn, unstable.astype(np.float64), DEFAULT_LEVEL), samples={"v_nn": v_nn, "unstable": unstable})
