@@ -492,6 +492,91 @@ stages:
       - paper_figures/metrics/ne39/evaluate.json:
           cache: false
 
+  # NE39 in the no-slip stability notion (conf/experiment/ne39_noslip.yaml, issue 11): a pole
+  # slip is instability; 48,000 training trajectories x 4 points + 16,000 boundary pairs, a
+  # 3 x 128 classifier whose threshold leaves 1.5 % of the calibration set's stable samples
+  # called unstable, the 4 x 80 regressor. ~30 min on one core (data ~12 min, two networks).
+  ne39_noslip:
+    cmd: .venv/bin/python -m zubov_exp +experiment=ne39_noslip 'stages=[generate,train,evaluate]'
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/__main__.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/app/__init__.py
+      - src/zubov_exp/app/algorithm1.py
+      - src/zubov_exp/app/context.py
+      - src/zubov_exp/app/learning.py
+      - src/zubov_exp/app/main.py
+      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/config.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/boundary.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
+      - src/zubov_exp/metrics/__init__.py
+      - src/zubov_exp/metrics/regression.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting/__init__.py
+      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/plotting/training.py
+      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/sweeps.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/tracking.py
+    params:
+      - conf/config.yaml:
+      - conf/experiment/ne39_noslip.yaml:
+      - conf/experiment/ne39.yaml:
+      - conf/experiment/ne39_ivalues.yaml:
+      - conf/system/ne39.yaml:
+      - conf/sampler/uniform.yaml:
+      - conf/solver/batched.yaml:
+      - conf/network/trig_4x80.yaml:
+      - conf/network/trig_3x128.yaml:
+      - conf/trainer/large.yaml:
+    outs:
+      - paper_figures/ne39_noslip_V_histogram.png:
+          cache: false
+      - paper_figures/ne39_noslip_learning_curves.png:
+          cache: false
+      - paper_figures/ne39_noslip_learning_curves_classifier.png:
+          cache: false
+      - paper_figures/ne39_noslip_network.png:
+          cache: false
+      - paper_figures/ne39_noslip_error_hist_box.png:
+          cache: false
+      - models/ne39_noslip:
+          cache: false
+      - paper_figures/metrics/ne39_noslip/generate.json:
+          cache: false
+      - paper_figures/metrics/ne39_noslip/train.json:
+          cache: false
+      - paper_figures/metrics/ne39_noslip/evaluate.json:
+          cache: false
+
   # Layered DAGs of the swing equation and of W (paper Figs. fig_Pei, fig_z) and their
   # compositional features |V|, r_max, L_max (zubov_exp.plotting.dag). ~10 s.
   dags:
@@ -1189,6 +1274,49 @@ stages:
       - paper_figures/metrics/studies/classifier_scaling.json:
           cache: false
 
+  # The same for the no-slip model (issue 11: false stable against training-set size): the
+  # classifier of models/ne39_noslip retrained on a quarter and a half of its training set with
+  # the same number of steps. ~20 min on one core.
+  study_classifier_scaling_ne39_noslip:
+    cmd: .venv/bin/python -m zubov_exp.studies.classifier_scaling --experiment ne39_noslip
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/studies/__init__.py
+      - src/zubov_exp/studies/classifier_scaling.py
+      - src/zubov_exp/studies/common.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/registry.py
+      - models/ne39_noslip
+      - paper_figures/metrics/ne39_noslip/generate.json
+    outs:
+      - paper_figures/metrics/studies/classifier_scaling_ne39_noslip.json:
+          cache: false
+
   # Critical clearing times of 16 NE39 faults (issue 12): time-domain simulation (the
   # reference), Algorithm 1 (no-slip) on grids of clearing times, V_NN of models/ne39 along
   # the fault-on trajectory (no-trip cases). Resumable case by case (cct_cases.json).
@@ -1301,6 +1429,55 @@ stages:
       - paper_figures/metrics/ne39/certificate.json:
           cache: false
       - paper_figures/ne39_certificate.png:
+          cache: false
+
+  # The no-slip model's statistical certificate: 20,000 fresh samples labelled by Algorithm 1 in
+  # the no-slip notion (the system parameters the model was trained with, from its config.yaml).
+  certify_ne39_noslip:
+    cmd: .venv/bin/python -m zubov_exp.certify --model models/ne39_noslip --system ne39 --kind statistical --n 20000 --out paper_figures/metrics/ne39_noslip/certificate.json --figure paper_figures/ne39_noslip_certificate.png
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
+      - src/zubov_exp/metrics/__init__.py
+      - src/zubov_exp/metrics/regression.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/registry.py
+      - models/ne39_noslip
+    params:
+      - conf/system/ne39.yaml:
+    outs:
+      - paper_figures/metrics/ne39_noslip/certificate.json:
+          cache: false
+      - paper_figures/ne39_noslip_certificate.png:
           cache: false
 
   certify_vdp:

@@ -126,6 +126,17 @@ def test_calibrated_threshold_bounds_false_stable_rate():
     assert calibrate_threshold(np.full(10, 0.9), 0.5) == 0.5  # never above 0.5
 
 
+def test_calibrated_threshold_bounds_false_unstable_rate():
+    from zubov_exp.models.composite import calibrate_false_unstable
+
+    s = np.random.default_rng(1).uniform(0, 1, 1000)
+    for target in (0.015, 0.02, 0.1):
+        th = calibrate_false_unstable(s, target)
+        assert (s > th).mean() <= target  # at most the target above it ...
+        assert (s >= th).mean() > target  # ... and the smallest such sampled value
+    assert calibrate_false_unstable(np.full(10, 0.3), 0.05) == 0.3  # ties: none above
+
+
 @pytest.mark.slow  # > 15 s on the 2 cores: make test-slow
 def test_classifier_regressor_pipeline_round_trip(app_cfg, tmp_path):
     from zubov_exp.app import run
@@ -147,6 +158,33 @@ def test_classifier_regressor_pipeline_round_trip(app_cfg, tmp_path):
     assert np.all(V[score > model.theta] == 1.0)
     assert np.all((V[score <= model.theta] >= 0) & (V[score <= model.theta] <= 1))
     assert out["evaluate"]["val_n"] == out["generate"]["val_size"]
+
+
+@pytest.mark.slow  # > 15 s on the 2 cores: make test-slow
+def test_threshold_calibrated_to_a_false_unstable_target(app_cfg, tmp_path):
+    """``model.false_unstable_target``: theta leaves at most that share of the calibration
+    set's stable uniform samples above it, and is the smallest such score (counted here from
+    the exported model and the calibration set itself)."""
+    import json
+
+    from zubov_exp.app import run
+    from zubov_exp.models import load_model
+
+    cfg = app_cfg("data.n_traj=200", "data.n_traj_train=200", "data.boundary_pairs=20",
+                  "trainer=tiny", "trainer.lbfgs_steps=0", "trainer@model.classifier_trainer=tiny",
+                  "model.kind=classifier_regressor", "data.calib=true", "model.threshold=null",
+                  "model.false_unstable_target=0.05", f"evaluate.export={tmp_path}/exported",
+                  "levelcurves.n=21", "tracking.enabled=false", experiment="vdp_nn")
+    out = run(cfg)
+    model = load_model(tmp_path / "exported")
+    calib = np.load(tmp_path / "outputs" / "datasets" / out["generate"]["calib_file"])
+    stable = (calib["kind"] == 0) & (calib["V"] < 1)
+    score = model.unstable_score(calib["x"][stable])
+    assert np.mean(score > model.theta) <= 0.05 < np.mean(score >= model.theta)
+    info = json.loads((tmp_path / "exported" / "composite.json").read_text())
+    assert info["false_unstable_target"] == 0.05
+    assert info["calib_false_unstable_rate"] == pytest.approx(np.mean(score > model.theta))
+    assert out["train"]["theta"] == model.theta
 
 
 def test_classifier_regressor_needs_calibration_set(app_cfg):

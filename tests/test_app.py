@@ -81,10 +81,17 @@ def test_rerun_resumes_from_shards(app_cfg, tmp_path):
     ("cct.t_range=[0.0,1.0]", r"0 < lo < hi"),
     ("cct.tol=5.0", r"cct.tol must lie in \(0, 1.99\) s.*got 5.0"),
     ("cct.cases=0", r"cct.cases must be a positive"),
+    ("model.false_unstable_target=1.5", r"model.false_unstable_target must lie in \(0, 1\), got 1.5"),
 ])
 def test_out_of_range_config_fails_before_work(app_cfg, override, msg):
     with pytest.raises(ConfigError, match=msg):
         validate(app_cfg(override))
+
+
+def test_threshold_and_false_unstable_target_exclude_each_other(app_cfg):
+    with pytest.raises(ConfigError, match=r"model.threshold = 0.5 and model.false_unstable_target"
+                                          r" = 0.02: set one of them"):
+        validate(app_cfg("model.threshold=0.5", "model.false_unstable_target=0.02"))
 
 
 def test_sampler_region_low_ge_high(app_cfg):

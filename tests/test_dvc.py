@@ -359,21 +359,30 @@ STUDIES = "zubov_exp.studies."
 SUMMARIES = {"summarize_damping", "summarize_ablations", "headline"}
 
 
-def study_modules(stage: dict) -> list[str]:
-    return [shlex.split(c)[2][len(STUDIES):] for c in cmds(stage)
-            if shlex.split(c)[1:2] == ["-m"] and shlex.split(c)[2].startswith(STUDIES)]
+def study_modules(stage: dict) -> list[tuple[str, str]]:
+    """``(module, result)`` of each study a stage runs: ``result`` is the module's name, or
+    ``<name>_<E>`` when the command passes ``--experiment E`` (stage ``study_<result>``, JSON
+    ``<result>.json``)."""
+    found = []
+    for c in cmds(stage):
+        argv = shlex.split(c)
+        if argv[1:2] == ["-m"] and argv[2].startswith(STUDIES):
+            mod = argv[2][len(STUDIES):]
+            exp = argv[argv.index("--experiment") + 1] if "--experiment" in argv else None
+            found.append((mod, mod if exp is None else f"{mod}_{exp}"))
+    return found
 
 
 def test_study_stages_write_their_json_under_metrics_studies():
     found = 0
     for sname, st in stages().items():
-        for mod in study_modules(st):
+        for mod, result in study_modules(st):
             assert importlib.util.find_spec(STUDIES + mod), f"stage {sname}: no module {STUDIES}{mod}"
             if mod in SUMMARIES:
                 continue
             found += 1
-            assert sname == f"study_{mod}", f"stage {sname} runs {STUDIES}{mod}: name it study_{mod}"
-            assert outs(st) == [f"{FIG}/metrics/studies/{mod}.json"], f"stage {sname}: outs {outs(st)}"
+            assert sname == f"study_{result}", f"stage {sname} runs {STUDIES}{mod}: name it study_{result}"
+            assert outs(st) == [f"{FIG}/metrics/studies/{result}.json"], f"stage {sname}: outs {outs(st)}"
             produced_by = {o: n for n, s in stages().items() for o in outs(s)}
             reads = [d for d in st.get("deps") or [] if not d.startswith(SRC + "/")]
             assert reads and all(d in produced_by for d in reads), (

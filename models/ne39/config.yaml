@@ -99,6 +99,7 @@ model:
     - 19
     dtype: float64
   classifier_trainer: null
+  false_unstable_target: null
 trainer:
   name: large
   optimizer: adam

@@ -95,6 +95,7 @@ model:
     num_threads: 1
     log_every_n_steps: 50
     accelerator: cpu
+  false_unstable_target: null
 trainer:
   name: large
   optimizer: adam

@@ -148,7 +148,7 @@ class ExecutorConfig:
 
 @dataclass
 class TrackingConfig:
-    """MLflow. ``uri: null`` means a SQLite store ``mlflow.db`` at the repo root."""
+    """MLflow. ``uri: null`` means a SQLite store ``<paths.outputs>/mlflow.db`` (``outputs/mlflow.db``)."""
 
     enabled: bool = True
     uri: Optional[str] = None
@@ -238,8 +238,9 @@ class ModelConfig:
     """``regressor``: one network for V (the paper). ``classifier_regressor``: a classifier of
     ``V = 1`` (the ``network`` architecture with a sigmoid output) beside a regressor trained on
     the stable points. The classifier's threshold is ``threshold`` if set, else calibrated on
-    ``data.calib`` so that at most ``false_stable_target`` of its unstable samples are called
-    stable (stage ``study_threshold`` shows the trade-off)."""
+    ``data.calib`` so that at most ``false_unstable_target`` of its stable samples are called
+    unstable if that is set, else so that at most ``false_stable_target`` of its unstable samples
+    are called stable (stage ``study_threshold`` shows the trade-off)."""
 
     kind: str = "regressor"
     false_stable_target: float = 0.005
@@ -252,6 +253,10 @@ class ModelConfig:
     #: ``/trainer@model.classifier_trainer: large``; on the command line
     #: ``model.classifier_trainer.lbfgs_steps=0``); null = ``trainer``, as for the regressor
     classifier_trainer: Optional[TrainerConfig] = None
+    #: if set (with ``threshold`` null), ``theta`` is calibrated on the calibration set's stable
+    #: uniform samples instead: at most this fraction of them score above it (false unstable),
+    #: the operating point of "false stable at a given false-unstable rate"
+    false_unstable_target: Optional[float] = None
 
     def __post_init__(self) -> None:
         if self.kind not in ("regressor", "classifier_regressor"):
@@ -259,6 +264,13 @@ class ModelConfig:
                 f"model.kind must be 'regressor' or 'classifier_regressor', got {self.kind!r}")
         if self.threshold is not None and not 0 < self.threshold < 1:
             raise ConfigError(f"model.threshold must lie in (0, 1), got {self.threshold}")
+        if self.false_unstable_target is not None:
+            if not 0 < self.false_unstable_target < 1:
+                raise ConfigError("model.false_unstable_target must lie in (0, 1), got "
+                                  f"{self.false_unstable_target}")
+            if self.threshold is not None:
+                raise ConfigError(f"model.threshold = {self.threshold} and model.false_unstable_target"
+                                  f" = {self.false_unstable_target}: set one of them, the other null")
         if not 0 <= self.false_stable_target < 1:
             raise ConfigError(
                 f"model.false_stable_target must lie in [0, 1), got {self.false_stable_target}")

@@ -206,7 +206,8 @@ def run_train(ctx: Context) -> dict:
                                      out_dir=out, f_and_W=f_and_W, **common)
         n_params = count_parameters(model.net)
     else:
-        from zubov_exp.models.composite import CompositeModel, calibrate_threshold
+        from zubov_exp.models.composite import (CompositeModel, calibrate_false_unstable,
+                                                calibrate_threshold)
 
         stable_tr, stable_va = train["V"] < 1, val["V"] < 1
         reg, history = train_model(_subset(train, stable_tr), _subset(val, stable_va),
@@ -219,14 +220,22 @@ def run_train(ctx: Context) -> dict:
                                        network=clf_net, out_dir=out / "classifier",
                                        **{**common, "trainer": clf_trainer})
         calib = load_split(ctx, "calib")
-        unstable = (calib["kind"] == PointKind.SAMPLE) & (calib["V"] >= 1)
+        samples = calib["kind"] == PointKind.SAMPLE
+        unstable = samples & (calib["V"] >= 1)
         score = clf(calib["x"][unstable])
         calibrated = calibrate_threshold(score, cfg.model.false_stable_target)
         theta = calibrated if cfg.model.threshold is None else cfg.model.threshold
+        extra = {}
+        if cfg.model.false_unstable_target is not None:  # config: then threshold is null
+            score_stable = clf(calib["x"][samples & (calib["V"] < 1)])
+            theta = calibrate_false_unstable(score_stable, cfg.model.false_unstable_target)
+            extra = {"false_unstable_target": cfg.model.false_unstable_target,
+                     "calib_false_unstable_rate": float(np.mean(score_stable > theta)),
+                     "n_calib_stable": int(score_stable.size)}
         model = CompositeModel(clf, reg, theta, {
             "false_stable_target": cfg.model.false_stable_target, "calibrated_theta": calibrated,
             "calib_false_stable_rate": float(np.mean(score <= theta)),
-            "n_calib_unstable": int(unstable.sum())})
+            "n_calib_unstable": int(unstable.sum()), **extra})
         (out / "composite.json").write_text(json.dumps({"theta": theta, **model.info}, indent=2) + "\n")
         n_params = count_parameters(clf.net) + count_parameters(reg.net)
         fig = plot_learning_curves(clf_history, ctx.figure(f"{cfg.name}_learning_curves_classifier"),
@@ -235,7 +244,7 @@ def run_train(ctx: Context) -> dict:
         metrics.update({"theta": theta, "calibrated_theta": calibrated,
                         "calib_false_stable_rate": model.info["calib_false_stable_rate"],
                         "classifier_best_val_loss": float(clf_history["best_val_loss"]),
-                        "n_calib_unstable": int(unstable.sum())})
+                        "n_calib_unstable": int(unstable.sum()), **extra})
     seconds = time.perf_counter() - t0
     (out / "config.yaml").write_text(_config_yaml(ctx))
     for ck in out.rglob("checkpoints"):  # weights are in model.pt

@@ -99,6 +99,17 @@ def calibrate_threshold(score_unstable: np.ndarray, target: float) -> float:
     return float(np.clip(min(theta, 0.5), 1e-6, 0.5))
 
 
+def calibrate_false_unstable(score_stable: np.ndarray, target: float) -> float:
+    """Smallest sampled ``theta`` leaving at most ``target`` of these stable scores above it
+    (``p > theta`` is called unstable), within [1e-6, 1 - 1e-6]."""
+    s = np.sort(np.asarray(score_stable, dtype=np.float64))
+    if s.size == 0:
+        return 0.5
+    k = int(np.floor(target * s.size))  # this many may score above theta
+    theta = float(s[s.size - k - 1]) if k < s.size else 0.0
+    return float(np.clip(theta, 1e-6, 1 - 1e-6))
+
+
 def save_composite(model: CompositeModel, folder: str | Path) -> Path:
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)

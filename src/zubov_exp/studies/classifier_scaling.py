@@ -1,6 +1,7 @@
 """How the stable/unstable classifier of ``ne39`` improves with training data.
 
-``python -m zubov_exp.studies.classifier_scaling [--fraction 0.25 --fraction 0.5 ...]``
+``python -m zubov_exp.studies.classifier_scaling [--fraction 0.25 --fraction 0.5 ...]
+[--experiment ne39_noslip]``
 (stage ``study_classifier_scaling``; ~8 min for the default fractions 0.25 and 0.5) trains the shipped classifier (``models/ne39/classifier``: same network, trainer ``large``)
 on a random fraction of the ``ne39`` training set (rows drawn without replacement, the same
 number of optimiser steps as the full run: ``max_epochs / fraction``), and scores it with
@@ -9,6 +10,8 @@ stable / false unstable at theta = 0.5, and the false-stable rate at the shipped
 classifier's false-unstable rate. The question it answers: how much more data would the
 classifier need to call fewer than 1 % of the unstable samples stable.
 Needs ``+experiment=ne39 stages=[generate]`` first (the data sets in ``outputs/datasets/``).
+``--experiment ne39_noslip`` (stage ``study_classifier_scaling_ne39_noslip``) does the same for that
+experiment's data sets and ``models/ne39_noslip``, written as ``classifier_scaling_ne39_noslip.json``.
 """
 
 from __future__ import annotations
@@ -19,7 +22,8 @@ import time
 import numpy as np
 
 from zubov_exp.models import TrainerConfig, load_model, train_model
-from zubov_exp.studies.common import load_sets, operating_point, parser, scores, write_result
+from zubov_exp.studies.common import (EXPERIMENT, experiment_of, experiment_option, load_sets,
+                                      model_path, operating_point, parser, scores, write_result)
 
 FRACTIONS = (0.25, 0.5)
 
@@ -28,10 +32,12 @@ def main(argv: list[str] | None = None) -> list[dict]:
     ap = parser(__doc__)
     ap.add_argument("--fraction", type=float, action="append", default=None,
                     help=f"fraction of the training set (repeatable; default {list(FRACTIONS)})")
+    experiment_option(ap)
     args = ap.parse_args(argv)
     fractions = args.fraction or list(FRACTIONS)
+    name = "classifier_scaling" if experiment_of(args) == EXPERIMENT else f"classifier_scaling_{experiment_of(args)}"
     tr, va = load_sets(args, "train", "val")
-    shipped = load_model(args.model)
+    shipped = load_model(model_path(args))
     clf0 = shipped.classifier  # retrained with its own network, trainer and input box
     base = TrainerConfig(**clf0.trainer)
     xs, unstable, ref = operating_point(shipped, va)
@@ -47,7 +53,7 @@ def main(argv: list[str] | None = None) -> list[dict]:
         t0 = time.perf_counter()
         clf, _ = train_model(label(sub), label(va), network=clf0.network, trainer=trainer,
                              region_low=clf0.region_low, region_high=clf0.region_high,
-                             out_dir=args.outputs / "studies" / "classifier_scaling" / f"f{frac:g}", progress=False)
+                             out_dir=args.outputs / "studies" / name / f"f{frac:g}", progress=False)
         rows.append({"fraction": frac, "train_points": len(idx), "seconds": time.perf_counter() - t0,
                      **scores(clf(xs), unstable, fu)})
     rows.sort(key=lambda r: r["fraction"])
@@ -63,7 +69,7 @@ def main(argv: list[str] | None = None) -> list[dict]:
         print(f"log-log slope of FS at fixed FU vs training points: {b:.3f}; "
               f"FS = 1 % extrapolates to {need:.3g} points")
         rows.append({"fit_slope": float(b), "points_for_1pct": need})
-    write_result(args, "classifier_scaling", rows)
+    write_result(args, name, rows)
     return rows
 
 

@@ -22,7 +22,7 @@ from scipy.stats import rankdata
 from zubov_exp.data.generate import KIND_SAMPLE
 from zubov_exp.paths import REPO_ROOT
 
-#: the experiment whose data sets and model the studies read
+#: the experiment whose data sets and model the studies read (``--experiment`` changes it)
 EXPERIMENT = "ne39"
 #: the system they study (``conf/system/ne39.yaml``)
 SYSTEM = "ne39"
@@ -42,9 +42,29 @@ def parser(doc: str) -> argparse.ArgumentParser:
     return ap
 
 
+def experiment_option(ap: argparse.ArgumentParser) -> None:
+    """``--experiment NAME`` for a study that can read another experiment's data sets and
+    model (``models/NAME`` unless ``--model`` is given): ``args.experiment``, see
+    :func:`load_sets` and :func:`model_path`."""
+    ap.add_argument("--experiment", default=EXPERIMENT,
+                    help=f"the experiment whose data sets and model are studied (default {EXPERIMENT})")
+    ap.set_defaults(model=None)
+
+
+def experiment_of(args) -> str:
+    """The experiment a study reads: ``args.experiment`` if it has that option, else ne39."""
+    return getattr(args, "experiment", EXPERIMENT)
+
+
+def model_path(args) -> Path:
+    """``--model``, else the experiment's exported model ``models/<experiment>``."""
+    return args.model if args.model is not None else REPO_ROOT / "models" / experiment_of(args)
+
+
 def _regenerate(args, splits) -> None:
-    cmd = [sys.executable, "-m", "zubov_exp", f"+experiment={EXPERIMENT}", "stages=[generate]",
-           f"name={EXPERIMENT}_study_data", f"paths.outputs={args.outputs}",
+    name = experiment_of(args)
+    cmd = [sys.executable, "-m", "zubov_exp", f"+experiment={name}", "stages=[generate]",
+           f"name={name}_study_data", f"paths.outputs={args.outputs}",
            f"paths.figures={args.outputs / 'studies' / 'data'}", "tracking.enabled=false"]
     if "train" not in splits:
         cmd += WITHOUT_TRAINING_SET
@@ -53,8 +73,8 @@ def _regenerate(args, splits) -> None:
 
 
 def load_sets(args, *splits: str) -> list[dict]:
-    """The ``ne39`` stage's data sets, e.g. ``load_sets(args, "train", "val")``."""
-    gen_path = args.figures / "metrics" / EXPERIMENT / "generate.json"
+    """The data sets of stage :func:`experiment_of` ``(args)``, e.g. ``load_sets(args, "train", "val")``."""
+    gen_path = args.figures / "metrics" / experiment_of(args) / "generate.json"
     gen = json.loads(gen_path.read_text())
     paths = [args.outputs / "datasets" / gen[f"{s}_file"] for s in splits]
     if not all(p.exists() for p in paths):
@@ -62,7 +82,7 @@ def load_sets(args, *splits: str) -> list[dict]:
     missing = [str(p) for p in paths if not p.exists()]
     if missing:
         raise FileNotFoundError(f"{missing}: not what the app's generate stage makes now; "
-                                f"{gen_path} is out of date (rerun stage {EXPERIMENT})")
+                                f"{gen_path} is out of date (rerun stage {experiment_of(args)})")
     return [dict(np.load(p)) for p in paths]
 
 

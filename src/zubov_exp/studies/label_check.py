@@ -1,13 +1,13 @@
 """Are the validation set's V = 1 labels real instability, or slow convergence?
 
 ``python -m zubov_exp.studies.label_check [--M 1e5] [--t-max 3000]`` (stage
-``study_label_check``, ~5 min on one core) takes the uniform samples of the paper-like
-validation set whose Algorithm 1 label is V = 1 (z > M = 250), reruns Algorithm 1 on them with
-a much larger M and time cap, and counts how many still have not converged (a trajectory that
-keeps slipping poles: W = |f|^2 / 1000 stays positive, so z grows without bound) and how many
-settle after all, with their I. A settled one with I < 250 is a label that flips with the
-solver's step sequence (the validation run records the trajectory at t_eval): the boundary is
-that sensitive. Writes ``paper_figures/metrics/studies/label_check.json``.
+``study_label_check``, ~18 min on one core: 1,053 s measured with one torch thread) takes the
+uniform samples of the paper-like validation set whose Algorithm 1 label is V = 1 (z > M =
+250), reruns Algorithm 1 on them with a much larger M and time cap, and counts how many still
+have not converged (a trajectory that keeps slipping poles: W = |f|^2 / 1000 stays positive,
+so z grows without bound) and how many settle after all, with their I. A settled one with
+I < 250 is a label that flips with the solver's step sequence (the validation run records the
+trajectory at t_eval): the boundary is that sensitive. Writes ``paper_figures/metrics/studies/label_check.json``.
 """
 
 from __future__ import annotations
