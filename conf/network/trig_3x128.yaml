@@ -1,7 +1,7 @@
 # The no-slip NE39 classifier (conf/experiment/ne39_noslip.yaml): 3 x 128 tanh on the symmetric
-# angle_trig inputs. On the 12,000-trajectory no-slip training set (same data, same trainer) it
-# called 13.3 % of the validation set's unstable samples stable at 2 % false unstable, against
-# 24.7 % for the 16 x 40 `trig` classifier (ROC AUC 0.984 against 0.965).
+# angle_trig inputs, chosen over the 16 x 40 `trig` classifier in a one-off comparison on the
+# first 12,000-trajectory no-slip training set (same data, same trainer; not a pipeline stage:
+# the commit that added this file gives its numbers).
 name: trig_3x128
 depth: 3
 width: 128
