@@ -1318,7 +1318,7 @@ stages:
           cache: false
 
   # Critical clearing times of 16 NE39 faults (issue 12): time-domain simulation (the
-  # reference), Algorithm 1 (no-slip) on grids of clearing times, V_NN of models/ne39 along
+  # reference), Algorithm 1 (no-slip) on grids of clearing times, V_NN of models/ne39_noslip along
   # the fault-on trajectory (no-trip cases). Resumable case by case (cct_cases.json).
   ne39_cct:
     cmd: .venv/bin/python -m zubov_exp +experiment=ne39_cct
@@ -1366,7 +1366,7 @@ stages:
       - src/zubov_exp/transient/faults.py
       - src/zubov_exp/transient/postfault.py
       - src/zubov_exp/transient/study.py
-      - models/ne39
+      - models/ne39_noslip
     params:
       - conf/config.yaml:
       - conf/experiment/ne39_cct.yaml:

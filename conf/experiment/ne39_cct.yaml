@@ -9,9 +9,11 @@
 defaults:
   - override /system: ne39
 
-# cct.tol (1 ms), cct.t_range (0.01-2 s) and cct.model (models/ne39): the defaults of
-# zubov_exp.config.CCTConfig, set there only.
+# cct.tol (1 ms) and cct.t_range (0.01-2 s): the defaults of zubov_exp.config.CCTConfig, set
+# there only. The V_NN model is the no-slip one: the CCT's stability criterion is no-slip.
 name: ne39_cct
+cct:
+  model: models/ne39_noslip
 stages: [cct]
 tracking:
   experiment: ne39_cct

@@ -115,14 +115,16 @@ def v_curves(system, bus, line, model, t_range, n: int, zkw: dict) -> dict:
     return out
 
 
-def plot_v_curves(curves: list[dict], path):
+def plot_v_curves(curves: list[dict], path, model_label: str = "V_NN"):
+    """V of x_f(t_c) against t_c for up to four cases (Algorithm 1, and ``model_label`` for
+    the curves that carry V_NN)."""
     from zubov_exp.plotting.style import new_figure, save
 
     fig, axes = new_figure(nrows=2, ncols=2, figsize=(10, 7), sharey=True)
     for ax, c in zip(axes.ravel(), curves):
         ax.plot(c["t_clear"], c["V"], "o-", ms=3, label="V (Algorithm 1, no-slip)")
         if "V_NN" in c:
-            ax.plot(c["t_clear"], c["V_NN"], "s--", ms=3, label="V_NN (models/ne39, paper notion)")
+            ax.plot(c["t_clear"], c["V_NN"], "s--", ms=3, label=model_label)
         for key, style in LINES.items():
             if c.get(key) is not None and np.isfinite(c[key]):
                 ax.axvline(c[key], **style, label=f"CCT {key} {c[key]:.3f} s")
@@ -198,7 +200,7 @@ def run_study(system, model, settings: dict, out: Path, figures: Path | None = N
                                           for m in METHODS})
             curves.append(c)
         figures = Path(figures)
-        plot_v_curves(curves, figures / "ne39_cct_V.png")
+        plot_v_curves(curves, figures / "ne39_cct_V.png", f"V_NN ({settings.get('model')})")
         plot_bars(table["cases"], figures / "ne39_cct_bars.png")
     return table
 
