@@ -148,4 +148,5 @@ def certify_statistical(model, system, n: int, *, epsilon: float = 0.01, seed: i
         fraction_of_stable=float((below & stable).sum() / max(stable.sum(), 1)),
         n_stable=int(stable.sum()), seed=int(seed), M=M, alpha=alpha,
         seconds=time.perf_counter() - t0,
-        verdict=verdict_confusion(v_nn, unstable.astype(np.float64), DEFAULT_LEVEL), samples={"v_nn": v_nn, "unstable": unstable})
+        verdict=verdict_confusion(v_nn, unstable.astype(np.float64), DEFAULT_LEVEL),
+        samples={"v_nn": v_nn, "unstable": unstable})

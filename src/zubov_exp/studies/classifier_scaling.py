@@ -10,8 +10,9 @@ stable / false unstable at theta = 0.5, and the false-stable rate at the shipped
 classifier's false-unstable rate. The question it answers: how much more data would the
 classifier need to call fewer than 1 % of the unstable samples stable.
 Needs ``+experiment=ne39 stages=[generate]`` first (the data sets in ``outputs/datasets/``).
-``--experiment ne39_noslip`` (stage ``study_classifier_scaling_ne39_noslip``) does the same for that
-experiment's data sets and ``models/ne39_noslip``, written as ``classifier_scaling_ne39_noslip.json``.
+``--experiment ne39_noslip`` (stage ``study_classifier_scaling_ne39_noslip``) does the same for
+that experiment's data sets and ``models/ne39_noslip``, written as
+``classifier_scaling_ne39_noslip.json``.
 """
 
 from __future__ import annotations
@@ -35,7 +36,8 @@ def main(argv: list[str] | None = None) -> list[dict]:
     experiment_option(ap)
     args = ap.parse_args(argv)
     fractions = args.fraction or list(FRACTIONS)
-    name = "classifier_scaling" if experiment_of(args) == EXPERIMENT else f"classifier_scaling_{experiment_of(args)}"
+    experiment = experiment_of(args)
+    name = "classifier_scaling" if experiment == EXPERIMENT else f"classifier_scaling_{experiment}"
     tr, va = load_sets(args, "train", "val")
     shipped = load_model(model_path(args))
     clf0 = shipped.classifier  # retrained with its own network, trainer and input box
