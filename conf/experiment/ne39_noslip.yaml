@@ -5,8 +5,8 @@
 # measures the distance from the one equilibrium line, so a slip-and-resync trajectory does
 # not converge. Inherited from the shipped `ne39` experiment: classifier + regressor on
 # (sin, cos) angle inputs, bisection points at the boundary, a calibration set, validation
-# built like the paper's (6,000 fresh trajectories). Changed (experiments/ne39/ALGORITHM2.md,
-# "No-slip model"): a 3 x 128 classifier (conf/network/trig_3x128.yaml), its threshold set to
+# built like the paper's (6,000 fresh trajectories). Changed (experiments/ne39/ALGORITHM2.md
+# section 5): a 3 x 128 classifier (conf/network/trig_3x128.yaml), its threshold set to
 # a false-unstable rate, and 4x the uniform and boundary samples of the first no-slip run,
 # which no-slip labels make cheap (unstable samples stop at their first slip, within ~5 s).
 defaults:
