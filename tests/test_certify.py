@@ -109,14 +109,17 @@ def assert_encloses_dense_grid(model, lo, hi, V, G, D):
             assert np.all((D[0] - 1e-5 <= dv) & (dv <= D[1] + 1e-5))
 
 
+def random_boxes(width: float, scale: float = 1.0):
+    """A random 3 x 16 network (``_random_model``, weights times ``scale``), its ``TanhMLP``,
+    the vdp field and 60 random boxes of side ``width`` in [-3, 3]^2: ``(model, net, fld, lo, hi)``."""
+    model = _random_model(depth=3, width=16, seed=3, scale=scale)
+    lo = np.random.default_rng(4).uniform(-3, 3 - width, (60, 2))
+    return model, TanhMLP.from_model(model), VanDerPolField(zx.load_system("vdp")), lo, lo + width
+
+
 @pytest.mark.parametrize("width", [0.3, 0.02])
 def test_network_value_gradient_and_lie_derivative_enclose_dense_grid(width):
-    model = _random_model(depth=3, width=16, seed=3)
-    net = TanhMLP.from_model(model)
-    fld = VanDerPolField(zx.load_system("vdp"))
-    rng = np.random.default_rng(4)
-    lo = rng.uniform(-3, 3 - width, (60, 2))
-    hi = lo + width
+    model, net, fld, lo, hi = random_boxes(width)
     (V_lo, V_hi), G = net.enclose(lo, hi)
     D = lie_derivative(G, fld.interval(lo, hi))
     assert_encloses_dense_grid(model, lo, hi, (V_lo, V_hi), G, D)
@@ -189,7 +192,6 @@ def test_formal_certificate_set_lies_in_the_doa():
     """The certified set of a network fitted to a quadratic Lyapunov function lies inside the
     exact DOA (the limit cycle, computed independently) and V_NN decreases along f there
     (checked pointwise with finite differences)."""
-    from zubov_exp.analysis import inside_curve
     from zubov_exp.certify import certify_formal
 
     system = zx.load_system("vdp")
@@ -197,15 +199,25 @@ def test_formal_certificate_set_lies_in_the_doa():
     cert = certify_formal(model, system, min_width=0.05, recheck=False, area_grid=201)
     assert cert.level > cert.c0 > 0
     assert 0 < cert.certified_fraction_of_doa < 1
-    g = np.linspace(-3, 3, 301)
+    assert_certified_set_holds_on_grid(model, model, cert, system, n=301, min_inside=100)
+
+
+def assert_certified_set_holds_on_grid(model, lyapunov, cert, system, n: int, min_inside: int):
+    """On an n x n grid of [-3, 3]^2: more than ``min_inside`` points have ``model <= level``, all
+    of them lie inside the exact limit cycle, and ``lyapunov`` (the function the proof is about:
+    the model itself, or a composite's regressor) decreases along f on ``c0 <= model <= level``
+    (central differences)."""
+    from zubov_exp.analysis import inside_curve
+
+    g = np.linspace(-3, 3, n)
     X, Y = np.meshgrid(g, g)
     pts = np.stack([X.ravel(), Y.ravel()], 1)
     v = model(pts)
     inside = v <= cert.level
-    assert inside.sum() > 100
+    assert inside.sum() > min_inside
     assert inside_curve(pts[inside], system.limit_cycle()).all()
     ring = inside & (v >= cert.c0)
-    dv = (_grad_fd(model, pts[ring]) * system.f(pts[ring])).sum(1)
+    dv = (_grad_fd(lyapunov, pts[ring]) * system.f(pts[ring])).sum(1)
     assert np.all(dv < 0)
 
 

@@ -10,11 +10,13 @@ import torch
 
 import zubov_exp as zx
 from zubov_exp.certify.bounds import TanhMLP, lie_derivative
-from zubov_exp.certify.fields import VanDerPolField
 from zubov_exp.models.composite import CompositeModel
 from zubov_exp.models.config import NetworkConfig
 from zubov_exp.models.io import ZubovModel
 from zubov_exp.models.network import ZubovNet
+
+from test_certify import (assert_certified_set_holds_on_grid, assert_encloses_dense_grid,
+                          fitted_quadratic, random_boxes)
 
 flint = pytest.importorskip("flint")
 
@@ -25,23 +27,9 @@ def _wrap(net):
     return ZubovModel(net, *BOX, system="vdp", alpha=0.1, M=200.0)
 
 
-def _random_model(depth, width, seed, scale=1.0):
-    from test_certify import _random_model as random_model
-
-    return random_model(depth, width, seed, scale)
-
-
-def _grad_fd(f, x, h=1e-6):
-    from test_certify import _grad_fd as central_differences
-
-    return central_differences(f, x, h)
-
-
 @pytest.fixture(scope="module")
 def quadratic():
     """A 1 x 16 tanh regressor fitted to x'Px / 10 (P: the linearisation's Lyapunov matrix)."""
-    from test_certify import fitted_quadratic
-
     return fitted_quadratic(n_points=1500, max_iter=120)
 
 
@@ -68,17 +56,10 @@ def _grid(n=301):
 
 @pytest.mark.parametrize("width,scale", [(0.3, 1.0), (0.02, 1.0), (0.05, 2.5)])
 def test_affine_enclosure_contains_dense_grid_and_is_tighter(width, scale):
-    model = _random_model(depth=3, width=16, seed=3, scale=scale)
-    net = TanhMLP.from_model(model)
-    fld = VanDerPolField(zx.load_system("vdp"))
-    rng = np.random.default_rng(4)
-    lo = rng.uniform(-3, 3 - width, (60, 2))
-    hi = lo + width
+    model, net, fld, lo, hi = random_boxes(width, scale)
     (V_lo, V_hi), G = net.enclose_affine(lo, hi)
     D = lie_derivative(G, fld.interval(lo, hi))
     (W_lo, W_hi), H = net.enclose(lo, hi)
-    from test_certify import assert_encloses_dense_grid
-
     assert_encloses_dense_grid(model, lo, hi, (V_lo, V_hi), G, D)
     # never wider than the interval form's value (it is intersected with the same mean-value
     # form), and its gradient enclosure is no wider on average
@@ -165,19 +146,11 @@ def test_composite_certified_set_lies_in_the_exact_doa(quadratic):
     """A classifier that wrongly says 'stable' beyond the limit cycle: the regressor's proof
     alone must cap the level, and the certified set holds no point of a dense grid outside
     the exact limit cycle; V_NN decreases along f there (finite differences)."""
-    from zubov_exp.analysis import inside_curve
     from zubov_exp.certify import certify_formal
 
     system = zx.load_system("vdp")
     model = CompositeModel(_box_classifier(2.6), quadratic, 0.5)
     cert = certify_formal(model, system, min_width=0.02, recheck=False, area_grid=201)
     assert cert.level > cert.c0 > 0
-    pts = _grid(401)
-    v = model(pts)
-    inside = v <= cert.level
-    assert inside.sum() > 1000
-    assert inside_curve(pts[inside], system.limit_cycle()).all()
-    ring = inside & (v >= cert.c0)
-    dv = (_grad_fd(quadratic, pts[ring]) * system.f(pts[ring])).sum(1)
-    assert np.all(dv < 0)
+    assert_certified_set_holds_on_grid(model, quadratic, cert, system, n=401, min_inside=1000)
     assert 0 < cert.certified_fraction_of_doa < 1
