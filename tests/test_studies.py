@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -47,6 +48,30 @@ def test_load_sets_regenerates_a_missing_set_and_names_it_if_still_missing(tmp_p
     calls.clear()
     val, = common.load_sets(args, "val")
     assert calls == [] and val["x"].shape == (2, 3)
+
+
+def test_experiment_option_picks_the_data_sets_and_the_model(tmp_path, monkeypatch):
+    """``--experiment E`` (classifier_scaling): the data sets named in metrics/E/generate.json and
+    models/E unless ``--model`` is given; a study without the option reads ne39's."""
+    from zubov_exp.paths import REPO_ROOT
+
+    ap = common.parser("x")
+    common.experiment_option(ap)
+    base = ["--figures", str(tmp_path / "figs"), "--outputs", str(tmp_path / "out")]
+    args = ap.parse_args(base)
+    assert common.experiment_of(args) == "ne39" and common.model_path(args) == REPO_ROOT / "models" / "ne39"
+    args = ap.parse_args(base + ["--experiment", "ne39_noslip"])
+    assert common.model_path(args) == REPO_ROOT / "models" / "ne39_noslip"
+    assert common.model_path(ap.parse_args(base + ["--experiment", "ne39_noslip", "--model", "m"])) == Path("m")
+    gen = tmp_path / "figs" / "metrics" / "ne39_noslip" / "generate.json"
+    gen.parent.mkdir(parents=True)
+    gen.write_text(json.dumps({"val_file": "ns-val.npz"}))
+    (tmp_path / "out" / "datasets").mkdir(parents=True)
+    np.savez(tmp_path / "out" / "datasets" / "ns-val.npz", x=np.ones((3, 2)), V=np.zeros(3))
+    monkeypatch.setattr(common, "_regenerate", lambda a, splits: pytest.fail("regenerated"))
+    val, = common.load_sets(args, "val")
+    assert val["x"].shape == (3, 2)
+    assert common.experiment_of(_args(tmp_path)) == "ne39"  # no option: the default
 
 
 def test_write_result_lands_in_metrics_studies(tmp_path):
