@@ -4,6 +4,7 @@ lists the experiments and the main keys."""
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 
@@ -95,6 +96,9 @@ def test_help_shows_an_experiments_values():
 
 def test_experiments_help_reads_the_first_sentence():
     text = experiments_help()
-    assert "  ne39_damping    How the stable fraction of R depends on the damping D (the paper " \
-           "gives none)." in text.splitlines()
+    line = next(ln for ln in text.splitlines() if "ne39_damping" in ln)
+    assert re.match(r"  ne39_damping +How the stable fraction of R depends on the damping D ", line)
+    assert line.endswith(("(the paper gives none).", "...")) and len(line) <= 100
+    starts = {re.match(r"  \S+ +", ln).end() for ln in text.splitlines()}
+    assert len(starts) == 1  # one column for the sentences, past the longest name
     assert len(text.splitlines()) == len(EXPERIMENTS)

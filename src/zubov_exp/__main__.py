@@ -24,7 +24,7 @@ from hydra.errors import HydraException, MissingConfigException, OverrideParseEx
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from zubov_exp.config import register
+from zubov_exp.config import STAGES, register
 from zubov_exp.paths import CONF_DIR
 
 USER_ERROR = 2
@@ -36,7 +36,9 @@ register()
 def experiments_help(width: int = 100) -> str:
     """``conf/experiment/*.yaml``, one line each: the name and its comment's first sentence."""
     lines = []
-    for path in sorted((CONF_DIR / "experiment").glob("*.yaml"), key=lambda p: p.stem.lower()):
+    paths = sorted((CONF_DIR / "experiment").glob("*.yaml"), key=lambda p: p.stem.lower())
+    col = max([16] + [len(p.stem) + 2 for p in paths])  # the names' column
+    for path in paths:
         comment = []
         for ln in path.read_text().splitlines():
             if not ln.startswith("#"):
@@ -46,13 +48,14 @@ def experiments_help(width: int = 100) -> str:
         text = " ".join(comment)
         end = text.find(". ")
         text = text[: end + 1] if end > 0 else text
-        if len(text) > width - 18:
-            text = text[: width - 21].rstrip() + "..."
-        lines.append(f"  {path.stem:<16}{text}")
+        if len(text) > width - col - 2:
+            text = text[: width - col - 5].rstrip() + "..."
+        lines.append(f"  {path.stem:<{col}}{text}")
     return "\n".join(lines).replace("$", "$$")  # the help template goes through string.Template
 
 
 OmegaConf.register_new_resolver("zubov_experiments", experiments_help, replace=True)
+OmegaConf.register_new_resolver("zubov_stages", lambda: ", ".join(STAGES), replace=True)
 
 
 #: read once, before :func:`main` sets HYDRA_FULL_ERROR for its own use

@@ -17,7 +17,8 @@ template: |
   ${zubov_experiments:}
 
   Main keys (key=value; shown as composed with the arguments given):
-    stages=${stages}   from [ivalues, tanh, levelcurves, topology, dags, generate, train, evaluate]
+    stages=${stages}   a list from:
+      [${zubov_stages:}]
     zubov.M=${zubov.M}  zubov.alpha=${zubov.alpha}  zubov.delta_I=${zubov.delta_I}   (alpha null = 20 / M)
     sampler.n=${sampler.n}  sampler.kind=${sampler.kind}  sampler.seed=${sampler.seed}
     solver.rtol=${solver.rtol}  solver.atol=${solver.atol}  solver.t_max=${solver.t_max}  solver.device=${solver.device}

@@ -120,6 +120,18 @@ def build_dataset(system: System, box: Box, *, n_traj: int, seed: int, folder, a
     x0 = sample_box(box, n_traj, kind=sampler, seed=seed)
     opts = dict(alpha=alpha, k=k, record_n=record_n, record_t=record_t,
                 unstable_points=unstable_points, **solver_kw)
+    key = config_key(system.describe(), opts, sampler, seed, n_traj)
+    return label_states(system, x0, key=key, seed=seed, folder=folder, shard_size=shard_size,
+                        progress=progress, desc=desc or f"data [{system.name}, seed {seed}]",
+                        executor=executor, **opts)
+
+
+def label_states(system: System, x0: np.ndarray, *, key: str, seed: int, folder,
+                 shard_size: int = 1000, progress: bool = False, desc: str | None = None,
+                 executor=None, **opts) -> dict:
+    """:func:`generate_rows` on given states ``x0`` (``S_0``), in resumable shards under
+    ``folder``; ``key`` must change whenever ``x0`` or the options ``opts`` of
+    :func:`generate_rows` do (a rerun with another key starts over)."""
 
     def compute(rows, update, start):
         shard_seed = int(config_key(seed, start)[:8], 16)
@@ -127,6 +139,5 @@ def build_dataset(system: System, box: Box, *, n_traj: int, seed: int, folder, a
         out["traj"] = out["traj"] + start
         return out
 
-    key = config_key(system.describe(), opts, sampler, seed, n_traj)
     return run_sharded(x0, compute, folder, key, shard_size=shard_size, progress=progress,
                        desc=desc or f"data [{system.name}, seed {seed}]", executor=executor)

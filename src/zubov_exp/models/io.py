@@ -111,7 +111,8 @@ def evaluate_nets(nets: Sequence[ZubovNet], arr: np.ndarray, batch_size: int = D
              for i, net in enumerate(nets)]
     outs = [np.empty(arr.shape[0], dtype=np.float64) for _ in nets]
     for net in nets:
-        net.eval()
+        if net.training:  # eval() walks every submodule: a third of a small call's time
+            net.eval()
     if any(st < 0 for st in arr.strides):  # a reversed view: torch takes no negative strides
         arr = np.ascontiguousarray(arr)
     with torch.inference_mode():

@@ -230,12 +230,15 @@ def swing_params(E, Pm, H, D, G, B) -> dict[str, np.ndarray]:
 
 
 def swing_rhs(x, p: dict[str, Any], xp=np):
-    """Vectorised swing equations: ``(..., 20) -> (..., 20)``, interleaved order."""
+    """Vectorised swing equations: ``(..., 2m) -> (..., 2m)``, interleaved order, for the
+    ``m`` machines of ``p`` (NE39: 10; several networks side by side: their machines, with
+    a block-diagonal ``G`` and ``B``)."""
+    m = p["E"].shape[-1]
     w, d = x[..., 0::2], x[..., 1::2]
     s, c = xp.sin(d), xp.cos(d)
     cat = np.concatenate if xp is np else xp.cat
     UV = cat([c * p["E"], s * p["E"]], -1) @ p["K"]
-    Pe = p["E"] * (s * UV[..., :N_MACHINES] + c * UV[..., N_MACHINES:])
+    Pe = p["E"] * (s * UV[..., :m] + c * UV[..., m:])
     dw = w - OMEGA0
     wdot = p["c"] * (p["Pm"] - p["Dn"] * dw - Pe)
     return xp.stack([wdot, dw], -1).reshape(x.shape)
