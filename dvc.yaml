@@ -577,6 +577,186 @@ stages:
       - paper_figures/metrics/ne39_noslip/evaluate.json:
           cache: false
 
+  # V_NN for transient stability (issue 12): the no-slip model's data and networks plus states
+  # along fault-on trajectories of faults at every bus, started from perturbed pre-fault
+  # states (not the trajectories ne39_cct judges; conf/experiment/ne39_transient.yaml).
+  ne39_transient:
+    cmd: .venv/bin/python -m zubov_exp +experiment=ne39_transient 'stages=[generate,generate_fault_on,train,evaluate]'
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/__main__.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/app/__init__.py
+      - src/zubov_exp/app/algorithm1.py
+      - src/zubov_exp/app/context.py
+      - src/zubov_exp/app/fault_on.py
+      - src/zubov_exp/app/learning.py
+      - src/zubov_exp/app/main.py
+      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/config.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/boundary.py
+      - src/zubov_exp/data/fault_on.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
+      - src/zubov_exp/metrics/__init__.py
+      - src/zubov_exp/metrics/regression.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting/__init__.py
+      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/plotting/training.py
+      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/sweeps.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/ne39_fault.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/tracking.py
+    params:
+      - conf/config.yaml:
+      - conf/experiment/ne39_transient.yaml:
+      - conf/experiment/ne39_noslip.yaml:
+      - conf/experiment/ne39.yaml:
+      - conf/experiment/ne39_ivalues.yaml:
+      - conf/system/ne39.yaml:
+      - conf/sampler/uniform.yaml:
+      - conf/solver/batched.yaml:
+      - conf/network/trig_4x80.yaml:
+      - conf/network/trig_3x128.yaml:
+      - conf/trainer/large.yaml:
+    outs:
+      - paper_figures/ne39_transient_V_histogram.png:
+          cache: false
+      - paper_figures/ne39_transient_learning_curves.png:
+          cache: false
+      - paper_figures/ne39_transient_learning_curves_classifier.png:
+          cache: false
+      - paper_figures/ne39_transient_network.png:
+          cache: false
+      - paper_figures/ne39_transient_error_hist_box.png:
+          cache: false
+      - models/ne39_transient:
+          cache: false
+      - paper_figures/metrics/ne39_transient/generate.json:
+          cache: false
+      - paper_figures/metrics/ne39_transient/generate_fault_on.json:
+          cache: false
+      - paper_figures/metrics/ne39_transient/train.json:
+          cache: false
+      - paper_figures/metrics/ne39_transient/evaluate.json:
+          cache: false
+
+  # The same with the generator buses left out of the fault-on data (a hold-out by fault
+  # location for the CCT study ne39_cct_holdout).
+  ne39_transient_holdout:
+    cmd: .venv/bin/python -m zubov_exp +experiment=ne39_transient_holdout 'stages=[generate,generate_fault_on,train,evaluate]'
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/__main__.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/app/__init__.py
+      - src/zubov_exp/app/algorithm1.py
+      - src/zubov_exp/app/context.py
+      - src/zubov_exp/app/fault_on.py
+      - src/zubov_exp/app/learning.py
+      - src/zubov_exp/app/main.py
+      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/config.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/boundary.py
+      - src/zubov_exp/data/fault_on.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
+      - src/zubov_exp/metrics/__init__.py
+      - src/zubov_exp/metrics/regression.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting/__init__.py
+      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/plotting/training.py
+      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/sweeps.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/ne39_fault.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/tracking.py
+    params:
+      - conf/config.yaml:
+      - conf/experiment/ne39_transient_holdout.yaml:
+      - conf/experiment/ne39_transient.yaml:
+      - conf/experiment/ne39_noslip.yaml:
+      - conf/experiment/ne39.yaml:
+      - conf/experiment/ne39_ivalues.yaml:
+      - conf/system/ne39.yaml:
+      - conf/sampler/uniform.yaml:
+      - conf/solver/batched.yaml:
+      - conf/network/trig_4x80.yaml:
+      - conf/network/trig_3x128.yaml:
+      - conf/trainer/large.yaml:
+    outs:
+      - paper_figures/ne39_transient_holdout_V_histogram.png:
+          cache: false
+      - paper_figures/ne39_transient_holdout_learning_curves.png:
+          cache: false
+      - paper_figures/ne39_transient_holdout_learning_curves_classifier.png:
+          cache: false
+      - paper_figures/ne39_transient_holdout_network.png:
+          cache: false
+      - paper_figures/ne39_transient_holdout_error_hist_box.png:
+          cache: false
+      - models/ne39_transient_holdout:
+          cache: false
+      - paper_figures/metrics/ne39_transient_holdout/generate.json:
+          cache: false
+      - paper_figures/metrics/ne39_transient_holdout/generate_fault_on.json:
+          cache: false
+      - paper_figures/metrics/ne39_transient_holdout/train.json:
+          cache: false
+      - paper_figures/metrics/ne39_transient_holdout/evaluate.json:
+          cache: false
+
   # Layered DAGs of the swing equation and of W (paper Figs. fig_Pei, fig_z) and their
   # compositional features |V|, r_max, L_max (zubov_exp.plotting.dag). ~10 s.
   dags:
@@ -1366,7 +1546,7 @@ stages:
       - src/zubov_exp/transient/faults.py
       - src/zubov_exp/transient/postfault.py
       - src/zubov_exp/transient/study.py
-      - models/ne39_noslip
+      - models/ne39_transient
     params:
       - conf/config.yaml:
       - conf/experiment/ne39_cct.yaml:
@@ -1379,6 +1559,69 @@ stages:
       - paper_figures/ne39_cct_V.png:
           cache: false
       - paper_figures/ne39_cct_bars.png:
+          cache: false
+
+  # The no-trip cases with the hold-out model (no generator-bus fault in its data).
+  ne39_cct_holdout:
+    cmd: .venv/bin/python -m zubov_exp +experiment=ne39_cct_holdout
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/__main__.py
+      - src/zubov_exp/app/__init__.py
+      - src/zubov_exp/app/cct.py
+      - src/zubov_exp/app/context.py
+      - src/zubov_exp/app/main.py
+      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/config.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting/__init__.py
+      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/sweeps.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/ne39_fault.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/tracking.py
+      - src/zubov_exp/transient/__init__.py
+      - src/zubov_exp/transient/cct.py
+      - src/zubov_exp/transient/criterion.py
+      - src/zubov_exp/transient/faults.py
+      - src/zubov_exp/transient/postfault.py
+      - src/zubov_exp/transient/study.py
+      - models/ne39_transient_holdout
+    params:
+      - conf/config.yaml:
+      - conf/experiment/ne39_cct_holdout.yaml:
+      - conf/experiment/ne39_cct.yaml:
+      - conf/system/ne39.yaml:
+    outs:
+      - paper_figures/metrics/ne39_cct_holdout/cct.json:
+          cache: false
+      - paper_figures/metrics/ne39_cct_holdout/cct_cases.json:
+          cache: false
+      - paper_figures/ne39_cct_holdout_V.png:
+          cache: false
+      - paper_figures/ne39_cct_holdout_bars.png:
           cache: false
 
   # Statistical certificates (issue 11, item 4): on 20,000 fresh uniform Algorithm 1 samples

@@ -259,6 +259,13 @@ def test_study_summary_and_figures(tmp_path):
     assert s["ratio_time_domain_to_nn_without_fault_on"] == pytest.approx(4.0 / 0.1)
     assert (s["zubov_within_3ms"], s["zubov_cases"], s["zubov_max_error_ms"]) == (1, 2, 4.0)
     assert (s["nn_within_20ms"], s["nn_cases"]) == (0, 1)
+    assert "ratio_time_domain_to_nn_batch" not in s
+    # a batch of the nn cases: its seconds per CCT against those cases' time-domain seconds
+    b = study.summarize(rows, {"n_cases": 1, "seconds_per_cct": 0.004})
+    assert b["ratio_time_domain_to_nn_batch"] == pytest.approx(4.0 / 0.004)
+    assert b["seconds_per_cct_nn_batch"] == 0.004 and b["nn_batch_cases"] == 1
+    assert study.summarize(rows, {"n_cases": 2, "seconds_per_cct": 0.004})[
+        "ratio_time_domain_to_nn_batch"] is None  # not the same cases on both sides
     bars = study.plot_bars(rows, tmp_path / "bars.png")
     curve = {"case": "30", "t_clear": [0.1, 0.2, 0.3, 0.4], "V": [0.1, 0.3, 0.9, 1.0],
              "V_NN": [0.1, 0.2, 0.5, 1.0], "time_domain": 0.3, "zubov": 0.302, "nn": None}
@@ -306,6 +313,9 @@ def test_the_pipeline_stage_reads_its_config_and_resumes(app_cfg, monkeypatch, t
     assert (tmp_path / "figures/ne39_cct_bars.png").is_file()
     run(app_cfg(*over, experiment="ne39_cct"))
     assert len(calls) == 2, "the rerun recomputed cases it already held"
+    run(app_cfg(*over, experiment="ne39_cct_holdout"))  # its own table and figures
+    assert (tmp_path / "figures/ne39_cct_holdout_bars.png").is_file()
+    assert (tmp_path / "figures/metrics/ne39_cct_holdout/cct.json").is_file()
 
 
 
@@ -317,9 +327,10 @@ def test_stage_and_command_line_defaults_are_the_apis(monkeypatch):
     from zubov_exp.config import CCTConfig
     from zubov_exp.transient import study
 
-    api = inspect.signature(zx.critical_clearing_time).parameters
+    api = inspect.signature(zx.critical_clearing_times).parameters
     cfg = CCTConfig()
-    assert cfg.tol == api["tol"].default
+    assert cfg.tol == api["tol"].default == inspect.signature(
+        zx.critical_clearing_time).parameters["tol"].default
     assert tuple(cfg.t_range) == tuple(api["t_range"].default)
     seen = {}
 

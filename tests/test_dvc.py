@@ -54,7 +54,7 @@ FIGURES = {
     "train": ["{name}_learning_curves", "{name}_network"],
     "evaluate": ["{name}_error_hist_box"],
     "dags": ["{name}_dag_f", "{name}_dag_augmented"],
-    "cct": ["ne39_cct_V", "ne39_cct_bars"],
+    "cct": ["{name}_V", "{name}_bars"],
 }
 TWO_D_SYSTEMS = {"vdp"}  # evaluate also draws {name}_levelcurves_nn
 ALGORITHM1 = {"ivalues", "levelcurves", "generate", "evaluate"}  # use sampler/ and solver/

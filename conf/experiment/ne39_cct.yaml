@@ -10,10 +10,12 @@ defaults:
   - override /system: ne39
 
 # cct.tol (1 ms) and cct.t_range (0.01-2 s): the defaults of zubov_exp.config.CCTConfig, set
-# there only. The V_NN model is the no-slip one: the CCT's stability criterion is no-slip.
+# there only. The V_NN model is the no-slip one trained also on fault-on states (its data:
+# conf/experiment/ne39_transient.yaml): the CCT's criterion is no-slip, and the states at
+# clearing lie far outside the box R of the plain no-slip model.
 name: ne39_cct
 cct:
-  model: models/ne39_noslip
+  model: models/ne39_transient
 stages: [cct]
 tracking:
   experiment: ne39_cct

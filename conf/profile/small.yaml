@@ -15,6 +15,7 @@ data:
   record_n: 121
   boundary_pairs_max: 40  # bisection pairs, if the experiment has any (ne39: 8,000 in full)
   boundary_steps: 5
+  fault_on_per_bus_max: 4  # fault-on states per fault and split, if the experiment has any
 trainer:
   max_epochs: 4
   lbfgs_steps: 0

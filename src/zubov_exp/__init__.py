@@ -10,7 +10,8 @@ Public API (stable; documented in the README):
 - :func:`load_model` -- a trained V_NN (:class:`ZubovModel`): ``model(x)``, ``model.predict_doa(x)``
 - :func:`certify_statistical`, :func:`certify_formal` -- certified level sets of a V_NN
 - :func:`critical_clearing_time` -- the CCT of an NE39 fault (:class:`CCTResult`), by time
-  domain, Algorithm 1 or V_NN
+  domain, Algorithm 1 or V_NN; :func:`critical_clearing_times` -- those of a list of faults
+  (by V_NN all at once)
 """
 
 from zubov_exp.systems import Box, System, available_systems, load_system
@@ -30,7 +31,8 @@ __all__ += ["ZubovModel", "load_model"]
 #: every pipeline stage's code closure -- does not pull in the certification and
 #: transient-stability rooms, which no app stage runs
 _LAZY = {"certify_formal": "zubov_exp.certify", "certify_statistical": "zubov_exp.certify",
-         "CCTResult": "zubov_exp.transient", "critical_clearing_time": "zubov_exp.transient"}
+         "CCTResult": "zubov_exp.transient", "critical_clearing_time": "zubov_exp.transient",
+         "critical_clearing_times": "zubov_exp.transient"}
 __all__ += list(_LAZY)
 
 

@@ -164,6 +164,55 @@ class PathsConfig:
 
 
 @dataclass
+class FaultOnConfig:
+    """Extra Algorithm 2 data along NE39 fault-on trajectories (``data.fault_on``; null: none).
+
+    ``n_per_bus`` states per fault of ``buses`` in the training split (``n_per_bus_eval`` in
+    the validation and calibration splits, own seeds), drawn by
+    :func:`zubov_exp.data.fault_on.fault_on_states` with the remaining fields, labelled
+    by Algorithm 1 like the box samples (``k`` trajectory points each) and added to them;
+    ``boundary_pairs`` bisections between its stable and unstable training samples.
+    """
+
+    buses: list[int] = field(default_factory=lambda: list(range(1, 30)))
+    n_per_bus: int = 1500
+    n_per_bus_eval: int = 300
+    boundary_pairs: int = 0
+    t_max: float = 2.0
+    angle_limit: float = 3.141592653589793
+    noise_omega: float = 1.0
+    noise_delta: float = 0.15
+    clean_fraction: float = 0.25
+    time_power: float = 0.7
+    starts: int = 1
+    start_omega: float = 0.0
+    start_delta: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not self.buses:
+            raise ConfigError("data.fault_on.buses must name at least one bus, got []")
+        for key in ("n_per_bus", "n_per_bus_eval", "starts"):
+            if getattr(self, key) < 1:
+                raise ConfigError(f"data.fault_on.{key} must be >= 1, got {getattr(self, key)}")
+        if self.boundary_pairs < 0:
+            raise ConfigError(f"data.fault_on.boundary_pairs must be >= 0, got {self.boundary_pairs}")
+        _positive("data.fault_on", t_max=self.t_max, angle_limit=self.angle_limit,
+                  time_power=self.time_power)
+        for a, b in (("noise_omega", "noise_delta"), ("start_omega", "start_delta")):
+            if getattr(self, a) < 0 or getattr(self, b) < 0:
+                raise ConfigError(f"data.fault_on.{a} and {b} must be >= 0, got "
+                                  f"{getattr(self, a)} and {getattr(self, b)}")
+        if not 0.0 <= self.clean_fraction <= 1.0:
+            raise ConfigError(f"data.fault_on.clean_fraction must lie in [0, 1], got {self.clean_fraction}")
+
+    def sampling(self) -> dict:
+        """The keyword arguments of ``fault_on_states`` besides system, n and seed."""
+        return {k: getattr(self, k) for k in ("t_max", "angle_limit", "noise_omega", "noise_delta",
+                                              "clean_fraction", "time_power", "starts",
+                                              "start_omega", "start_delta")}
+
+
+@dataclass
 class DataConfig:
     """Algorithm 2 data sets: ``n_traj`` states of S_0 per split plus trajectory points.
 
@@ -195,6 +244,11 @@ class DataConfig:
     #: at most this many pairs (the small profile's cap; an experiment without bisection
     #: keeps none)
     boundary_pairs_max: Optional[int] = None
+    #: states along NE39 fault-on trajectories added to every split (:class:`FaultOnConfig`)
+    fault_on: Optional[FaultOnConfig] = None
+    #: at most this many fault-on states per fault and split, and at most
+    #: ``boundary_pairs_max`` of its bisection pairs (the small profile's caps)
+    fault_on_per_bus_max: Optional[int] = None
 
     def __post_init__(self) -> None:
         if self.n_traj < 1:
@@ -209,6 +263,8 @@ class DataConfig:
         if len({self.train_seed, self.val_seed, self.test_seed, self.calib_seed}) < 4:
             raise ConfigError("data.train_seed, val_seed, test_seed and calib_seed must differ "
                               "(independent sets)")
+        if self.fault_on_per_bus_max is not None and self.fault_on_per_bus_max < 1:
+            raise ConfigError(f"data.fault_on_per_bus_max must be >= 1, got {self.fault_on_per_bus_max}")
         if self.boundary_pairs_max is not None and self.boundary_pairs_max < 0:
             raise ConfigError(f"data.boundary_pairs_max must be >= 0, got {self.boundary_pairs_max}")
         if self.boundary_pairs < 0 or self.boundary_steps < 1:
@@ -311,8 +367,8 @@ class CCTConfig:
         _positive("cct", cases=self.cases, curve_points=self.curve_points)
 
 
-STAGES = ("ivalues", "tanh", "levelcurves", "topology", "dags", "generate", "train", "evaluate",
-          "cct")
+STAGES = ("ivalues", "tanh", "levelcurves", "topology", "dags", "generate", "generate_fault_on",
+          "train", "evaluate", "cct")
 
 
 @dataclass

@@ -4,8 +4,8 @@ The study itself is :mod:`zubov_exp.transient.study` (also a command line of its
 stage runs it on the configured system (its ``D``) with the ``cct`` settings, writes the
 case table ``metrics/<name>/cct_cases.json`` (resumable: a rerun with the same settings
 computes only the cases it lacks), the summary ``metrics/<name>/cct.json`` (MLflow metrics)
-and the figures ``ne39_cct_V.png`` and ``ne39_cct_bars.png``. A module of its own so that
-only the pipeline stages that run it depend on the transient code.
+and the figures ``<name>_V.png`` and ``<name>_bars.png`` (``ne39_cct_V.png``, ...). A
+module of its own so that only the pipeline stages that run it depend on the transient code.
 """
 
 from __future__ import annotations
@@ -30,9 +30,9 @@ def run_cct(ctx: Context) -> dict:
     model = load_model(c.model) if c.model else None
     settings = study_settings(c.tol, c.t_range, ctx.system.D, c.model)
     cases = ctx.figures / "metrics" / ctx.cfg.name / "cct_cases.json"
-    table = run_study(ctx.system, model, settings, cases, ctx.figures,
-                      n_cases=c.cases, curve_points=c.curve_points, echo=log.info)
-    for stem in ("ne39_cct_V", "ne39_cct_bars"):
+    table = run_study(ctx.system, model, settings, cases, ctx.figures, n_cases=c.cases,
+                      curve_points=c.curve_points, echo=log.info, prefix=ctx.cfg.name)
+    for stem in (f"{ctx.cfg.name}_V", f"{ctx.cfg.name}_bars"):
         ctx.tracker.artifact(ctx.figure(stem), "figures")
     ctx.tracker.artifact(cases, "metrics")
     metrics = {k: v for k, v in table["summary"].items() if v is not None}

@@ -61,6 +61,31 @@ def boundary_options(ctx: Context, split: str) -> dict:
     return {"pairs": dc.n_boundary_pairs, "steps": dc.boundary_steps}
 
 
+def fault_on_options(ctx: Context, split: str) -> dict:
+    """Everything that determines one split's fault-on part (``data.fault_on``; {} if unset)."""
+    fo = ctx.cfg.data.fault_on
+    if fo is None:
+        return {}
+    opts = split_options(ctx, split)
+    for key in ("n_traj", "sampler", "box"):
+        opts.pop(key)
+    dc, train = ctx.cfg.data, split == "train"
+    n, pairs = (fo.n_per_bus if train else fo.n_per_bus_eval), (fo.boundary_pairs if train else 0)
+    if dc.fault_on_per_bus_max is not None:  # the small profile's caps
+        n = min(n, dc.fault_on_per_bus_max)
+    if dc.boundary_pairs_max is not None:
+        pairs = min(pairs, dc.boundary_pairs_max)
+    return dict(opts, buses=[int(b) for b in fo.buses],
+                seed=int(config_key("fault_on", opts["seed"])[:8], 16), n_per_bus=n,
+                boundary_pairs=pairs, boundary_steps=dc.boundary_steps, sampling=fo.sampling())
+
+
+def fault_on_path(ctx: Context, split: str) -> Path:
+    """``outputs/datasets/<system>-<split>-fault_on-<hash>.npz`` (keyed like :func:`data_path`)."""
+    key = config_key(ctx.system.describe(), fault_on_options(ctx, split))
+    return Path(ctx.cfg.paths.outputs) / "datasets" / f"{ctx.system.name}-{split}-fault_on-{key[:12]}.npz"
+
+
 def data_path(ctx: Context, split: str, base: bool = False) -> Path:
     """``outputs/datasets/<system>-<split>-<hash>.npz``: runs with the same data share it.
 
@@ -79,11 +104,29 @@ def _save_npz(path: Path, data: dict) -> None:
     tmp.replace(path)
 
 
-def load_split(ctx: Context, split: str) -> dict:
-    path = data_path(ctx, split)
-    if not path.exists():
-        raise FileNotFoundError(f"no {split} data at {path}: run the 'generate' stage first")
-    return dict(np.load(path))
+ROW_KEYS = ("x", "V", "kind", "traj", "t", "status")
+
+
+def load_split(ctx: Context, split: str, part: str = "all") -> dict:
+    """One split's rows: the box samples (``part="box"``), the fault-on ones (``"fault_on"``,
+    empty without ``data.fault_on``) or both (``"all"``, the box rows first)."""
+    if part not in ("all", "box", "fault_on"):
+        raise ValueError(f"part must be 'all', 'box' or 'fault_on', got {part!r}")
+    paths = {"box": data_path(ctx, split)}
+    if ctx.cfg.data.fault_on is not None:
+        paths["fault_on"] = fault_on_path(ctx, split)
+    keep = list(paths) if part == "all" else [part] if part in paths else []
+    parts = []
+    for name in keep:
+        if not paths[name].exists():
+            stage = "generate" if name == "box" else "generate_fault_on"
+            raise FileNotFoundError(f"no {split} data at {paths[name]}: run the '{stage}' stage first")
+        parts.append(dict(np.load(paths[name])))
+    if not parts:
+        return {k: np.zeros((0, ctx.system.dim) if k == "x" else 0) for k in ROW_KEYS}
+    if len(parts) == 1:
+        return parts[0]
+    return {k: np.concatenate([p[k] for p in parts]) for k in ROW_KEYS}
 
 
 def dataset_hash(data: dict) -> str:
@@ -105,12 +148,9 @@ def run_generate(ctx: Context) -> dict:
         opts.pop("box")
         bopts = boundary_options(ctx, split)
         path, base = data_path(ctx, split), data_path(ctx, split, base=True)
-        t0 = time.perf_counter()
-        if path.exists():
-            data = dict(np.load(path))
-            log.info("%s set: reusing %s", split, path)
-            t0 -= json.loads(path.with_suffix(".json").read_text()).get("seconds", 0.0)
-        else:
+        data, done = finished_file(path, f"{split} set")
+        t0 = time.perf_counter() - done
+        if data is None:
             if base.exists():
                 data = dict(np.load(base))
             else:
@@ -152,9 +192,19 @@ def run_generate(ctx: Context) -> dict:
     return metrics
 
 
+def finished_file(path: Path, what: str) -> tuple[dict | None, float]:
+    """A data file a run finished before, and the seconds it took (its ``.json``), or
+    ``(None, 0.0)`` when it is not there yet."""
+    if not path.exists():
+        return None, 0.0
+    log.info("%s: reusing %s", what, path)
+    return dict(np.load(path)), json.loads(path.with_suffix(".json").read_text()).get("seconds", 0.0)
+
+
 def _add_boundary_points(ctx: Context, data: dict, pairs: int, steps: int, path: Path,
-                         opts: dict) -> dict:
-    """Bisection points between stable and unstable samples of this split (training)."""
+                         opts: dict, box=None) -> dict:
+    """Bisection points between stable and unstable samples of this split (training); pairs
+    are matched in ``box``'s normalised metric (default: the sampling box)."""
     from zubov_exp.data.boundary import bisect_boundary, pair_up
 
     sample = data["kind"] == PointKind.SAMPLE
@@ -162,7 +212,7 @@ def _add_boundary_points(ctx: Context, data: dict, pairs: int, steps: int, path:
     if not (V < 1).any() or not (V >= 1).any():
         return data
     rng = np.random.default_rng(opts["seed"] + 7919)
-    s, u = pair_up(xs[V < 1], xs[V >= 1], ctx.sampling_box(), pairs, rng)
+    s, u = pair_up(xs[V < 1], xs[V >= 1], ctx.sampling_box() if box is None else box, pairs, rng)
     b = bisect_boundary(ctx.system, s, u, steps, alpha=opts["alpha"], progress=ctx.cfg.progress,
                         state_path=path.with_suffix(".bisect.npz"), **_algorithm1_options(ctx))
     n = len(b["V"])
@@ -171,6 +221,16 @@ def _add_boundary_points(ctx: Context, data: dict, pairs: int, steps: int, path:
     log.info("boundary: %d points from %d bisections of %d steps; final width median %.3g",
              n, pairs, steps, float(np.median(b["width"])))
     return {k: np.concatenate([data[k], extra[k]]) for k in data}
+
+
+def model_region(ctx: Context, train: dict) -> tuple[np.ndarray, np.ndarray]:
+    """The model's region box (input scaling, ``region_low/high``): the sampling box, grown
+    to the training samples when ``data.fault_on`` puts some outside it."""
+    box = ctx.sampling_box()
+    if ctx.cfg.data.fault_on is None:
+        return box.low, box.high
+    xs = train["x"][train["kind"] == PointKind.SAMPLE]
+    return np.minimum(box.low, xs.min(0)), np.maximum(box.high, xs.max(0))
 
 
 def model_dir(ctx: Context) -> Path:
@@ -191,11 +251,11 @@ def run_train(ctx: Context) -> dict:
 
     cfg = ctx.cfg
     train, val = load_split(ctx, "train"), load_split(ctx, "val")
-    box = ctx.sampling_box()
+    low, high = model_region(ctx, train)
     out = model_dir(ctx)
     if out.exists():
         shutil.rmtree(out)
-    common = dict(trainer=cfg.trainer, region_low=box.low, region_high=box.high,
+    common = dict(trainer=cfg.trainer, region_low=low, region_high=high,
                   alpha=cfg.zubov.alpha_value, progress=cfg.progress,
                   state_names=ctx.system.state_names, system_name=ctx.system.name, M=cfg.zubov.M)
     f_and_W = ctx.system.f_and_W if cfg.trainer.pde_weight > 0 else None
@@ -315,6 +375,9 @@ def run_evaluate(ctx: Context) -> dict:
         stats, pred = evaluate_split(model, data, cfg.evaluate.level)
         t_pred = (time.perf_counter() - t0) / len(pred)
         metrics.update({f"{split}_{k}": v for k, v in stats.items()})
+        if cfg.data.fault_on is not None:  # the fault-on part alone (also inside the above)
+            part, _ = evaluate_split(model, load_split(ctx, split, "fault_on"), cfg.evaluate.level)
+            metrics.update({f"{split}_fault_on_{k}": v for k, v in part.items()})
         if split == "val":
             fig = plot_error_hist_box(pred - data["V"], ctx.figure(f"{cfg.name}_error_hist_box"))
             ctx.tracker.artifact(fig, "figures")

@@ -8,6 +8,7 @@ from omegaconf import DictConfig
 
 import zubov_exp.app.cct  # noqa: F401  (the @stage functions of these modules
 import zubov_exp.app.dags  # noqa: F401
+import zubov_exp.app.fault_on  # noqa: F401
 import zubov_exp.app.learning  # noqa: F401  fill the stage registry; one module per
 import zubov_exp.app.stages  # noqa: F401  figure family, so that a DVC stage depends only
 import zubov_exp.app.topology  # noqa: F401  on the code of the app stages it runs)

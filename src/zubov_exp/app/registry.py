@@ -1,8 +1,8 @@
 """The one registry of app stages: ``@stage("name")`` binds a function ``run(ctx) -> dict``
 to a name of :data:`zubov_exp.config.STAGES` (the list the typed config validates against).
 
-The stage modules (``app/stages.py``, ``app/learning.py``, ``app/topology.py``,
-``app/dags.py``, ``app/cct.py``) feed it when imported;
+The stage modules (``app/stages.py``, ``app/learning.py``, ``app/fault_on.py``,
+``app/topology.py``, ``app/dags.py``, ``app/cct.py``) feed it when imported;
 ``app/main.py`` imports them and reads :data:`STAGE_FUNCTIONS`.
 """
 

@@ -17,10 +17,13 @@ once the bracket is no wider than ``tol``:
   (stable = ``Status.CONVERGED``), then a grid of ``n_grid`` inside the bracket, and so on
   (one call per level).
 - ``"nn"``: a trained ``V_NN``'s verdict ``model.predict_doa(x, level)`` on the states
-  of the fault-on trajectory (its dense output), on the same refined grids; only for a
-  post-fault system the model was trained on (no trip, same system name and dimension).
-  ``details`` counts the states outside the model's training region (its verdict there is
-  an extrapolation).
+  of the fault-on trajectory, on the same refined grids; only for a post-fault system the
+  model was trained on (no trip, same system name and dimension). The trajectory is
+  integrated only as far as the search needs (a chunk at a time, up to the first unstable
+  grid point), and :func:`critical_clearing_times` searches many faults at once: one
+  stacked fault-on run and one ``V_NN`` call per round for all of them. ``details``
+  counts the states outside the model's region box (its verdict there is an
+  extrapolation).
 
 Every method looks for the first stable-to-unstable switch; ``zubov`` and ``nn`` record in
 ``details`` the grid points beyond it that are stable again (``contradictions``).
@@ -43,6 +46,8 @@ METHODS = ("time_domain", "zubov", "nn")
 DEFAULT_M, DEFAULT_ALPHA = 250.0, 0.08
 #: ``time_domain``: clearing times of the first scan (runs stop at the first unstable one).
 TIME_DOMAIN_GRID = 16
+#: ``nn``: seconds of fault-on trajectory per march step, and DOP853's tolerance for it.
+NN_CHUNK, NN_RTOL = 0.4, 1e-6
 #: ``status``: found, or why not.
 OK, UNSTABLE_AT_START, STABLE_AT_END, UNDECIDED_RUN = ("ok", "unstable_at_start",
                                                        "stable_at_end", "undecided")
@@ -108,11 +113,7 @@ def _check_range(t_range, tol) -> tuple[float, float, float]:
 
 
 def critical_clearing_time(system, fault_bus, tripped_line=None, method: str = "time_domain",
-                           model=None, tol: float = 1e-3, *, t_range=(0.01, 2.0),
-                           level: float = 0.99, n_grid: int | None = None, M: float = DEFAULT_M,
-                           alpha: float | None = DEFAULT_ALPHA, delta_I: float = 1e-6,
-                           solver_kwargs: dict | None = None, settle: float = 1e-3,
-                           t_max: float = 200.0) -> CCTResult:
+                           model=None, tol: float = 1e-3, **options) -> CCTResult:
     """The CCT of a bolted fault at ``fault_bus`` cleared with or without ``tripped_line``.
 
     Parameters
@@ -127,6 +128,29 @@ def critical_clearing_time(system, fault_bus, tripped_line=None, method: str = "
     model : V_NN (``zx.load_model(folder)``) or a model folder, for ``method="nn"``.
     tol : float
         Width of the final bracket (s).
+    **options
+        Those of :func:`critical_clearing_times` (``t_range``, ``level``, ``n_grid``, ...).
+    """
+    return critical_clearing_times(system, [(fault_bus, tripped_line)], method, model, tol,
+                                   **options)[0]
+
+
+def critical_clearing_times(system, cases, method: str = "time_domain", model=None,
+                            tol: float = 1e-3, *, t_range=(0.01, 2.0), level: float = 0.99,
+                            n_grid: int | None = None, M: float = DEFAULT_M,
+                            alpha: float | None = DEFAULT_ALPHA, delta_I: float = 1e-6,
+                            solver_kwargs: dict | None = None, settle: float = 1e-3,
+                            t_max: float = 200.0, nn_chunk: float = NN_CHUNK,
+                            nn_rtol: float = NN_RTOL) -> list[CCTResult]:
+    """:func:`critical_clearing_time` of each ``(fault_bus, tripped_line)`` of ``cases``.
+
+    ``time_domain`` and ``zubov`` search one case after another. ``nn`` searches them all
+    together: one fault-on march for all cases and one ``V_NN`` call per round (a contingency
+    list screened at once); each result's ``wall_time`` is then the batch's divided by the
+    number of cases (``details["batch_cases"]``, ``details["batch_wall_time"]``).
+
+    Parameters
+    ----------
     t_range : (lo, hi)
         Clearing times searched, ``0 < lo < hi``.
     level : float
@@ -142,6 +166,10 @@ def critical_clearing_time(system, fault_bus, tripped_line=None, method: str = "
         keyword arguments.
     settle, t_max
         ``time_domain``: the verdict's return ball and the longest post-fault run (s).
+    nn_chunk, nn_rtol
+        ``nn``: the fault-on trajectory is integrated ``nn_chunk`` s at a time, only as far
+        as the search needs it, with DOP853 at ``rtol = atol = nn_rtol`` (its error, about
+        1e-5 rad at 1e-6, is far below what moves a verdict by a millisecond).
     """
     if not isinstance(method, str) or method not in METHODS:
         raise ValueError(f"method must be one of {list(METHODS)}, got {method!r}")
@@ -151,20 +179,47 @@ def critical_clearing_time(system, fault_bus, tripped_line=None, method: str = "
     if isinstance(n_grid, bool) or not isinstance(n_grid, numbers.Integral) or n_grid < 2:
         raise ValueError(f"n_grid must be an integer >= 2, got {n_grid!r}")
     n_grid = int(n_grid)
-    case = fault_case(system, fault_bus, tripped_line)
-    start = time.perf_counter()
-    if method == "time_domain":
-        found = _time_domain(case, lo, hi, tol, n_grid, settle=settle, t_max=t_max)
-    elif method == "zubov":
-        found = _zubov(case, lo, hi, tol, n_grid, dict(M=M, alpha=alpha, delta_I=delta_I,
-                                                       **(solver_kwargs or {})))
-    else:
-        found = _nn(case, _check_model(model, case), lo, hi, tol, level, n_grid)
+    for key, v in (("nn_chunk", nn_chunk), ("nn_rtol", nn_rtol)):
+        if isinstance(v, bool) or not isinstance(v, numbers.Real) or not 0 < v < np.inf:
+            raise ValueError(f"{key} must be a positive number, got {v!r}")
+    checked = [fault_case(system, bus, line) for bus, line in _case_list(cases)]
+    if method == "nn":
+        model = _check_model(model, checked)
+        start = time.perf_counter()
+        found, info = _nn_many(checked, model, lo, hi, tol, level, n_grid, chunk=float(nn_chunk),
+                               rtol=float(nn_rtol))
+        wall = (time.perf_counter() - start) / len(checked)
+        batch = {**info, "batch_cases": len(checked), "batch_wall_time": wall * len(checked)}
+        return [_result(c, method, tol, (f[0], f[1], f[2], len(f[3]), {"levels": f[3], **batch}),
+                        wall) for c, f in zip(checked, found)]
+    out = []
+    for case in checked:
+        start = time.perf_counter()
+        if method == "time_domain":
+            found = _time_domain(case, lo, hi, tol, n_grid, settle=settle, t_max=t_max)
+        else:
+            found = _zubov(case, lo, hi, tol, n_grid, dict(M=M, alpha=alpha, delta_I=delta_I,
+                                                           **(solver_kwargs or {})))
+        out.append(_result(case, method, tol, found, time.perf_counter() - start))
+    return out
+
+
+def _case_list(cases) -> list[tuple]:
+    try:
+        items = list(cases)
+    except TypeError:
+        items = None
+    if not items or any(not isinstance(c, (tuple, list)) or len(c) != 2 for c in items):
+        raise ValueError(f"cases must be a non-empty list of (fault_bus, tripped_line or None) "
+                         f"pairs, got {cases!r}")
+    return [(c[0], c[1]) for c in items]
+
+
+def _result(case: FaultCase, method: str, tol: float, found, wall: float) -> CCTResult:
     bracket, status, n_runs, n_calls, details = found
     cct = 0.5 * (bracket[0] + bracket[1]) if status == OK else float("nan")
     return CCTResult(float(cct), (float(bracket[0]), float(bracket[1])), status, method,
-                     case.bus, case.tripped_line, tol, int(n_runs), int(n_calls),
-                     time.perf_counter() - start, details)
+                     case.bus, case.tripped_line, tol, int(n_runs), int(n_calls), wall, details)
 
 
 def _time_domain(case: FaultCase, lo, hi, tol, n_grid, *, settle, t_max):
@@ -211,28 +266,44 @@ def _grid_search(judge, lo, hi, tol, n_grid):
     stable mask of the clearing times ``t`` (one call per level) and a dict to record.
     Returns ``(bracket, status, n_points, levels)``; a level records the stable points
     beyond its first unstable one as ``contradictions``."""
-    levels, n_points = [], 0
-    t = np.linspace(lo, hi, n_grid)
-    a, b = lo, hi
-    while True:
-        stable, info = judge(t)
-        n_points += len(t)
-        levels.append({"t_clear": t.tolist(), **info})
-        if len(levels) > 1:  # the known ends of the bracket join the grid
-            t, stable = np.concatenate([[a], t, [b]]), np.concatenate([[True], stable, [False]])
-        bad = np.nonzero(~stable)[0]
-        if bad.size == 0:
-            return (a, b), STABLE_AT_END, n_points, levels
-        j = int(bad[0])
-        contra = t[j:][stable[j:]]
-        if contra.size:
-            levels[-1]["contradictions"] = contra.tolist()
-        if j == 0:
-            return (a, b), UNSTABLE_AT_START, n_points, levels
-        a, b = float(t[j - 1]), float(t[j])
-        if b - a <= tol:
-            return (a, b), OK, n_points, levels
-        t = np.linspace(a, b, n_grid + 2)[1:-1]
+    return _grid_search_many(lambda ts, ids: [judge(ts[0])], 1, lo, hi, tol, n_grid)[0]
+
+
+def _grid_search_many(judge, n_cases, lo, hi, tol, n_grid):
+    """:func:`_grid_search` for ``n_cases`` searches in lockstep: ``judge(ts, ids)`` gets the
+    clearing times of each search still open (``ids``) and returns a ``(stable, info)`` per
+    search, so that one call can judge every open search's level at once."""
+    a, b = np.full(n_cases, float(lo)), np.full(n_cases, float(hi))
+    grids = {i: np.linspace(lo, hi, n_grid) for i in range(n_cases)}
+    levels = [[] for _ in range(n_cases)]
+    n_points, found = [0] * n_cases, [None] * n_cases
+    while grids:
+        ids = sorted(grids)
+        for i, (stable, info) in zip(ids, judge([grids[i] for i in ids], ids)):
+            t = grids.pop(i)
+            n_points[i] += len(t)
+            levels[i].append({"t_clear": t.tolist(), **info})
+            stable = np.asarray(stable, dtype=bool)
+            if len(levels[i]) > 1:  # the known ends of the bracket join the grid
+                t = np.concatenate([[a[i]], t, [b[i]]])
+                stable = np.concatenate([[True], stable, [False]])
+            bad = np.nonzero(~stable)[0]
+            if bad.size == 0:
+                found[i] = STABLE_AT_END
+                continue
+            j = int(bad[0])
+            contra = t[j:][stable[j:]]
+            if contra.size:
+                levels[i][-1]["contradictions"] = contra.tolist()
+            if j == 0:
+                found[i] = UNSTABLE_AT_START
+                continue
+            a[i], b[i] = float(t[j - 1]), float(t[j])
+            if b[i] - a[i] <= tol:
+                found[i] = OK
+                continue
+            grids[i] = np.linspace(a[i], b[i], n_grid + 2)[1:-1]
+    return [((float(a[i]), float(b[i])), found[i], n_points[i], levels[i]) for i in range(n_cases)]
 
 
 def _zubov(case: FaultCase, lo, hi, tol, n_grid, zkw):
@@ -253,38 +324,80 @@ def _zubov(case: FaultCase, lo, hi, tol, n_grid, zkw):
     return bracket, status, n, len(levels), {"levels": levels, "seconds_fault_on": t_fault}
 
 
-def _check_model(model, case: FaultCase):
+def _check_model(model, cases: list[FaultCase]):
     if model is None:
         raise ValueError("method='nn' needs model= (zx.load_model(folder) or a model folder)")
     if isinstance(model, (str, Path)):
         from zubov_exp.models import load_model
 
         model = load_model(model)
-    if case.tripped_line is not None:
-        raise ValueError(f"method='nn' judges the post-fault system the model was trained on; "
-                         f"tripping {case.tripped_line} changes it (use 'zubov' or 'time_domain')")
+    for case in cases:
+        if case.tripped_line is not None:
+            raise ValueError(f"method='nn' judges the post-fault system the model was trained "
+                             f"on; tripping {case.tripped_line} changes it (use 'zubov' or "
+                             "'time_domain')")
+    system = cases[0].system
     name, dim = getattr(model, "system", None), getattr(model, "dim", None)
-    if name != case.system.name or dim != case.system.dim:
+    if name != system.name or dim != system.dim:
         raise ValueError(f"method='nn': the model was trained on system {name!r} (dim {dim}), "
-                         f"not on {case.system.name!r} (dim {case.system.dim})")
+                         f"not on {system.name!r} (dim {system.dim})")
     return model
 
 
-def _nn(case: FaultCase, model, lo, hi, tol, level, n_grid):
-    t0 = time.perf_counter()
-    traj = case.fault_on(hi)
-    t_fault = time.perf_counter() - t0
+def _nn_many(cases: list[FaultCase], model, lo, hi, tol, level, n_grid, *, chunk, rtol):
+    """The ``nn`` searches of several cases together: their fault-on trajectories march in
+    one stacked run (:class:`~zubov_exp.transient.faults.FaultOnMarch`), ``chunk`` seconds at
+    a time, and every ``V_NN`` verdict of a round is one ``model.predict_doa`` call over all
+    cases (the span marched doubles: ``chunk``, ``chunk``, ``2 chunk``, ...). A case stops
+    marching at its first unstable grid point: the search needs no state beyond it (the grid points after it are not judged, so ``contradictions`` count
+    only those inside the chunk it was found in; ``judged`` says how many were)."""
+    from zubov_exp.transient.faults import FaultOnMarch
+
+    march = FaultOnMarch(cases, rtol=rtol, atol=rtol)
     net = getattr(model, "regressor", model)  # a classifier + regressor pair: the regressor's
     low, high = getattr(net, "region_low", None), getattr(net, "region_high", None)
+    n_calls = [0]
 
-    def judge(t):
-        x = traj(t)
+    def verdicts(points):
+        """``V_NN`` verdicts of ``[(case, times)]`` in one call; also counts outside ``R``."""
+        x = np.concatenate(march.states_many(points))
+        n_calls[0] += 1
         stable = np.asarray(model.predict_doa(x, level), dtype=bool)
-        info = {"stable": stable.tolist()}
-        if low is not None and high is not None:
-            info["outside_model_region"] = int((~np.all((x >= low) & (x <= high), -1)).sum())
-        return stable, info
+        out = ~np.all((x >= low) & (x <= high), -1) if low is not None else np.zeros(len(x), bool)
+        cuts = np.cumsum([len(t) for _, t in points])[:-1]
+        return np.split(stable, cuts), np.split(out, cuts)
 
-    bracket, status, n, levels = _grid_search(judge, lo, hi, tol, n_grid)
-    return bracket, status, n, len(levels), {"levels": levels, "seconds_fault_on": t_fault,
-                                              "level": level}
+    def judge(ts, ids):
+        stable = {i: np.zeros(len(t), bool) for i, t in zip(ids, ts)}
+        outside = {i: np.zeros(len(t), bool) for i, t in zip(ids, ts)}
+        judged = {i: 0 for i in ids}  # grid points judged so far, in order
+        open_ = {i: t for i, t in zip(ids, ts)}
+        while open_:
+            behind = [i for i, t in open_.items() if t[-1] > march.frontier[i]]
+            if behind:  # march on the cases that need more of their trajectory: by one
+                front = {}  # chunk, then by a span doubling each time (a stable case needs all)
+                for i in behind:
+                    front.setdefault(float(march.frontier[i]), []).append(i)
+                for t0, group in front.items():
+                    span = max(chunk, t0)
+                    march.advance(group, min(max(open_[i][-1] for i in group), t0 + span))
+            points = []
+            for i, t in open_.items():
+                k = judged[i] + int(np.searchsorted(t[judged[i]:], march.frontier[i], side="right"))
+                points.append((i, t[judged[i]:k], k))
+            pts = [(i, tt) for i, tt, _ in points if len(tt)]
+            res = dict(zip([i for i, _ in pts], zip(*verdicts(pts)))) if pts else {}
+            for i, tt, k in points:
+                if len(tt):
+                    st, ou = res[i]
+                    stable[i][judged[i]:k], outside[i][judged[i]:k] = st, ou
+                    judged[i] = k
+                if judged[i] == len(open_[i]) or not stable[i][:judged[i]].all():
+                    del open_[i]  # all judged, or the first unstable point is known
+        return [(stable[i], {"stable": stable[i].tolist(), "judged": judged[i],
+                             "outside_model_region": int(outside[i].sum())}) for i in ids]
+
+    found = _grid_search_many(judge, len(cases), lo, hi, tol, n_grid)
+    return found, {"level": level, "marches": march.n_runs, "predict_calls": n_calls[0],
+                   "fault_on_end": march.frontier.tolist(), "rtol": rtol,
+                   "seconds_fault_on": march.seconds / len(cases)}

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import time
 from pathlib import Path
 
 import numpy as np
@@ -71,7 +72,26 @@ def run_case(system, bus, line, model, settings: dict) -> dict:
     return row
 
 
-def summarize(rows: list[dict]) -> dict:
+def nn_batch(system, cases, model, settings: dict, rows: list[dict]) -> dict:
+    """The ``nn`` CCTs of ``cases`` in one :func:`critical_clearing_times` call (a contingency
+    list screened at once), checked against the one-case-at-a-time rows: the same brackets."""
+    from zubov_exp.transient import critical_clearing_times
+
+    kw = {"tol": settings["tol"], "t_range": tuple(settings["t_range"])}
+    start = time.perf_counter()
+    res = critical_clearing_times(system, cases, method="nn", model=model, **kw)
+    wall = time.perf_counter() - start
+    single = {r["case"]: r["nn"] for r in rows if r.get("nn") is not None}
+    same = [single[case_label(b, l)]["bracket"] == list(r.bracket)
+            for (b, l), r in zip(cases, res) if case_label(b, l) in single]
+    return {"n_cases": len(cases), "wall_time": wall, "seconds_per_cct": wall / len(cases),
+            "seconds_fault_on_per_cct": res[0].details["seconds_fault_on"],
+            "predict_calls": res[0].details["predict_calls"], "marches": res[0].details["marches"],
+            "same_brackets_as_single": bool(all(same)) if same else None,
+            "cct": [r.cct for r in res]}
+
+
+def summarize(rows: list[dict], batch: dict | None = None) -> dict:
     out = {}
     for method in METHODS:
         walls = [r[method]["wall_time"] for r in rows if r[method] is not None]
@@ -88,6 +108,11 @@ def summarize(rows: list[dict]) -> dict:
     if nn:
         out["ratio_time_domain_to_nn_without_fault_on"] = (
             float(np.mean(td_nn)) / out["seconds_per_cct_nn_without_fault_on"])
+    if batch is not None:  # the same cases on both sides again: those of the batch
+        out["seconds_per_cct_nn_batch"] = batch["seconds_per_cct"]
+        out["nn_batch_cases"] = batch["n_cases"]
+        out["ratio_time_domain_to_nn_batch"] = (float(np.mean(td_nn)) / batch["seconds_per_cct"]
+                                                if td_nn and batch["n_cases"] == len(td_nn) else None)
     for method, limit in (("zubov", 3.0), ("nn", 20.0)):
         errs = [r[f"{method}_error_ms"] for r in rows if r[method] is not None]
         ok = [e for e in errs if e is not None]
@@ -158,10 +183,11 @@ def plot_bars(rows: list[dict], path):
 
 
 def run_study(system, model, settings: dict, out: Path, figures: Path | None = None,
-              n_cases: int | None = None, curve_points: int = 40, echo=print) -> dict:
+              n_cases: int | None = None, curve_points: int = 40, echo=print,
+              prefix: str = "ne39_cct") -> dict:
     """The table for ``CASES[:n_cases]`` (all by default) into ``out`` (JSON, rewritten after
     every case; a rerun with the same ``settings`` skips the cases it holds), and the two
-    figures into ``figures``. ``settings``: ``tol``, ``t_range`` and what else identifies the
+    figures ``<prefix>_V.png`` and ``<prefix>_bars.png`` into ``figures``. ``settings``: ``tol``, ``t_range`` and what else identifies the
     run (``D``, the model's folder). Returns the table (``settings``, ``cases``, ``summary``)."""
     out = Path(out)
     table = json.loads(out.read_text()) if out.is_file() else {}
@@ -170,7 +196,7 @@ def run_study(system, model, settings: dict, out: Path, figures: Path | None = N
     done = {r["case"] for r in table["cases"]}
 
     def save():  # after every case, so that an interrupted run resumes where it stopped
-        table["summary"] = summarize(table["cases"])
+        table["summary"] = summarize(table["cases"], table.get("nn_batch"))
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(json.dumps(table, indent=1) + "\n")
 
@@ -183,6 +209,10 @@ def run_study(system, model, settings: dict, out: Path, figures: Path | None = N
         echo(f"{row['case']:>10}: " + ", ".join(
             f"{m} {row[m]['cct']:.4f} s ({row[m]['wall_time']:.3g} s)" for m in METHODS
             if row[m] is not None))
+    nn_cases = [(b, l) for b, l in CASES[:n_cases] if l is None]
+    if model is not None and nn_cases and table.get("nn_batch", {}).get("n_cases") != len(nn_cases):
+        table["nn_batch"] = nn_batch(system, nn_cases, model, settings, table["cases"])
+        echo(f"nn, {len(nn_cases)} cases in one batch: {table['nn_batch']['wall_time']:.3g} s")
     save()
     if figures is not None:
         t_range = settings["t_range"]
@@ -200,8 +230,8 @@ def run_study(system, model, settings: dict, out: Path, figures: Path | None = N
                                           for m in METHODS})
             curves.append(c)
         figures = Path(figures)
-        plot_v_curves(curves, figures / "ne39_cct_V.png", f"V_NN ({settings.get('model')})")
-        plot_bars(table["cases"], figures / "ne39_cct_bars.png")
+        plot_v_curves(curves, figures / f"{prefix}_V.png", f"V_NN ({settings.get('model')})")
+        plot_bars(table["cases"], figures / f"{prefix}_bars.png")
     return table
 
 
