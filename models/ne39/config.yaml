@@ -54,6 +54,8 @@ data:
   boundary_pairs: 8000
   boundary_steps: 10
   boundary_pairs_max: null
+  fault_on: null
+  fault_on_per_bus_max: null
 network:
   name: trig_4x80
   depth: 4

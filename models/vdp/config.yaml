@@ -53,6 +53,8 @@ data:
   boundary_pairs: 4000
   boundary_steps: 12
   boundary_pairs_max: null
+  fault_on: null
+  fault_on_per_bus_max: null
 network:
   name: vdp_4x64
   depth: 4
