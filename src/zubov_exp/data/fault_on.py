@@ -26,8 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from zubov_exp.systems.ne39 import NE39, angle_drift, swing_rhs
-from zubov_exp.systems.ne39_fault import fault_networks, fault_on_params
+from zubov_exp.systems.ne39 import NE39, angle_drift
+from zubov_exp.systems.ne39_fault import fault_networks, fault_on_trajectory
 
 
 @dataclass(frozen=True)
@@ -54,8 +54,6 @@ def fault_on_states(system: NE39, buses, n_per_bus: int, seed: int, *, t_max: fl
     ``start_omega`` (rad/s) and ``start_delta`` (rad) per machine (a system not at rest when
     the fault hits), so that no trajectory is the one from the equilibrium itself.
     """
-    from scipy.integrate import solve_ivp
-
     if n_per_bus < 1 or starts < 1:
         raise ValueError(f"fault_on_states: n_per_bus and starts must be >= 1, got {n_per_bus} "
                          f"and {starts}")
@@ -65,7 +63,6 @@ def fault_on_states(system: NE39, buses, n_per_bus: int, seed: int, *, t_max: fl
     m = system.dim // 2
     for bus in buses:
         bus, _ = fault_networks(system, bus)  # a bus of the case (one-line error otherwise)
-        p = fault_on_params(system, bus)
         counts = np.diff(np.linspace(0, n_per_bus, starts + 1).round().astype(int))
         for j, n in enumerate(counts):
             if n == 0 and j > 0:  # fewer states than starts (a small profile): no run
@@ -74,9 +71,7 @@ def fault_on_states(system: NE39, buses, n_per_bus: int, seed: int, *, t_max: fl
             if starts > 1:
                 x0[0::2] += rng.normal(0.0, start_omega, m)
                 x0[1::2] += rng.normal(0.0, start_delta, m)
-            sol = solve_ivp(lambda _t, y: swing_rhs(y, p), (0.0, float(t_max)), x0,
-                            method="DOP853", rtol=1e-10, atol=1e-10, dense_output=True)
-            traj = lambda t: sol.sol(t).T  # noqa: E731
+            traj = fault_on_trajectory(system, bus, t_max, x0=x0)
             drift = np.abs(angle_drift(traj(grid), system.H, system.equilibrium[1::2])).max(-1)
             far = np.flatnonzero(drift > angle_limit)
             hi = float(grid[far[0]]) if far.size else float(t_max)

@@ -129,6 +129,22 @@ def fault_on_params(system: NE39, bus: int) -> dict:
     return swing_params(system.E, system.Pm, system.H, system.D, Yf.real, Yf.imag)
 
 
+def fault_on_trajectory(system: NE39, bus: int, t_end: float, *, x0=None, rtol: float = 1e-10,
+                        atol: float = 1e-10):
+    """The fault-on trajectory of a bolted fault at ``bus`` on ``[0, t_end]``, from
+    ``system.equilibrium`` or ``x0``, as a callable ``t (T,) -> x (T, 20)`` (scipy DOP853
+    dense output)."""
+    from scipy.integrate import solve_ivp
+
+    p = fault_on_params(system, bus)
+    start = system.equilibrium if x0 is None else np.asarray(x0, dtype=np.float64)
+    sol = solve_ivp(lambda _t, y: swing_rhs(y, p), (0.0, float(t_end)), start, method="DOP853",
+                    rtol=rtol, atol=atol, dense_output=True)
+    if not sol.success:  # pragma: no cover
+        raise RuntimeError(f"ne39 fault at bus {bus}: fault-on integration failed: {sol.message}")
+    return lambda t: sol.sol(np.atleast_1d(np.asarray(t, dtype=np.float64))).T
+
+
 def _check_bus(system: NE39, bus) -> int:
     buses = [int(b) for b in system.bus_ids]
     if isinstance(bus, bool) or not isinstance(bus, numbers.Integral) or int(bus) not in buses:

@@ -349,8 +349,9 @@ def _nn_many(cases: list[FaultCase], model, lo, hi, tol, level, n_grid, *, chunk
     one stacked run (:class:`~zubov_exp.transient.faults.FaultOnMarch`), ``chunk`` seconds at
     a time, and every ``V_NN`` verdict of a round is one ``model.predict_doa`` call over all
     cases (the span marched doubles: ``chunk``, ``chunk``, ``2 chunk``, ...). A case stops
-    marching at its first unstable grid point: the search needs no state beyond it (the grid points after it are not judged, so ``contradictions`` count
-    only those inside the chunk it was found in; ``judged`` says how many were)."""
+    marching at its first unstable grid point: the search needs no state beyond it (the grid
+    points after it are not judged, so ``contradictions`` count only those inside the chunk
+    it was found in; ``judged`` says how many were)."""
     from zubov_exp.transient.faults import FaultOnMarch
 
     march = FaultOnMarch(cases, rtol=rtol, atol=rtol)

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from zubov_exp.systems.ne39 import NE39, reduced_admittance, swing_params, swing_rhs
-from zubov_exp.systems.ne39_fault import fault_networks, fault_on_params
+from zubov_exp.systems.ne39_fault import fault_networks, fault_on_trajectory
 from zubov_exp.transient.postfault import PostFaultNE39, post_fault_system
 
 
@@ -39,18 +39,11 @@ class FaultCase:
             self._post[stability] = post_fault_system(self.system, line, stability=stability)
         return self._post[stability]
 
-    def fault_on(self, t_end: float, *, rtol: float = 1e-10, atol: float = 1e-10, x0=None):
+    def fault_on(self, t_end: float, *, rtol: float = 1e-10, atol: float = 1e-10):
         """The fault-on trajectory on ``[0, t_end]`` as a callable ``t (T,) -> x (T, 20)``
-        (DOP853 dense output, absolute frame), from the equilibrium or from ``x0``."""
-        from scipy.integrate import solve_ivp
-
-        p = fault_on_params(self.system, self.bus)
-        start = self.system.equilibrium if x0 is None else np.asarray(x0, dtype=np.float64)
-        sol = solve_ivp(lambda _t, y: swing_rhs(y, p), (0.0, float(t_end)), start,
-                        method="DOP853", rtol=rtol, atol=atol, dense_output=True)
-        if not sol.success:  # pragma: no cover
-            raise RuntimeError(f"{self.label}: fault-on integration failed: {sol.message}")
-        return lambda t: sol.sol(np.atleast_1d(np.asarray(t, dtype=np.float64))).T
+        (DOP853 dense output, absolute frame;
+        :func:`~zubov_exp.systems.ne39_fault.fault_on_trajectory`)."""
+        return fault_on_trajectory(self.system, self.bus, t_end, rtol=rtol, atol=atol)
 
     @staticmethod
     def cleared(post: NE39, x, t_clear) -> np.ndarray:
