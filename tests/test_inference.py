@@ -257,3 +257,28 @@ def test_bad_dtype_is_one_line_naming_value_and_choices(bad, vdp):
 def test_bad_batch_size(bad, vdp):
     with pytest.raises(ValueError, match="batch_size must be an integer >= 1"):
         vdp(np.zeros((3, 2)), batch_size=bad)
+
+
+@pytest.mark.parametrize("inp", ["state", "angle_diff", "angle_trig"])
+@pytest.mark.parametrize("activation, residual, output", [
+    ("tanh", False, "linear"), ("relu", True, "sigmoid"), ("silu", False, "clamp"),
+    ("gelu", True, "linear"), ("softplus", False, "sigmoid")])
+def test_every_architecture_keeps_the_old_bits(inp, activation, residual, output):
+    """The feature map's gathers (``index_select``; ``angle_trig`` normalising only the
+    features it keeps) and the layers called as functions, not modules, give the old path's
+    bits for every activation, output and input kind, also for one state and small batches
+    (those the CCT search sends)."""
+    from zubov_exp.models.config import NetworkConfig
+    from zubov_exp.models.network import ZubovNet
+
+    torch.manual_seed(0)
+    dim = 6
+    cfg = NetworkConfig(depth=3, width=16, activation=activation, residual=residual,
+                        output=output, input=inp,
+                        angle_indices=None if inp == "state" else [1, 3, 5])
+    low, high = -np.arange(1.0, dim + 1), np.arange(2.0, dim + 2)
+    net = ZubovNet(dim, cfg, low, high).eval()
+    x = np.random.default_rng(1).uniform(low - 1, high + 1, (3_001, dim))
+    for n in (1, 7, 60, 3_001):
+        got = evaluate_nets([net], x[:n])[0]
+        assert np.array_equal(got, _old_net_call(net, x[:n])), (n, int((got != _old_net_call(net, x[:n])).sum()))

@@ -24,7 +24,7 @@ from typing import Any, Optional
 import numpy as np
 
 from zubov_exp.models.io import (DEFAULT_BATCH, DEFAULT_LEVEL, ZubovModel, check_dtype,
-                                 evaluate_nets, load_zubov_model, save_model)
+                                 evaluate_nets, feature_sharing, load_zubov_model, save_model)
 
 COMPOSITE_FILE = "composite.json"
 
@@ -43,6 +43,7 @@ class CompositeModel:
         self.dim = regressor.dim
         self.alpha, self.M = regressor.alpha, regressor.M
         self.system = regressor.system
+        self._share = None  # feature_sharing of the two nets (both fixed once built)
 
     @property
     def n_parameters(self) -> int:
@@ -69,7 +70,10 @@ class CompositeModel:
         """``(classifier score p(x), raw regressor value)``, both float64 ``(N,)``, in one pass
         (the values of ``classifier(x)`` and ``regressor(x)``)."""
         arr = self.regressor.check_states(x)
-        p, r = evaluate_nets([self.classifier.net, self.regressor.net], arr, batch_size)
+        nets = [self.classifier.net, self.regressor.net]
+        if self._share is None:  # which feature map the two share: asked once, not per call
+            self._share = feature_sharing(nets)
+        p, r = evaluate_nets(nets, arr, batch_size, share=self._share)
         return p, r
 
     def __call__(self, x: Any, batch_size: int = DEFAULT_BATCH) -> np.ndarray:

@@ -86,8 +86,16 @@ def _blocks(n: int, block: int) -> list[tuple[int, int]]:
     return list(zip(edges[:-1], edges[1:]))
 
 
+def feature_sharing(nets: Sequence[ZubovNet]) -> list[Optional[int]]:
+    """For each net of ``nets``, the index of an earlier one whose feature map it shares
+    (:meth:`ZubovNet.same_features`), or ``None``."""
+    return [next((j for j in range(i) if nets[j].same_features(net)), None)
+            for i, net in enumerate(nets)]
+
+
 def evaluate_nets(nets: Sequence[ZubovNet], arr: np.ndarray, batch_size: int = DEFAULT_BATCH,
-                  block: Optional[int] = None) -> list[np.ndarray]:
+                  block: Optional[int] = None,
+                  share: Optional[Sequence[Optional[int]]] = None) -> list[np.ndarray]:
     """Every net of ``nets`` on the checked float64 ``(N, dim)`` states ``arr``, in one pass.
 
     One numpy -> torch conversion for the call and one loop over batches of ``batch_size``
@@ -100,15 +108,15 @@ def evaluate_nets(nets: Sequence[ZubovNet], arr: np.ndarray, batch_size: int = D
     for bit (tests/test_inference.py: the feature map, GEMM and ``tanh`` give each row the
     same bits whatever the other rows of its block, while ``sigmoid`` computes the last
     ``len mod 16`` entries of a call with the scalar libm, so it must see the same batches).
-    Returns one float64 ``(N,)`` array per net.
+    ``share``: :func:`feature_sharing` of ``nets``, when the caller has it already (a
+    composite model computes it once). Returns one float64 ``(N,)`` array per net.
     """
     batch_size = check_batch_size(batch_size)
     if block is None:
         block = DEFAULT_BLOCK if torch.get_num_threads() == 1 else batch_size
     block = check_batch_size(block, "block")
     device = nets[0].center.device
-    share = [next((j for j in range(i) if nets[j].same_features(net)), None)
-             for i, net in enumerate(nets)]
+    share = feature_sharing(nets) if share is None else share
     outs = [np.empty(arr.shape[0], dtype=np.float64) for _ in nets]
     for net in nets:
         if net.training:  # eval() walks every submodule: a third of a small call's time
@@ -119,14 +127,20 @@ def evaluate_nets(nets: Sequence[ZubovNet], arr: np.ndarray, batch_size: int = D
         xt = torch.as_tensor(arr)  # shares the memory (no copy)
         for s in range(0, arr.shape[0], batch_size):
             xs = xt[s:s + batch_size]
-            raw = [torch.empty(xs.shape[0], dtype=torch.float64, device=device) for _ in nets]
-            for a, b in _blocks(xs.shape[0], block):
+            blocks = _blocks(xs.shape[0], block)
+            raw: list = [None] * len(nets)  # one block: its logits as they are, else stitched
+            if len(blocks) > 1:
+                raw = [torch.empty(xs.shape[0], dtype=torch.float64, device=device) for _ in nets]
+            for a, b in blocks:
                 xb = xs[a:b].to(device)  # a no-op on the CPU
                 feats: list[torch.Tensor] = []
-                for net, j, r in zip(nets, share, raw):
+                for k, (net, j) in enumerate(zip(nets, share)):
                     z = net.features(xb) if j is None else feats[j]
                     feats.append(z)
-                    r[a:b] = net.logits(z)
+                    if len(blocks) > 1:
+                        raw[k][a:b] = net.logits(z)
+                    else:
+                        raw[k] = net.logits(z)
             for net, r, out in zip(nets, raw, outs):
                 out[s:s + batch_size] = net.squash(r).cpu().numpy()
     return outs

@@ -20,6 +20,7 @@ from typing import Sequence
 import numpy as np
 import torch
 from torch import nn
+from torch.nn import functional as F
 
 from zubov_exp.errors import ConfigError
 from zubov_exp.models.config import NetworkConfig
@@ -30,6 +31,16 @@ _ACTIVATIONS = {
     "silu": nn.SiLU,
     "gelu": nn.GELU,
     "softplus": nn.Softplus,
+}
+#: The same functions the modules' ``forward`` calls (their default arguments), called
+#: directly in :meth:`ZubovNet.logits`: a module call costs about as much as a small layer's
+#: arithmetic (a V_NN call of ten states: 16 module calls).
+_ACTIVATION_FNS = {
+    "tanh": torch.tanh,
+    "relu": F.relu,
+    "silu": F.silu,
+    "gelu": F.gelu,
+    "softplus": F.softplus,
 }
 _DTYPES = {"float64": torch.float64, "float32": torch.float32}
 
@@ -124,6 +135,8 @@ class ZubovNet(nn.Module):
                              persistent=False)
         self.register_buffer("plain_features", torch.as_tensor(np.flatnonzero(~is_angle),
                                                                dtype=torch.long), persistent=False)
+        self.register_buffer("plain_states", torch.as_tensor(keep[~is_angle], dtype=torch.long),
+                             persistent=False)  # state index of each non-angle feature
         self.register_buffer("center", torch.as_tensor(0.5 * (flo + fhi), dtype=torch.float64))
         self.register_buffer("halfwidth", torch.as_tensor(0.5 * (fhi - flo), dtype=torch.float64))
 
@@ -134,6 +147,7 @@ class ZubovNet(nn.Module):
              for k in range(cfg.depth)]
         )
         self.act = act()
+        self._act_fn = _ACTIVATION_FNS[cfg.activation]
         self.out = nn.Linear(cfg.width, 1, dtype=dtype)
         self.reset_parameters()
 
@@ -148,16 +162,25 @@ class ZubovNet(nn.Module):
         nn.init.zeros_(self.out.bias)
 
     def features(self, x: torch.Tensor) -> torch.Tensor:
-        """Feature map and normalisation: ``(N, dim) -> (N, in_features)``, in float64."""
+        """Feature map and normalisation: ``(N, dim) -> (N, in_features)``, in float64.
+
+        Column gathers are ``index_select`` (a third of advanced indexing's cost on a small
+        batch, the same values). ``angle_trig`` normalises only the plain features (the
+        normalised angle differences would be dropped for their sine and cosine): the same
+        element-wise operations on the same elements, so the same bits.
+        """
         x = x.to(self.center.dtype)
-        z = x[:, self.keep]
+        if self.trig:
+            ref = x[:, self.ref_index : self.ref_index + 1]
+            d = torch.index_select(x, 1, self.angle_states) - ref
+            cols = self.plain_features
+            zp = (torch.index_select(x, 1, self.plain_states)
+                  - torch.index_select(self.center, 0, cols)) / torch.index_select(self.halfwidth, 0, cols)
+            return torch.cat([zp, torch.sin(d), torch.cos(d)], dim=1)
+        z = torch.index_select(x, 1, self.keep)
         if self.ref_index >= 0:
             z = z - torch.where(self.is_angle, x[:, self.ref_index : self.ref_index + 1], 0.0)
-        z = (z - self.center) / self.halfwidth
-        if self.trig:
-            d = x[:, self.angle_states] - x[:, self.ref_index : self.ref_index + 1]
-            z = torch.cat([z[:, self.plain_features], torch.sin(d), torch.cos(d)], dim=1)
-        return z
+        return (z - self.center) / self.halfwidth
 
     def same_features(self, other: "ZubovNet") -> bool:
         """Whether ``other.features`` is this net's feature map (same input kind, indices and
@@ -186,10 +209,11 @@ class ZubovNet(nn.Module):
         float64 -> ``(N,)`` float64 (cast to the weights' dtype before the first layer, back
         to float64 after the last)."""
         h = z.to(self.out.weight.dtype)
-        for k, layer in enumerate(self.hidden):
-            a = self.act(layer(h))
-            h = h + a if (self.cfg.residual and k > 0) else a
-        return self.out(h).squeeze(-1).to(z.dtype)
+        act, residual = self._act_fn, self.cfg.residual
+        for k, layer in enumerate(self.hidden):  # = self.act(layer(h)), bit for bit
+            a = act(F.linear(h, layer.weight, layer.bias))
+            h = h + a if (residual and k > 0) else a
+        return F.linear(h, self.out.weight, self.out.bias).squeeze(-1).to(z.dtype)
 
     def squash(self, v: torch.Tensor) -> torch.Tensor:
         """``cfg.output`` applied to the output neuron's raw values (``linear``: unchanged)."""
