@@ -219,7 +219,10 @@ def _coupling(G: np.ndarray, B: np.ndarray) -> np.ndarray:
     :math:`\\cos(\\delta_i - \\delta_j) = c_i c_j + s_i s_j`; the ``j = i`` term gives
     :math:`E_i^2 G_{ii}`. No ``(N, 10, 10)`` array is formed.
     """
-    return np.block([[B.T, G.T], [G.T, -B.T]])
+    m = G.shape[0]
+    K = np.empty((2 * m, 2 * m))  # np.block([[B.T, G.T], [G.T, -B.T]]), without its overhead
+    K[:m, :m], K[:m, m:], K[m:, :m], K[m:, m:] = B.T, G.T, G.T, -B.T
+    return K
 
 
 def swing_params(E, Pm, H, D, G, B) -> dict[str, np.ndarray]:
