@@ -40,8 +40,80 @@ def test_march_refuses_times_it_has_not_reached(ne39):
     march.advance([0], 0.1)
     with pytest.raises(ValueError, match=r"outside \[0, 0.1\] s covered so far"):
         march.states(0, [0.2])
-    with pytest.raises(ValueError, match="different times"):
-        march.advance([0, 1], 0.3)
+    with pytest.raises(ValueError, match=r"outside \[0, 0\] s covered so far"):
+        march.states(1, [0.05])
+    assert np.array_equal(march.states(1, [0.0])[0], ne39.equilibrium)  # nothing marched yet
+    for bad in (0.0, -1.0, np.inf, np.nan):
+        with pytest.raises(ValueError, match="h_max must be a positive number of seconds"):
+            FaultOnMarch([fault_case(ne39, 31)], h_max=bad)
+
+
+def test_compiled_right_hand_side_is_swing_rhs(ne39):
+    """The kernel's f is :func:`swing_rhs` on the fault-on network, to round-off."""
+    from zubov_exp.systems.ne39 import swing_rhs
+    from zubov_exp.systems.ne39_fault import fault_on_params
+    from zubov_exp.transient.swing_kernel import swing_rhs_one
+
+    rng = np.random.default_rng(0)
+    for bus in (31, 16, 4):
+        p = fault_on_params(ne39, bus)
+        for y in ne39.equilibrium + rng.normal(0, [3.0, 2.0] * 10, (5, 20)):
+            got = np.empty(20)
+            swing_rhs_one(y, p["E"], p["Pm"], p["c"], p["Dn"], p["K"], got, np.empty(20))
+            ref = swing_rhs(y, p)
+            assert np.abs(got - ref).max() <= 1e-12 * max(1.0, np.abs(ref).max())
+
+
+def _knots(march, i):
+    march.states(i, [0.0])  # builds the read-back store
+    TS, YS, FS, RS, starts, stops = march._store
+    return tuple(a[starts[i]:stops[i]] for a in (TS, YS, FS, RS))
+
+
+def test_dense_output_is_the_pairs_fourth_order_one(ne39):
+    """Between steps the read-back is the 5(4) pair's continuous extension: at loose
+    tolerance and long steps it is as close to DOP853 at 1e-10 at mid-steps as at the steps
+    themselves, while the cubic Hermite part alone (its quartic term dropped) is ten times worse.
+    The quartic term is what ``Tableau.dense`` adds."""
+    from zubov_exp.transient.swing_kernel import dense_eval
+
+    case = fault_case(ne39, 31)
+    march = FaultOnMarch([case], rtol=1e-8, atol=1e-8, h_max=1.0)
+    march.advance([0], 0.6)
+    ts, ys, fs, rs = _knots(march, 0)
+    assert len(ts) < 30  # long steps (28 ms on average)
+    mid = 0.5 * (ts[:-1] + ts[1:])
+    ref = case.fault_on(0.6)
+    at_knots = np.abs(ys - ref(ts)).max()
+    dense = np.abs(march.states(0, mid) - ref(mid)).max()
+    hermite = np.empty((mid.size, 20))
+    dense_eval(ts, ys, fs, np.zeros_like(rs), np.zeros(1, np.int64),
+               np.array([ts.size], np.int64), np.zeros(mid.size, np.int64), mid, hermite)
+    hermite_err = np.abs(hermite - ref(mid)).max()
+    assert dense < 2 * at_knots, (dense, at_knots)  # measured: 3.1e-7 and 2.9e-7
+    assert hermite_err > 5 * dense, (hermite_err, dense)  # measured: 3.6e-6
+
+
+def test_march_runs_past_one_calls_room_and_stops_at_a_pole_slip(ne39):
+    """Over 256 steps in one advance (the kernel's room per call) it carries on from where
+    it stopped; with ``slip`` a case stops at the first step after which a COI-relative
+    angle has drifted that far from the equilibrium's."""
+    case = fault_case(ne39, 33)
+    march = FaultOnMarch([case], rtol=1e-9, atol=1e-9, h_max=0.002)
+    march.advance([0], 0.7)
+    assert march.n_steps > 256 and march.frontier[0] == 0.7
+    ref = case.fault_on(0.7)
+    t = np.linspace(0, 0.7, 71)
+    assert np.abs(march.states(0, t) - ref(t)).max() < 1e-6
+    slipping = FaultOnMarch([case, fault_case(ne39, 34)])
+    slipping.advance([0, 1], 2.0, slip=np.pi)
+    for i in range(2):
+        ts, ys, _, _ = _knots(slipping, i)
+        drift = np.abs(angle_drift(ys, ne39.H, ne39.equilibrium[1::2])).max(1)
+        assert slipping.frontier[i] == ts[-1] < 2.0
+        assert drift[-1] > np.pi >= drift[:-1].max()
+    slipping.advance([0], 2.0)  # and on from there without the stop
+    assert slipping.frontier.tolist() == [2.0, ts[-1]]
 
 
 def _fake_judge(switch, flip=None):
@@ -68,6 +140,28 @@ def test_lockstep_grid_search_is_the_single_one_per_case():
     assert [g[1] for g in many] == ["ok", "stable_at_end", "unstable_at_start", "ok", "ok"]
     assert many[0][0][0] < 0.3137 <= many[0][0][1] and many[0][0][1] - many[0][0][0] <= 1e-3
     assert many[3][3][0]["contradictions"]  # the return to stability is recorded
+
+
+def test_refinement_levels_and_the_fast_linspace():
+    from zubov_exp.transient.cct import _linspace, refine_grid
+
+    rng = np.random.default_rng(5)
+    for _ in range(2000):
+        a = rng.uniform(0, 2)
+        b, n = a + rng.uniform(1e-6, 2), int(rng.integers(2, 60))
+        assert np.array_equal(_linspace(a, b, n), np.linspace(a, b, n))
+    assert refine_grid(0.01, 2.0, 1e-3, 45) == 6  # 45.2 ms / 7^2 = 0.92 ms; 6^2 would not do
+    for lo, hi, tol, n in ((0.01, 2.0, 1e-3, 45), (0.1, 0.7, 1e-4, 10), (0.0, 1.0, 0.3, 2)):
+        k, w = refine_grid(lo, hi, tol, n), (hi - lo) / (n - 1)
+        assert w / (k + 1) ** 2 <= tol and (k == 1 or w / k ** 2 > tol)
+    # three levels (45, then 6, then 6) run as the lockstep and the single search alike
+    judges = [_fake_judge(0.3137), _fake_judge(1.234567)]
+    many = _grid_search_many(lambda ts, ids: [judges[i](t) for i, t in zip(ids, ts)],
+                             2, 0.01, 2.0, 1e-3, 45, 6)
+    for judge, got in zip(judges, many):
+        assert got == _grid_search(judge, 0.01, 2.0, 1e-3, 45, 6)
+        assert got[1] == "ok" and len(got[3]) == 3 and got[0][1] - got[0][0] <= 1e-3
+        assert [len(lv["t_clear"]) for lv in got[3]] == [45, 6, 6]
 
 
 @pytest.fixture(scope="module")
@@ -113,6 +207,23 @@ def test_batched_bad_input(ne39, model, cases, match):
 def test_bad_nn_options(ne39, model, key, value):
     with pytest.raises(ValueError, match=f"{key} must be a positive number"):
         zx.critical_clearing_time(ne39, 31, method="nn", model=model, **{key: value})
+
+
+@pytest.mark.parametrize("value", [0, -2, 2.5, True, "6"])
+def test_bad_n_refine(ne39, model, value):
+    with pytest.raises(ValueError, match=f"n_refine must be an integer >= 1, got {value!r}"):
+        zx.critical_clearing_time(ne39, 31, method="nn", model=model, n_refine=value)
+
+
+def test_nn_default_search_is_three_levels_and_one_march_per_level_one(ne39, model):
+    """The default nn search: 45 clearing times, then 6 and 6 in the bracket; the first
+    march stops at each case's pole slip, so one V_NN call judges the whole first level of
+    cases whose first unstable grid point lies before it."""
+    res = critical_clearing_times(ne39, [(31, None), (35, None)], method="nn", model=model)
+    for r in res:
+        assert r.status == "ok" and r.bracket[1] - r.bracket[0] <= 1e-3
+        assert [len(lv["t_clear"]) for lv in r.details["levels"]] == [45, 6, 6]
+    assert res[0].details["predict_calls"] == 3 and res[0].details["marches"] == 1
 
 
 def test_fault_on_states_lie_on_or_near_the_trajectories(ne39):
@@ -214,11 +325,22 @@ def test_study_batch_row_checks_itself_against_the_single_runs(ne39, model):
     settings = {"tol": 1e-3, "t_range": [0.01, 2.0]}
     rows = [{"case": study.case_label(b, l), "nn": study._row(zx.critical_clearing_time(
         ne39, b, l, method="nn", model=model))} for b, l in cases]
-    got = study.nn_batch(ne39, cases, model, settings, rows)
+    got = study.nn_batch(ne39, cases, model, settings, rows, repeats=3)
     assert got["n_cases"] == 2 and got["same_brackets_as_single"] is True
+    assert got["repeats"] == len(got["wall_times"]) == 3
+    assert got["wall_time"] == pytest.approx(float(np.median(got["wall_times"])))
     assert got["seconds_per_cct"] == pytest.approx(got["wall_time"] / 2)
+    assert got["seconds_per_cct_best"] == pytest.approx(min(got["wall_times"]) / 2)
+    s = study.summarize([{"case": "31", "time_domain": {"wall_time": 1.0, "status": "ok"},
+                          "zubov": None,
+                          "nn": {"wall_time": 0.01, "seconds_fault_on": 0.001, "status": "ok"},
+                          "zubov_error_ms": None, "nn_error_ms": 1.0}],
+                        {**got, "n_cases": 1})
+    assert s["ratio_time_domain_to_nn_batch"] == pytest.approx(1.0 / got["seconds_per_cct"])
+    assert s["ratio_time_domain_to_nn_batch_best"] == pytest.approx(1.0 / got["seconds_per_cct_best"])
     rows[1]["nn"]["bracket"] = [0.0, 1.0]
-    assert study.nn_batch(ne39, cases, model, settings, rows)["same_brackets_as_single"] is False
+    assert study.nn_batch(ne39, cases, model, settings, rows, repeats=1)[
+        "same_brackets_as_single"] is False
 
 
 def test_training_without_the_fault_on_part_names_its_stage(app_cfg):

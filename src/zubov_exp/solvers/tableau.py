@@ -29,6 +29,10 @@ class Tableau:
         ``b - b_hat``: the local error estimate is ``h * sum_i e_i k_i``.
     fsal : bool
         First-same-as-last: the last stage is ``f(y_new)`` and is reused as the next ``k_1``.
+    dense : array or None
+        Continuous extension, where the pair has one of this form: ``y(t0 + u h)`` is the
+        cubic Hermite interpolant of ``(y, f)`` at the step's ends plus
+        ``u^2 (1 - u)^2 h sum_i dense_i k_i``.
     """
 
     name: str
@@ -39,6 +43,7 @@ class Tableau:
     b: np.ndarray
     e: np.ndarray
     fsal: bool
+    dense: np.ndarray | None = None
 
     @property
     def stages(self) -> int:
@@ -67,7 +72,11 @@ def _dopri5() -> Tableau:
     b_hat = np.array(
         [5179 / 57600, 0, 7571 / 16695, 393 / 640, -92097 / 339200, 187 / 2100, 1 / 40]
     )
-    return Tableau("dopri5", 5, 4, c, a, b, b - b_hat, fsal=True)
+    # its 4th-order dense output: Hairer, Norsett & Wanner, Solving ODEs I, II.6 (dopri5's CONTD5)
+    dense = np.array([-12715105075 / 11282082432, 0, 87487479700 / 32700410799,
+                      -10690763975 / 1880347072, 701980252875 / 199316789632,
+                      -1453857185 / 822651844, 69997945 / 29380423])
+    return Tableau("dopri5", 5, 4, c, a, b, b - b_hat, fsal=True, dense=dense)
 
 
 def _tsit5() -> Tableau:

@@ -17,13 +17,16 @@ once the bracket is no wider than ``tol``:
   (stable = ``Status.CONVERGED``), then a grid of ``n_grid`` inside the bracket, and so on
   (one call per level).
 - ``"nn"``: a trained ``V_NN``'s verdict ``model.predict_doa(x, level)`` on the states
-  of the fault-on trajectory, on the same refined grids; only for a post-fault system the
-  model was trained on (no trip, same system name and dimension). The trajectory is
-  integrated only as far as the search needs (a chunk at a time, up to the first unstable
-  grid point), and :func:`critical_clearing_times` searches many faults at once: one
-  stacked fault-on run and one ``V_NN`` call per round for all of them. ``details``
-  counts the states outside the model's region box (its verdict there is an
-  extrapolation).
+  of the fault-on trajectory, on the same first grid, then on two levels of
+  ``n_refine`` (6) points; only for a post-fault system the model was trained on (no trip,
+  same system name and dimension). The trajectory is integrated only as far as the search
+  needs: a compiled Dormand--Prince march
+  (:class:`~zubov_exp.transient.faults.FaultOnMarch`) first up to a pole slip (a machine
+  :data:`SLIP` rad from its equilibrium angle, after which every clearing is almost
+  surely unstable), further only for a case still stable there. :func:`critical_clearing_times`
+  searches many faults at once: one march call and one ``V_NN`` call per round for all of
+  them (three rounds, usually). ``details`` counts the states outside the model's region
+  box (its verdict there is an extrapolation).
 
 Every method looks for the first stable-to-unstable switch; ``zubov`` and ``nn`` record in
 ``details`` the grid points beyond it that are stable again (``contradictions``).
@@ -46,8 +49,12 @@ METHODS = ("time_domain", "zubov", "nn")
 DEFAULT_M, DEFAULT_ALPHA = 250.0, 0.08
 #: ``time_domain``: clearing times of the first scan (runs stop at the first unstable one).
 TIME_DOMAIN_GRID = 16
-#: ``nn``: seconds of fault-on trajectory per march step, and DOP853's tolerance for it.
-NN_CHUNK, NN_RTOL = 0.4, 1e-6
+#: ``nn``: the longest first march of a fault-on trajectory (s), and its tolerance.
+NN_CHUNK, NN_RTOL = 2.0, 1e-6
+#: ``nn``: the first march of a fault-on trajectory stops once a machine has slipped this far
+#: (rad, from the centre of angle) from its equilibrium angle: every later clearing is then
+#: almost surely unstable, so the first unstable grid point nearly always lies before it.
+SLIP = np.pi
 #: ``status``: found, or why not.
 OK, UNSTABLE_AT_START, STABLE_AT_END, UNDECIDED_RUN = ("ok", "unstable_at_start",
                                                        "stable_at_end", "undecided")
@@ -97,6 +104,16 @@ def two_level_grid(lo: float, hi: float, tol: float) -> int:
     return n
 
 
+def refine_grid(lo: float, hi: float, tol: float, n_grid: int) -> int:
+    """The fewest points per refinement level for which two such levels bring the first
+    level's bracket (``(hi - lo) / (n_grid - 1)`` wide) down to ``tol``."""
+    w = (hi - lo) / (n_grid - 1)
+    n = max(1, int(np.ceil(np.sqrt(w / tol))) - 1)
+    while w / (n + 1) ** 2 > tol:  # guard the float rounding of the square root
+        n += 1
+    return n
+
+
 def _check_range(t_range, tol) -> tuple[float, float, float]:
     try:
         lo, hi = (float(v) for v in t_range)
@@ -137,7 +154,8 @@ def critical_clearing_time(system, fault_bus, tripped_line=None, method: str = "
 
 def critical_clearing_times(system, cases, method: str = "time_domain", model=None,
                             tol: float = 1e-3, *, t_range=(0.01, 2.0), level: float = 0.99,
-                            n_grid: int | None = None, M: float = DEFAULT_M,
+                            n_grid: int | None = None, n_refine: int | None = None,
+                            M: float = DEFAULT_M,
                             alpha: float | None = DEFAULT_ALPHA, delta_I: float = 1e-6,
                             solver_kwargs: dict | None = None, settle: float = 1e-3,
                             t_max: float = 200.0, nn_chunk: float = NN_CHUNK,
@@ -161,15 +179,23 @@ def critical_clearing_times(system, cases, method: str = "time_domain", model=No
         ``zubov`` and ``nn`` the smallest grid that reaches ``tol`` in two levels
         (:func:`two_level_grid`: 45 for the default range),
         ``time_domain`` 16.
+    n_refine : int, optional
+        ``zubov``, ``nn``: clearing times per level after the first. Default: ``zubov``
+        ``n_grid`` (two levels: one Algorithm 1 batch costs about the same for 10 or 45
+        states), ``nn`` the fewest that reach ``tol`` in two more levels
+        (:func:`refine_grid`: 6 for the defaults; three levels of 45 + 6 + 6 states per
+        case took 8 % less time than two of 45 + 45 here in float64, and about as long in
+        float32).
     M, alpha, delta_I, solver_kwargs
         ``zubov``: Algorithm 1's parameters and extra :func:`~zubov_exp.zubov_values`
         keyword arguments.
     settle, t_max
         ``time_domain``: the verdict's return ball and the longest post-fault run (s).
     nn_chunk, nn_rtol
-        ``nn``: the fault-on trajectory is integrated ``nn_chunk`` s at a time, only as far
-        as the search needs it, with DOP853 at ``rtol = atol = nn_rtol`` (its error, about
-        1e-5 rad at 1e-6, is far below what moves a verdict by a millisecond).
+        ``nn``: the first march covers at most ``nn_chunk`` s (default: the whole range; it
+        stops at the pole slip), with ``rtol = atol = nn_rtol`` (its error, about 1e-5 at
+        1e-6, is far below what moves a verdict by a millisecond: the CCTs at 1e-4 and at
+        1e-9 are equal for the ten no-trip cases of the study).
     """
     if not isinstance(method, str) or method not in METHODS:
         raise ValueError(f"method must be one of {list(METHODS)}, got {method!r}")
@@ -179,6 +205,11 @@ def critical_clearing_times(system, cases, method: str = "time_domain", model=No
     if isinstance(n_grid, bool) or not isinstance(n_grid, numbers.Integral) or n_grid < 2:
         raise ValueError(f"n_grid must be an integer >= 2, got {n_grid!r}")
     n_grid = int(n_grid)
+    if n_refine is None:
+        n_refine = refine_grid(lo, hi, tol, n_grid) if method == "nn" else n_grid
+    if isinstance(n_refine, bool) or not isinstance(n_refine, numbers.Integral) or n_refine < 1:
+        raise ValueError(f"n_refine must be an integer >= 1, got {n_refine!r}")
+    n_refine = int(n_refine)
     for key, v in (("nn_chunk", nn_chunk), ("nn_rtol", nn_rtol)):
         if isinstance(v, bool) or not isinstance(v, numbers.Real) or not 0 < v < np.inf:
             raise ValueError(f"{key} must be a positive number, got {v!r}")
@@ -186,8 +217,8 @@ def critical_clearing_times(system, cases, method: str = "time_domain", model=No
     if method == "nn":
         model = _check_model(model, checked)
         start = time.perf_counter()
-        found, info = _nn_many(checked, model, lo, hi, tol, level, n_grid, chunk=float(nn_chunk),
-                               rtol=float(nn_rtol))
+        found, info = _nn_many(checked, model, lo, hi, tol, level, n_grid, n_refine,
+                               chunk=float(nn_chunk), rtol=float(nn_rtol))
         wall = (time.perf_counter() - start) / len(checked)
         batch = {**info, "batch_cases": len(checked), "batch_wall_time": wall * len(checked)}
         return [_result(c, method, tol, (f[0], f[1], f[2], len(f[3]), {"levels": f[3], **batch}),
@@ -198,8 +229,8 @@ def critical_clearing_times(system, cases, method: str = "time_domain", model=No
         if method == "time_domain":
             found = _time_domain(case, lo, hi, tol, n_grid, settle=settle, t_max=t_max)
         else:
-            found = _zubov(case, lo, hi, tol, n_grid, dict(M=M, alpha=alpha, delta_I=delta_I,
-                                                           **(solver_kwargs or {})))
+            found = _zubov(case, lo, hi, tol, n_grid, n_refine,
+                           dict(M=M, alpha=alpha, delta_I=delta_I, **(solver_kwargs or {})))
         out.append(_result(case, method, tol, found, time.perf_counter() - start))
     return out
 
@@ -260,53 +291,65 @@ def _time_domain(case: FaultCase, lo, hi, tol, n_grid, *, settle, t_max):
     return done((a, b), OK)
 
 
-def _grid_search(judge, lo, hi, tol, n_grid):
+def _linspace(a: float, b: float, n: int) -> np.ndarray:
+    """``np.linspace(a, b, n)`` for floats ``a < b`` and ``n >= 2``, the same bits (its
+    arithmetic: ``arange(n) * ((b - a) / (n - 1)) + a``, the last point ``b``), without its
+    generic-argument overhead (a tenth of a lockstep search's Python time)."""
+    y = np.arange(n, dtype=np.float64)
+    y *= (b - a) / (n - 1)
+    y += a
+    y[-1] = b
+    return y
+
+
+def _grid_search(judge, lo, hi, tol, n_grid, n_refine=None):
     """Bracket the switch on grids: ``n_grid`` points on ``[lo, hi]``, then ``n_grid``
     inside the bracket found, until it is no wider than ``tol``. ``judge(t)`` returns the
     stable mask of the clearing times ``t`` (one call per level) and a dict to record.
     Returns ``(bracket, status, n_points, levels)``; a level records the stable points
     beyond its first unstable one as ``contradictions``."""
-    return _grid_search_many(lambda ts, ids: [judge(ts[0])], 1, lo, hi, tol, n_grid)[0]
+    return _grid_search_many(lambda ts, ids: [judge(ts[0])], 1, lo, hi, tol, n_grid, n_refine)[0]
 
 
-def _grid_search_many(judge, n_cases, lo, hi, tol, n_grid):
+def _grid_search_many(judge, n_cases, lo, hi, tol, n_grid, n_refine=None):
     """:func:`_grid_search` for ``n_cases`` searches in lockstep: ``judge(ts, ids)`` gets the
     clearing times of each search still open (``ids``) and returns a ``(stable, info)`` per
-    search, so that one call can judge every open search's level at once."""
-    a, b = np.full(n_cases, float(lo)), np.full(n_cases, float(hi))
-    grids = {i: np.linspace(lo, hi, n_grid) for i in range(n_cases)}
+    search, so that one call can judge every open search's level at once. Levels after the
+    first put ``n_refine`` points in the bracket (default ``n_grid``)."""
+    n_refine = n_grid if n_refine is None else n_refine
+    a, b = [float(lo)] * n_cases, [float(hi)] * n_cases  # Python lists: a level has at
+    first = _linspace(lo, hi, n_grid)  # most ~50 points, where numpy's per-call cost rules
+    grids = {i: first for i in range(n_cases)}  # (read only: one array for every search)
     levels = [[] for _ in range(n_cases)]
     n_points, found = [0] * n_cases, [None] * n_cases
     while grids:
         ids = sorted(grids)
         for i, (stable, info) in zip(ids, judge([grids[i] for i in ids], ids)):
-            t = grids.pop(i)
+            t = grids.pop(i).tolist()
             n_points[i] += len(t)
-            levels[i].append({"t_clear": t.tolist(), **info})
-            stable = np.asarray(stable, dtype=bool)
+            levels[i].append({"t_clear": t, **info})
+            stable = np.asarray(stable, dtype=bool).tolist()
             if len(levels[i]) > 1:  # the known ends of the bracket join the grid
-                t = np.concatenate([[a[i]], t, [b[i]]])
-                stable = np.concatenate([[True], stable, [False]])
-            bad = np.nonzero(~stable)[0]
-            if bad.size == 0:
+                t, stable = [a[i], *t, b[i]], [True, *stable, False]
+            if all(stable):
                 found[i] = STABLE_AT_END
                 continue
-            j = int(bad[0])
-            contra = t[j:][stable[j:]]
-            if contra.size:
-                levels[i][-1]["contradictions"] = contra.tolist()
+            j = stable.index(False)
+            contra = [tj for tj, sj in zip(t[j:], stable[j:]) if sj]
+            if contra:
+                levels[i][-1]["contradictions"] = contra
             if j == 0:
                 found[i] = UNSTABLE_AT_START
                 continue
-            a[i], b[i] = float(t[j - 1]), float(t[j])
+            a[i], b[i] = t[j - 1], t[j]
             if b[i] - a[i] <= tol:
                 found[i] = OK
                 continue
-            grids[i] = np.linspace(a[i], b[i], n_grid + 2)[1:-1]
-    return [((float(a[i]), float(b[i])), found[i], n_points[i], levels[i]) for i in range(n_cases)]
+            grids[i] = _linspace(a[i], b[i], n_refine + 2)[1:-1]
+    return [((a[i], b[i]), found[i], n_points[i], levels[i]) for i in range(n_cases)]
 
 
-def _zubov(case: FaultCase, lo, hi, tol, n_grid, zkw):
+def _zubov(case: FaultCase, lo, hi, tol, n_grid, n_refine, zkw):
     from zubov_exp.solvers import Status, zubov_values
 
     t0 = time.perf_counter()
@@ -320,7 +363,7 @@ def _zubov(case: FaultCase, lo, hi, tol, n_grid, zkw):
         return status == Status.CONVERGED, {
             "V": np.asarray(res.V).tolist(), "status": [Status(int(v)).name for v in status]}
 
-    bracket, status, n, levels = _grid_search(judge, lo, hi, tol, n_grid)
+    bracket, status, n, levels = _grid_search(judge, lo, hi, tol, n_grid, n_refine)
     return bracket, status, n, len(levels), {"levels": levels, "seconds_fault_on": t_fault}
 
 
@@ -344,14 +387,15 @@ def _check_model(model, cases: list[FaultCase]):
     return model
 
 
-def _nn_many(cases: list[FaultCase], model, lo, hi, tol, level, n_grid, *, chunk, rtol):
-    """The ``nn`` searches of several cases together: their fault-on trajectories march in
-    one stacked run (:class:`~zubov_exp.transient.faults.FaultOnMarch`), ``chunk`` seconds at
-    a time, and every ``V_NN`` verdict of a round is one ``model.predict_doa`` call over all
-    cases (the span marched doubles: ``chunk``, ``chunk``, ``2 chunk``, ...). A case stops
-    marching at its first unstable grid point: the search needs no state beyond it (the grid
-    points after it are not judged, so ``contradictions`` count only those inside the chunk
-    it was found in; ``judged`` says how many were)."""
+def _nn_many(cases: list[FaultCase], model, lo, hi, tol, level, n_grid, n_refine, *, chunk,
+             rtol):
+    """The ``nn`` searches of several cases together: their fault-on trajectories are marched
+    (:class:`~zubov_exp.transient.faults.FaultOnMarch`) first ``chunk`` seconds, then, for
+    the cases still stable there, to the end of the range, and every ``V_NN`` verdict of a
+    round is one ``model.predict_doa`` call over all cases. A case stops marching at its
+    first unstable grid point: the search needs no state beyond it (the grid points after it
+    are not judged, so ``contradictions`` count only those inside the chunk it was found in;
+    ``judged`` says how many were)."""
     from zubov_exp.transient.faults import FaultOnMarch
 
     march = FaultOnMarch(cases, rtol=rtol, atol=rtol)
@@ -361,44 +405,47 @@ def _nn_many(cases: list[FaultCase], model, lo, hi, tol, level, n_grid, *, chunk
 
     def verdicts(points):
         """``V_NN`` verdicts of ``[(case, times)]`` in one call; also counts outside ``R``."""
-        x = np.concatenate(march.states_many(points))
+        x = march.states_flat(points)
         n_calls[0] += 1
         stable = np.asarray(model.predict_doa(x, level), dtype=bool)
         out = ~np.all((x >= low) & (x <= high), -1) if low is not None else np.zeros(len(x), bool)
-        cuts = np.cumsum([len(t) for _, t in points])[:-1]
-        return np.split(stable, cuts), np.split(out, cuts)
+        edges = np.cumsum([0] + [len(t) for _, t in points]).tolist()
+        parts = list(zip(edges[:-1], edges[1:]))
+        return [stable[u:v] for u, v in parts], [out[u:v] for u, v in parts]
 
     def judge(ts, ids):
-        stable = {i: np.zeros(len(t), bool) for i, t in zip(ids, ts)}
-        outside = {i: np.zeros(len(t), bool) for i, t in zip(ids, ts)}
-        judged = {i: 0 for i in ids}  # grid points judged so far, in order
-        open_ = {i: t for i, t in zip(ids, ts)}
+        stable = {i: [] for i in ids}  # verdicts of the grid points judged so far, in order
+        n_out = {i: 0 for i in ids}
+        open_ = dict(zip(ids, ts))
         while open_:
-            behind = [i for i, t in open_.items() if t[-1] > march.frontier[i]]
-            if behind:  # march on the cases that need more of their trajectory: by one
-                front = {}  # chunk, then by a span doubling each time (a stable case needs all)
-                for i in behind:
-                    front.setdefault(float(march.frontier[i]), []).append(i)
-                for t0, group in front.items():
-                    span = max(chunk, t0)
-                    march.advance(group, min(max(open_[i][-1] for i in group), t0 + span))
+            ends = {}  # march on the cases that need more of their trajectory: first up to
+            for i, t in open_.items():  # a pole slip (or ``chunk`` s), then to the grid's end
+                if t[-1] > march.frontier[i]:
+                    first = march.frontier[i] == 0
+                    ends.setdefault((float(min(t[-1], chunk) if first else t[-1]), first),
+                                    []).append(i)
+            for (end, first), group in ends.items():
+                march.advance(group, end, slip=SLIP if first else None)
             points = []
             for i, t in open_.items():
-                k = judged[i] + int(np.searchsorted(t[judged[i]:], march.frontier[i], side="right"))
-                points.append((i, t[judged[i]:k], k))
-            pts = [(i, tt) for i, tt, _ in points if len(tt)]
-            res = dict(zip([i for i, _ in pts], zip(*verdicts(pts)))) if pts else {}
-            for i, tt, k in points:
-                if len(tt):
-                    st, ou = res[i]
-                    stable[i][judged[i]:k], outside[i][judged[i]:k] = st, ou
-                    judged[i] = k
-                if judged[i] == len(open_[i]) or not stable[i][:judged[i]].all():
-                    del open_[i]  # all judged, or the first unstable point is known
-        return [(stable[i], {"stable": stable[i].tolist(), "judged": judged[i],
-                             "outside_model_region": int(outside[i].sum())}) for i in ids]
+                j = len(stable[i])
+                k = j + int(np.searchsorted(t[j:], march.frontier[i], side="right"))
+                if k > j:
+                    points.append((i, t[j:k]))
+            if points:
+                for (i, _), st, ou in zip(points, *verdicts(points)):
+                    stable[i].extend(st.tolist())
+                    n_out[i] += int(ou.sum())
+            for i in [i for i in open_ if len(stable[i]) == len(open_[i]) or False in stable[i]]:
+                del open_[i]  # all judged, or the first unstable point is known
+        out = []
+        for i, t in zip(ids, ts):  # grid points not judged count as unstable
+            st = stable[i] + [False] * (len(t) - len(stable[i]))
+            out.append((st, {"stable": st, "judged": len(stable[i]),
+                             "outside_model_region": n_out[i]}))
+        return out
 
-    found = _grid_search_many(judge, len(cases), lo, hi, tol, n_grid)
+    found = _grid_search_many(judge, len(cases), lo, hi, tol, n_grid, n_refine)
     return found, {"level": level, "marches": march.n_runs, "predict_calls": n_calls[0],
                    "fault_on_end": march.frontier.tolist(), "rtol": rtol,
                    "seconds_fault_on": march.seconds / len(cases)}

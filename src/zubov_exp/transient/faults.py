@@ -12,8 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from zubov_exp.systems.ne39 import NE39, reduced_admittance, swing_params, swing_rhs
-from zubov_exp.systems.ne39_fault import fault_networks, fault_on_trajectory
+from zubov_exp.systems.ne39 import NE39, coi_relative
+from zubov_exp.systems.ne39_fault import fault_networks, fault_on_params, fault_on_trajectory
 from zubov_exp.transient.postfault import PostFaultNE39, post_fault_system
 
 
@@ -53,69 +53,87 @@ class FaultCase:
         return np.array(x, dtype=np.float64)
 
 
-def stacked_fault_on_rhs(cases: list[FaultCase]):
-    """``(t, y) -> y'`` of the fault-on systems of ``cases`` side by side: ``y`` holds the
-    ``len(cases)`` 20-states one after another. :func:`~zubov_exp.systems.ne39.swing_rhs`
-    itself, on one system of all their machines whose network is the fault-on networks'
-    block-diagonal union (the cases share ``E``, ``Pm``, ``H`` and ``D``: those of one
-    system): one matrix product per call instead of one per case."""
-    from scipy.linalg import block_diag
-
-    system, n = cases[0].system, len(cases)
-    Ys = [reduced_admittance(c.bus) for c in cases]
-    p = swing_params(np.tile(system.E, n), np.tile(system.Pm, n), np.tile(system.H, n),
-                     np.tile(system.D, n), block_diag(*[Y.real for Y in Ys]),
-                     block_diag(*[Y.imag for Y in Ys]))
-
-    def rhs(_t, y):
-        return swing_rhs(y, p)
-
-    return rhs
-
-
 class FaultOnMarch:
-    """Fault-on trajectories of several cases of one system, integrated together only as
-    far as asked (:meth:`advance`), and read back at any time already covered
-    (:meth:`states`).
+    """Fault-on trajectories of several cases of one system, each integrated only as far as
+    asked (:meth:`advance`), and read back at any time already covered (:meth:`states`).
 
     A CCT search by ``V_NN`` needs ``x_f(t)`` up to a little past the CCT only, and each
     further second of a fault-on run, after the machines have lost step, costs most (the
-    angles race). The cases still marching are one stacked scipy DOP853 run per
-    :meth:`advance` call (one Python step loop for all of them: the cost of a step is
-    mostly call overhead, so ten cases cost little more than one); a case that is no longer
-    advanced drops out of the stack.
+    angles race). The cases advanced together are one compiled call
+    (:func:`~zubov_exp.transient.swing_kernel.dopri5_many`: Dormand--Prince 5(4), steps of
+    at most ``h_max``), each case on its own fault-on network with its own steps, continued
+    from where it stopped; read-back is the pair's dense output between accepted steps. Tests: against scipy's DOP853 at 1e-10
+    (tests/test_fault_on.py).
     """
 
-    def __init__(self, cases: list[FaultCase], *, rtol: float = 1e-6, atol: float = 1e-6):
+    def __init__(self, cases: list[FaultCase], *, rtol: float = 1e-6, atol: float = 1e-6,
+                 h_max: float = 0.1):
         if len({id(c.system) for c in cases}) > 1:
             raise ValueError("FaultOnMarch: the cases must share one system")
-        self.cases, self.rtol, self.atol = list(cases), float(rtol), float(atol)
-        self.frontier = np.zeros(len(cases))
-        self._segments: list[list] = [[] for _ in cases]  # per case: (t0, t1, sol, column)
-        self.n_runs, self.seconds = 0, 0.0  # stacked runs so far, and their wall time
+        if not (np.isfinite(h_max) and h_max > 0):
+            raise ValueError(f"FaultOnMarch: h_max must be a positive number of seconds, got {h_max!r}")
+        from zubov_exp.solvers.rk import StepController
+        from zubov_exp.solvers.tableau import get_tableau
 
-    def advance(self, ids, t_end: float) -> None:
-        """Integrate the cases ``ids`` (all at the same frontier) on to ``t_end``."""
+        self.cases, self.rtol, self.atol = list(cases), float(rtol), float(atol)
+        self.h_max = float(h_max)
+        tab, ctl = get_tableau("dopri5"), StepController()
+        self._tab = (np.ascontiguousarray(tab.a), tab.b.copy(), tab.e.copy(), tab.dense.copy(),
+                     ctl.safety, ctl.factor_min, ctl.factor_max)
+        ps = [fault_on_params(c.system, c.bus) for c in self.cases]
+        # the machines' constants are the system's (shared); each case has its network's K
+        self._shared = tuple(np.ascontiguousarray(ps[0][k]) for k in ("E", "Pm", "c", "Dn")) if ps else ()
+        self._K = np.ascontiguousarray([p["K"] for p in ps])
+        self.frontier = np.zeros(len(self.cases))
+        self._knots: list[list] = [[] for _ in self.cases]  # per case: [(ts, ys, fs, rs)] chunks
+        self._store = None  # the knots of all cases stacked for read-back (states_flat)
+        self._h = np.full(len(self.cases), 1e-3)  # next trial step per case
+        self.n_runs, self.seconds = 0, 0.0  # advance calls that integrated, and their wall time
+        self.n_steps = 0  # accepted steps, all cases
+
+    def advance(self, ids, t_end: float, *, slip: float | None = None) -> None:
+        """Integrate each case of ``ids`` on to ``t_end`` (a case already there stays).
+
+        ``slip`` (rad): stop a case early, at the first step after which a machine's angle
+        from the centre of angle lies more than ``slip`` from its value at the system's
+        equilibrium (the fault-on trajectory has slipped a pole); its frontier is then that
+        step's time, below ``t_end``.
+        """
         import time
 
-        from scipy.integrate import solve_ivp
+        from zubov_exp.transient.swing_kernel import dopri5_many
 
         start = time.perf_counter()
-        ids = [int(i) for i in ids]
-        t0 = float(self.frontier[ids[0]])
-        if any(self.frontier[i] != t0 for i in ids):
-            raise ValueError("FaultOnMarch.advance: the cases are at different times")
-        if t_end <= t0:
-            return
-        y0 = np.concatenate(self.states_many([(i, [t0]) for i in ids])).ravel()
-        sol = solve_ivp(stacked_fault_on_rhs([self.cases[i] for i in ids]), (t0, float(t_end)),
-                        y0, method="DOP853", rtol=self.rtol, atol=self.atol, dense_output=True)
-        if not sol.success:  # pragma: no cover
-            raise RuntimeError(f"fault-on integration failed: {sol.message}")
-        self.n_runs += 1
-        for col, i in enumerate(ids):
-            self._segments[i].append((t0, float(t_end), sol.sol, col))
-            self.frontier[i] = float(t_end)
+        t_end = float(t_end)
+        ids = np.array([int(i) for i in ids if self.frontier[int(i)] < t_end], dtype=np.int64)
+        if ids.size:
+            self.n_runs += 1
+            self._store = None
+        sys0 = self.cases[0].system if self.cases else None
+        slip = np.inf if slip is None else float(slip)
+        if ids.size and not np.isinf(slip):
+            w = np.asarray(sys0.H, dtype=np.float64) / np.sum(sys0.H)
+            ref = coi_relative(np.asarray(sys0.equilibrium, dtype=np.float64)[1::2], sys0.H)
+        else:
+            w = ref = np.zeros(len(sys0.H) if sys0 is not None else 0)
+        while ids.size:
+            y0 = np.array([self._knots[i][-1][1][-1] if self._knots[i]
+                           else self.cases[i].system.equilibrium for i in ids], dtype=np.float64)
+            TS, YS, FS, RS, N, H, SL = dopri5_many(
+                y0, self.frontier[ids], t_end, self._h[ids], *self._shared, self._K[ids],
+                self.rtol, self.atol, self.h_max, *self._tab, 256, w, np.ascontiguousarray(ref),
+                slip)
+            for row, i in enumerate(ids):
+                n, knots = int(N[row]), self._knots[i]
+                first = 1 if knots else 0  # a later chunk repeats its start
+                if knots:  # the previous chunk's last row gets this chunk's first step
+                    knots[-1][3][-1] = RS[row, 0]
+                knots.append((TS[row, first:n + 1], YS[row, first:n + 1], FS[row, first:n + 1],
+                              RS[row, first:n + 1]))
+                self.frontier[i], self._h[i] = TS[row, n], H[row]
+                self.n_steps += n
+            # those that ran out of room (not those that slipped): on from there
+            ids = ids[(self.frontier[ids] < t_end) & ~SL]
         self.seconds += time.perf_counter() - start
 
     def states(self, i: int, t) -> np.ndarray:
@@ -123,28 +141,48 @@ class FaultOnMarch:
         return self.states_many([(i, t)])[0]
 
     def states_many(self, points) -> list[np.ndarray]:
-        """:meth:`states` of each ``(case, times)`` of ``points``; each stacked run's dense
-        output is evaluated once, at all the times asked of its cases."""
-        d = self.cases[0].system.dim
-        outs, asks = [], {}  # asks: id(run) -> (run, [(out, rows, column, times)])
-        for i, t in points:
-            t = np.atleast_1d(np.asarray(t, dtype=np.float64))
-            if t.size and (t.min() < 0 or t.max() > self.frontier[i]):
-                raise ValueError(f"FaultOnMarch.states: times {t.min():g}..{t.max():g} s "
+        """:meth:`states` of each ``(case, times)`` of ``points``."""
+        lens = [np.size(t) for _, t in points]
+        flat = self.states_flat(points)
+        edges = np.cumsum([0] + lens).tolist()
+        return [flat[u:v] for u, v in zip(edges[:-1], edges[1:])]
+
+    def states_flat(self, points) -> np.ndarray:
+        """:meth:`states_many` stacked into one ``(sum of T, 20)`` array, in one compiled
+        call for all cases."""
+        from zubov_exp.transient.swing_kernel import dense_eval
+
+        if self._store is None:  # every case's knots in one set of arrays (until advanced)
+            parts, starts, stops, n = [], [], [], 0
+            for i, knots in enumerate(self._knots):
+                if knots:
+                    joined = knots[0] if len(knots) == 1 else tuple(np.concatenate(a) for a in zip(*knots))
+                else:  # nothing marched: the equilibrium at t = 0
+                    y = np.asarray(self.cases[i].system.equilibrium, dtype=np.float64)[None]
+                    joined = (np.zeros(1), y, np.zeros_like(y), np.zeros_like(y))
+                parts.append(joined)
+                starts.append(n)
+                n += joined[0].size
+                stops.append(n)
+            arrays = (tuple(np.concatenate(a) for a in zip(*parts)) if parts
+                      else (np.zeros(0), *np.zeros((3, 0, 0))))
+            self._store = (*arrays, np.array(starts, dtype=np.int64), np.array(stops, dtype=np.int64))
+        times = [np.atleast_1d(np.asarray(t, dtype=np.float64)) for _, t in points]
+        t = np.concatenate(times) if times else np.zeros(0)
+        case = np.repeat(np.array([int(i) for i, _ in points], dtype=np.int64),
+                         [tt.size for tt in times])
+        if t.size:
+            bad = (t < 0) | (t > self.frontier[case])
+            if bad.any():
+                r = int(np.argmax(bad))
+                i = int(case[r])
+                tt = t[case == i]
+                raise ValueError(f"FaultOnMarch.states: times {tt.min():g}..{tt.max():g} s "
                                  f"outside [0, {self.frontier[i]:g}] s covered so far")
-            out = np.tile(self.cases[i].system.equilibrium, (t.size, 1))  # t = 0: no run yet
-            for t0, t1, sol, col in self._segments[i]:
-                rows = np.flatnonzero((t > t0) & (t <= t1))
-                if rows.size:
-                    asks.setdefault(id(sol), (sol, []))[1].append((out, rows, col, t[rows]))
-            outs.append(out)
-        for sol, items in asks.values():
-            y = sol(np.concatenate([tt for *_, tt in items]))
-            start = 0
-            for out, rows, col, tt in items:
-                out[rows] = y[col * d:(col + 1) * d, start:start + tt.size].T
-                start += tt.size
-        return outs
+        dim = self.cases[0].system.dim if self.cases else 0
+        out = np.empty((t.size, dim))
+        dense_eval(*self._store, case, t, out)
+        return out
 
 
 def fault_case(system: NE39, fault_bus, tripped_line=None) -> FaultCase:

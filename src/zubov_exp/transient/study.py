@@ -72,26 +72,55 @@ def run_case(system, bus, line, model, settings: dict) -> dict:
     return row
 
 
-def nn_batch(system, cases, model, settings: dict, rows: list[dict]) -> dict:
+#: ``nn`` batch: calls timed (their median is the headline; a call takes milliseconds, so one
+#: sample on a shared machine is mostly noise).
+NN_BATCH_REPEATS = 7
+
+
+def warm_up_nn(system, model, settings: dict) -> float:
+    """One untimed ``nn`` CCT, so that no table row carries the first call's one-off costs
+    (loading, or on a fresh checkout compiling, the numba fault-on kernels; torch's first
+    calls). Returns its seconds."""
+    from zubov_exp.transient import critical_clearing_time
+
+    start = time.perf_counter()
+    critical_clearing_time(system, *CASES[0], method="nn", model=model, tol=settings["tol"],
+                           t_range=tuple(settings["t_range"]))
+    return time.perf_counter() - start
+
+
+def nn_batch(system, cases, model, settings: dict, rows: list[dict],
+             repeats: int = NN_BATCH_REPEATS) -> dict:
     """The ``nn`` CCTs of ``cases`` in one :func:`critical_clearing_times` call (a contingency
-    list screened at once), checked against the one-case-at-a-time rows: the same brackets."""
+    list screened at once), ``repeats`` times; checked against the one-case-at-a-time rows:
+    the same brackets. ``seconds_per_cct``: the median call over the cases (``_best``: the
+    fastest call)."""
     from zubov_exp.transient import critical_clearing_times
 
     kw = {"tol": settings["tol"], "t_range": tuple(settings["t_range"])}
-    start = time.perf_counter()
-    res = critical_clearing_times(system, cases, method="nn", model=model, **kw)
-    wall = time.perf_counter() - start
+    walls = []
+    for _ in range(max(1, int(repeats))):
+        start = time.perf_counter()
+        res = critical_clearing_times(system, cases, method="nn", model=model, **kw)
+        walls.append(time.perf_counter() - start)
+    wall = float(np.median(walls))
     single = {r["case"]: r["nn"] for r in rows if r.get("nn") is not None}
     same = [single[case_label(b, l)]["bracket"] == list(r.bracket)
             for (b, l), r in zip(cases, res) if case_label(b, l) in single]
     return {"n_cases": len(cases), "wall_time": wall, "seconds_per_cct": wall / len(cases),
+            "repeats": len(walls), "wall_times": walls,
+            "seconds_per_cct_best": min(walls) / len(cases),
             "seconds_fault_on_per_cct": res[0].details["seconds_fault_on"],
             "predict_calls": res[0].details["predict_calls"], "marches": res[0].details["marches"],
             "same_brackets_as_single": bool(all(same)) if same else None,
             "cct": [r.cct for r in res]}
 
 
-def summarize(rows: list[dict], batch: dict | None = None) -> dict:
+def summarize(rows: list[dict], batch: dict | None = None,
+              batch32: dict | None = None) -> dict:
+    """The study's headline numbers from its rows, its ``nn`` batch and (optionally) the
+    same batch with the model's weights cast to float32 (``*_float32``; its brackets are
+    checked against the float64 rows)."""
     out = {}
     for method in METHODS:
         walls = [r[method]["wall_time"] for r in rows if r[method] is not None]
@@ -110,9 +139,20 @@ def summarize(rows: list[dict], batch: dict | None = None) -> dict:
             float(np.mean(td_nn)) / out["seconds_per_cct_nn_without_fault_on"])
     if batch is not None:  # the same cases on both sides again: those of the batch
         out["seconds_per_cct_nn_batch"] = batch["seconds_per_cct"]
+        out["seconds_per_cct_nn_batch_best"] = batch.get("seconds_per_cct_best")
         out["nn_batch_cases"] = batch["n_cases"]
+        same = bool(td_nn) and batch["n_cases"] == len(td_nn)
         out["ratio_time_domain_to_nn_batch"] = (float(np.mean(td_nn)) / batch["seconds_per_cct"]
-                                                if td_nn and batch["n_cases"] == len(td_nn) else None)
+                                                if same else None)
+        best = batch.get("seconds_per_cct_best")
+        out["ratio_time_domain_to_nn_batch_best"] = (float(np.mean(td_nn)) / best
+                                                     if same and best else None)
+    if batch32 is not None:
+        same = bool(td_nn) and batch32["n_cases"] == len(td_nn)
+        out["seconds_per_cct_nn_batch_float32"] = batch32["seconds_per_cct"]
+        out["ratio_time_domain_to_nn_batch_float32"] = (
+            float(np.mean(td_nn)) / batch32["seconds_per_cct"] if same else None)
+        out["nn_batch_float32_same_brackets"] = batch32.get("same_brackets_as_single")
     for method, limit in (("zubov", 3.0), ("nn", 20.0)):
         errs = [r[f"{method}_error_ms"] for r in rows if r[method] is not None]
         ok = [e for e in errs if e is not None]
@@ -196,23 +236,29 @@ def run_study(system, model, settings: dict, out: Path, figures: Path | None = N
     done = {r["case"] for r in table["cases"]}
 
     def save():  # after every case, so that an interrupted run resumes where it stopped
-        table["summary"] = summarize(table["cases"], table.get("nn_batch"))
+        table["summary"] = summarize(table["cases"], table.get("nn_batch"),
+                                     table.get("nn_batch_float32"))
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(json.dumps(table, indent=1) + "\n")
 
-    for bus, line in CASES[:n_cases]:
-        if case_label(bus, line) in done:
-            continue
+    nn_cases = [(b, l) for b, l in CASES[:n_cases] if l is None]
+    batch_due = any(table.get(k, {}).get("n_cases") != len(nn_cases)
+                    for k in ("nn_batch", "nn_batch_float32"))
+    todo = [(b, l) for b, l in CASES[:n_cases] if case_label(b, l) not in done]
+    if model is not None and nn_cases and (batch_due or any(l is None for _, l in todo)):
+        echo(f"nn warm-up (untimed): {warm_up_nn(system, model, settings):.3g} s")
+    for bus, line in todo:
         row = run_case(system, bus, line, model, settings)
         table["cases"].append(row)
         save()
         echo(f"{row['case']:>10}: " + ", ".join(
             f"{m} {row[m]['cct']:.4f} s ({row[m]['wall_time']:.3g} s)" for m in METHODS
             if row[m] is not None))
-    nn_cases = [(b, l) for b, l in CASES[:n_cases] if l is None]
-    if model is not None and nn_cases and table.get("nn_batch", {}).get("n_cases") != len(nn_cases):
-        table["nn_batch"] = nn_batch(system, nn_cases, model, settings, table["cases"])
-        echo(f"nn, {len(nn_cases)} cases in one batch: {table['nn_batch']['wall_time']:.3g} s")
+    if model is not None and nn_cases and batch_due:
+        for key, m in (("nn_batch", model), ("nn_batch_float32", model.astype("float32"))):
+            table[key] = nn_batch(system, nn_cases, m, settings, table["cases"])
+            echo(f"nn ({m.dtype}), {len(nn_cases)} cases in one batch: "
+                 f"{table[key]['wall_time']:.3g} s (median of {table[key]['repeats']} calls)")
     save()
     if figures is not None:
         t_range = settings["t_range"]

@@ -1,0 +1,180 @@
+"""Compiled (numba) fault-on integration of the swing equations, many cases per Python call.
+
+Why not ``scipy.integrate.solve_ivp``: for a 20-state system its cost is Python overhead, not
+arithmetic (issue 12's profile: a right-hand side of ~50 us and a step loop in Python, some
+170 evaluations per fault-on run; a ``V_NN`` CCT search spent 45 % of its time there). And
+why not a compiled ODE library: those on the registries here (numbalsoda 0.3, 2022;
+numbakit-ode 0.5, 2022) are unmaintained, take no per-case coupling matrices and give no
+dense output. So this module writes the small part that matters by hand:
+
+* :func:`swing_rhs_one` -- :func:`zubov_exp.systems.ne39.swing_rhs` for one state, the same
+  formula term by term (tests/test_fault_on.py holds them equal to round-off);
+* :func:`dopri5_many` -- the Dormand--Prince 5(4) pair of
+  :mod:`zubov_exp.solvers.tableau` (its coefficients passed in, not copied), elementary step
+  control with :class:`zubov_exp.solvers.rk.StepController`'s constants and scipy's error
+  norm, steps capped at ``h_max``, several cases in one call; it records every accepted
+  step's ``(t, y, f)`` and its dense-output term;
+* :func:`dense_eval` -- the pair's 4th-order continuous extension (Hairer, Norsett &
+  Wanner, *Solving ODEs I*, II.6; ``Tableau.dense``): cubic Hermite between a step's ends
+  plus one quartic term per step.
+
+The first call compiles (a few seconds; ``cache=True`` keeps the machine code in
+``__pycache__`` for later processes).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from zubov_exp.systems.ne39 import OMEGA0
+
+
+@njit(cache=True, fastmath=False)
+def swing_rhs_one(y, E, Pm, c, Dn, K, out, cs):  # pragma: no cover - compiled
+    """``out = f(y)`` for one interleaved ``(2m,)`` state; ``K`` is ``(2m, 2m)``
+    (:func:`zubov_exp.systems.ne39._coupling`), ``cs`` a ``(2m,)`` scratch array (an
+    allocation per call would cost as much as the arithmetic)."""
+    m = E.size
+    for i in range(m):
+        d = y[2 * i + 1]
+        cs[i] = np.cos(d)
+        cs[m + i] = np.sin(d)
+    for i in range(m):
+        u = 0.0
+        v = 0.0
+        for k in range(m):
+            ce = cs[k] * E[k]
+            se = cs[m + k] * E[k]
+            u += ce * K[k, i] + se * K[m + k, i]
+            v += ce * K[k, m + i] + se * K[m + k, m + i]
+        pe = E[i] * (cs[m + i] * u + cs[i] * v)
+        dw = y[2 * i] - OMEGA0
+        out[2 * i] = c[i] * (Pm[i] - Dn[i] * dw - pe)
+        out[2 * i + 1] = dw
+
+
+@njit(cache=True, fastmath=False)
+def dopri5_many(Y0, T0, t1, H, E, Pm, c, Dn, Ks, rtol, atol, h_max, A, B, ERR, DENSE,
+                safety, fmin, fmax, cap, w_coi, ref, slip):  # pragma: no cover - compiled
+    """Integrate case ``i`` (network ``Ks[i]``) from ``(T0[i], Y0[i])`` towards ``t1`` with
+    first trial step ``H[i]``, recording at most ``cap`` accepted steps per case; one call
+    for all cases (a call from Python costs about as much as a few steps).
+
+    Returns ``(TS, YS, FS, RS, N, H_next)``: for case ``i`` the first ``N[i] + 1`` rows of
+    ``TS[i], YS[i], FS[i]`` are the knots ``(t, y, f(y))``, row 0 the start, ``RS[i, k]``
+    the quartic term of step ``k -> k + 1``'s dense output (``h sum_j DENSE_j k_j``; 0 in the
+    last row); the case reached ``t1`` when ``TS[i, N[i]] == t1`` (else call again from row
+    ``N[i]``). ``H_next[i]`` is the step the controller proposes next. Raises if a step
+    underflows.
+
+    A case also stops at the first accepted step after which an angle measured from the
+    centre of angle (weights ``w_coi``, summing to 1) lies more than ``slip`` rad from its
+    reference ``ref`` (``slip = inf``: never); ``SLIPPED[i]`` says it did (the seventh
+    output).
+    """
+    n_cases, d = Y0.shape
+    s = B.size
+    TS = np.empty((n_cases, cap + 1))
+    YS = np.empty((n_cases, cap + 1, d))
+    FS = np.empty((n_cases, cap + 1, d))
+    RS = np.empty((n_cases, cap + 1, d))
+    N = np.zeros(n_cases, dtype=np.int64)
+    H_next = np.empty(n_cases)
+    SLIPPED = np.zeros(n_cases, dtype=np.bool_)
+    m = ref.size
+    k = np.empty((s, d))
+    yi = np.empty(d)
+    cs = np.empty(d)
+    for ic in range(n_cases):
+        K = Ks[ic]
+        ts, ys, fs, rs = TS[ic], YS[ic], FS[ic], RS[ic]
+        ts[0] = T0[ic]
+        ys[0] = Y0[ic]
+        swing_rhs_one(ys[0], E, Pm, c, Dn, K, fs[0], cs)
+        t = T0[ic]
+        n = 0
+        h = min(H[ic], h_max)
+        while n < cap and t < t1:
+            rem = t1 - t
+            last = h >= rem * (1.0 - 1e-9)  # no sliver of a step left before t1
+            h_try = rem if last else h
+            if not last and h_try <= 1e-14 * max(1.0, abs(t)):
+                raise RuntimeError("fault-on integration: step size underflow")
+            k[0] = fs[n]
+            for i in range(1, s):
+                for j in range(d):
+                    acc = 0.0
+                    for q in range(i):
+                        acc += A[i, q] * k[q, j]
+                    yi[j] = ys[n, j] + h_try * acc
+                swing_rhs_one(yi, E, Pm, c, Dn, K, k[i], cs)
+            # FSAL: the last stage is at y_new (A's last row = B): yi is y_new, k[s-1] f(y_new)
+            err = 0.0
+            for j in range(d):
+                e = 0.0
+                for q in range(s):
+                    e += ERR[q] * k[q, j]
+                sc = atol + rtol * max(abs(ys[n, j]), abs(yi[j]))
+                r = h_try * e / sc
+                err += r * r
+            err = np.sqrt(err / d)
+            if err <= 1.0:
+                for j in range(d):
+                    e = 0.0
+                    for q in range(s):
+                        e += DENSE[q] * k[q, j]
+                    rs[n, j] = h_try * e
+                fac = fmax if err == 0.0 else min(fmax, max(fmin, safety * err ** -0.2))
+                t = t1 if last else t + h_try
+                n += 1
+                ts[n] = t
+                ys[n] = yi
+                fs[n] = k[s - 1]
+                h = min(h_max, h_try * fac) if not last else min(h_max, max(h, h_try * fac))
+                if slip < np.inf:
+                    coi = 0.0
+                    for i in range(m):
+                        coi += w_coi[i] * yi[2 * i + 1]
+                    for i in range(m):
+                        if abs(yi[2 * i + 1] - coi - ref[i]) > slip:
+                            SLIPPED[ic] = True
+                    if SLIPPED[ic]:
+                        break
+            else:
+                h = h_try * max(fmin, safety * err ** -0.2)
+        rs[n] = 0.0
+        N[ic] = n
+        H_next[ic] = h
+    return TS, YS, FS, RS, N, H_next, SLIPPED
+
+
+@njit(cache=True, fastmath=False)
+def dense_eval(TS, YS, FS, RS, starts, stops, case, t, out):  # pragma: no cover - compiled
+    """``out[r] = y(t[r])`` of case ``case[r]`` by the pair's dense output on its knots: rows
+    ``starts[i]:stops[i]`` of ``TS, YS, FS, RS`` (:func:`dopri5_many`'s, increasing times,
+    ``t[r]`` inside them; a single knot is the state itself): the cubic Hermite interpolant
+    of ``(y, f)`` at a step's ends plus ``u^2 (1 - u)^2 RS[k]``."""
+    d = YS.shape[1]
+    for r in range(t.size):
+        lo, hi = starts[case[r]], stops[case[r]]
+        tr = t[r]
+        if hi - lo == 1:
+            for j in range(d):
+                out[r, j] = YS[lo, j]
+            continue
+        k = lo + np.searchsorted(TS[lo:hi], tr, side="right") - 1
+        if k >= hi - 1:
+            k = hi - 2
+        if k < lo:
+            k = lo
+        h = TS[k + 1] - TS[k]
+        u = (tr - TS[k]) / h
+        h00 = (1.0 + 2.0 * u) * (1.0 - u) * (1.0 - u)
+        h10 = u * (1.0 - u) * (1.0 - u) * h
+        h01 = u * u * (3.0 - 2.0 * u)
+        h11 = u * u * (u - 1.0) * h
+        q = u * u * (1.0 - u) * (1.0 - u)
+        for j in range(d):
+            out[r, j] = (h00 * YS[k, j] + h10 * FS[k, j] + h01 * YS[k + 1, j]
+                         + h11 * FS[k + 1, j] + q * RS[k, j])
