@@ -1546,6 +1546,7 @@ stages:
       - src/zubov_exp/transient/faults.py
       - src/zubov_exp/transient/postfault.py
       - src/zubov_exp/transient/study.py
+      - src/zubov_exp/transient/swing_kernel.py
       - models/ne39_transient
     params:
       - conf/config.yaml:
@@ -1608,6 +1609,7 @@ stages:
       - src/zubov_exp/transient/faults.py
       - src/zubov_exp/transient/postfault.py
       - src/zubov_exp/transient/study.py
+      - src/zubov_exp/transient/swing_kernel.py
       - models/ne39_transient_holdout
     params:
       - conf/config.yaml:

@@ -4,8 +4,8 @@
 [--repeats 20]``: the ten no-trip cases of ne39_cct in one ``critical_clearing_times`` call,
 ``repeats`` times after one warm-up, with the wall time of three parts summed by wrapping
 them: the fault-on march (``FaultOnMarch.advance``), the verdicts (``predict_doa``) and the
-dense-output reads (``FaultOnMarch.states_many``, partly inside the march: it reads each
-run's start). Prints the mean batch time and each part's share.
+dense-output reads (``FaultOnMarch.states_flat``). Prints the mean batch time and each
+part's share.
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ def main() -> None:
 
     timed(faults.FaultOnMarch, "advance", "fault-on march")
     timed(CompositeModel, "predict_doa", "predict_doa")
-    timed(faults.FaultOnMarch, "states_many", "dense-output reads")
+    timed(faults.FaultOnMarch, "states_flat", "dense-output reads")
     zx.critical_clearing_times(system, cases, method="nn", model=model)  # warm-up
     spent.update({k: 0.0 for k in spent})
     total = 0.0

@@ -2,11 +2,13 @@
 
 The ten no-trip cases of the ne39_cct study (a bolted fault at each generator bus 30-39,
 ``tol`` 1 ms on 0.01-2 s). The baseline, ``time_domain`` (scipy DOP853 bisection, the
-reference), runs once per module on every case; ``nn`` is timed two ways (best of 5 rounds,
+reference), runs once per module on every case; ``nn`` is timed three ways (best of 9 rounds,
 fault-on trajectories included):
 
 - ``batch`` -- the ten CCTs in one :func:`zubov_exp.critical_clearing_times` call (one
-  stacked fault-on march, one ``V_NN`` call per round for all cases);
+  compiled fault-on march call and one ``V_NN`` call per round for all cases);
+- ``batch_float32`` -- the same with the model's weights cast to float32
+  (``model.astype("float32")``; the feature map stays float64);
 - ``single`` -- one :func:`zubov_exp.critical_clearing_time` call per case.
 
 Each records the ratio of seconds per CCT (time domain / nn; the issue's target 1,000x) and
@@ -42,9 +44,11 @@ def _within(res, td, limit=20e-3) -> int:
                if a.status == b.status == "ok")
 
 
-@pytest.mark.parametrize("variant", ["batch", "single"])
+@pytest.mark.parametrize("variant", ["batch", "batch_float32", "single"])
 def test_cct_nn(benchmark, setup, variant):
     system, cases, model = setup["system"], setup["cases"], setup["model"]
+    if variant == "batch_float32":
+        model = model.astype("float32")
     if variant == "single":
         def fn():
             return [zx.critical_clearing_time(system, b, line, method="nn", model=model)
@@ -53,7 +57,7 @@ def test_cct_nn(benchmark, setup, variant):
         def fn():
             return zx.critical_clearing_times(system, cases, method="nn", model=model)
     fn()  # warm-up (torch's first calls)
-    res, wall, cpu = run_benchmark(benchmark, fn, rounds=5, cpu=True)
+    res, wall, cpu = run_benchmark(benchmark, fn, rounds=9, cpu=True)
     n = len(cases)
     per = wall / n
     ok = _within(res, setup["td"])
