@@ -280,5 +280,5 @@ def test_every_architecture_keeps_the_old_bits(inp, activation, residual, output
     net = ZubovNet(dim, cfg, low, high).eval()
     x = np.random.default_rng(1).uniform(low - 1, high + 1, (3_001, dim))
     for n in (1, 7, 60, 3_001):
-        got = evaluate_nets([net], x[:n])[0]
-        assert np.array_equal(got, _old_net_call(net, x[:n])), (n, int((got != _old_net_call(net, x[:n])).sum()))
+        got, ref = evaluate_nets([net], x[:n])[0], _old_net_call(net, x[:n])
+        assert np.array_equal(got, ref), (n, int((got != ref).sum()))

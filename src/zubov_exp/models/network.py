@@ -174,8 +174,9 @@ class ZubovNet(nn.Module):
             ref = x[:, self.ref_index : self.ref_index + 1]
             d = torch.index_select(x, 1, self.angle_states) - ref
             cols = self.plain_features
-            zp = (torch.index_select(x, 1, self.plain_states)
-                  - torch.index_select(self.center, 0, cols)) / torch.index_select(self.halfwidth, 0, cols)
+            zp = ((torch.index_select(x, 1, self.plain_states)
+                   - torch.index_select(self.center, 0, cols))
+                  / torch.index_select(self.halfwidth, 0, cols))
             return torch.cat([zp, torch.sin(d), torch.cos(d)], dim=1)
         z = torch.index_select(x, 1, self.keep)
         if self.ref_index >= 0:

@@ -22,8 +22,8 @@ once the bracket is no wider than ``tol``:
   same system name and dimension). The trajectory is integrated only as far as the search
   needs: a compiled Dormand--Prince march
   (:class:`~zubov_exp.transient.faults.FaultOnMarch`) first up to a pole slip (a machine
-  :data:`SLIP` rad from its equilibrium angle, after which every clearing is almost
-  surely unstable), further only for a case still stable there. :func:`critical_clearing_times`
+  :data:`SLIP` rad from its equilibrium angle, by when the CCT has nearly always passed),
+  further only for a case still stable there. :func:`critical_clearing_times`
   searches many faults at once: one march call and one ``V_NN`` call per round for all of
   them (three rounds, usually). ``details`` counts the states outside the model's region
   box (its verdict there is an extrapolation).
@@ -52,8 +52,10 @@ TIME_DOMAIN_GRID = 16
 #: ``nn``: the longest first march of a fault-on trajectory (s), and its tolerance.
 NN_CHUNK, NN_RTOL = 2.0, 1e-6
 #: ``nn``: the first march of a fault-on trajectory stops once a machine has slipped this far
-#: (rad, from the centre of angle) from its equilibrium angle: every later clearing is then
-#: almost surely unstable, so the first unstable grid point nearly always lies before it.
+#: (rad, from the centre of angle) from its equilibrium angle. The first unstable grid point
+#: nearly always lies before (for the study's ten cases every time); where it does not, the
+#: case marches on in another round, so the result does not depend on it (1.5 rad cost a
+#: round more here; 2-3.1 rad the same time).
 SLIP = np.pi
 #: ``status``: found, or why not.
 OK, UNSTABLE_AT_START, STABLE_AT_END, UNDECIDED_RUN = ("ok", "unstable_at_start",
@@ -303,8 +305,8 @@ def _linspace(a: float, b: float, n: int) -> np.ndarray:
 
 
 def _grid_search(judge, lo, hi, tol, n_grid, n_refine=None):
-    """Bracket the switch on grids: ``n_grid`` points on ``[lo, hi]``, then ``n_grid``
-    inside the bracket found, until it is no wider than ``tol``. ``judge(t)`` returns the
+    """Bracket the switch on grids: ``n_grid`` points on ``[lo, hi]``, then ``n_refine``
+    (default ``n_grid``) inside the bracket found, until it is no wider than ``tol``. ``judge(t)`` returns the
     stable mask of the clearing times ``t`` (one call per level) and a dict to record.
     Returns ``(bracket, status, n_points, levels)``; a level records the stable points
     beyond its first unstable one as ``contradictions``."""

@@ -62,8 +62,8 @@ class FaultOnMarch:
     angles race). The cases advanced together are one compiled call
     (:func:`~zubov_exp.transient.swing_kernel.dopri5_many`: Dormand--Prince 5(4), steps of
     at most ``h_max``), each case on its own fault-on network with its own steps, continued
-    from where it stopped; read-back is the pair's dense output between accepted steps. Tests: against scipy's DOP853 at 1e-10
-    (tests/test_fault_on.py).
+    from where it stopped; read-back is the pair's dense output between accepted steps.
+    Tests: against scipy's DOP853 at 1e-10 (tests/test_fault_on.py).
     """
 
     def __init__(self, cases: list[FaultCase], *, rtol: float = 1e-6, atol: float = 1e-6,
@@ -71,7 +71,8 @@ class FaultOnMarch:
         if len({id(c.system) for c in cases}) > 1:
             raise ValueError("FaultOnMarch: the cases must share one system")
         if not (np.isfinite(h_max) and h_max > 0):
-            raise ValueError(f"FaultOnMarch: h_max must be a positive number of seconds, got {h_max!r}")
+            raise ValueError(f"FaultOnMarch: h_max must be a positive number of seconds, "
+                             f"got {h_max!r}")
         from zubov_exp.solvers.rk import StepController
         from zubov_exp.solvers.tableau import get_tableau
 
@@ -82,8 +83,15 @@ class FaultOnMarch:
                      ctl.safety, ctl.factor_min, ctl.factor_max)
         ps = [fault_on_params(c.system, c.bus) for c in self.cases]
         # the machines' constants are the system's (shared); each case has its network's K
-        self._shared = tuple(np.ascontiguousarray(ps[0][k]) for k in ("E", "Pm", "c", "Dn")) if ps else ()
+        self._shared = tuple(np.ascontiguousarray(ps[0][k]) for k in ("E", "Pm", "c", "Dn")
+                             ) if ps else ()
         self._K = np.ascontiguousarray([p["K"] for p in ps])
+        # for the pole-slip stop: centre-of-angle weights and the equilibrium's COI angles
+        system = self.cases[0].system if self.cases else None
+        H = np.asarray(system.H if system is not None else [], dtype=np.float64)
+        self._w_coi = H / H.sum() if H.size else H
+        self._ref = (np.ascontiguousarray(coi_relative(
+            np.asarray(system.equilibrium, dtype=np.float64)[1::2], H)) if H.size else H)
         self.frontier = np.zeros(len(self.cases))
         self._knots: list[list] = [[] for _ in self.cases]  # per case: [(ts, ys, fs, rs)] chunks
         self._store = None  # the knots of all cases stacked for read-back (states_flat)
@@ -109,20 +117,13 @@ class FaultOnMarch:
         if ids.size:
             self.n_runs += 1
             self._store = None
-        sys0 = self.cases[0].system if self.cases else None
         slip = np.inf if slip is None else float(slip)
-        if ids.size and not np.isinf(slip):
-            w = np.asarray(sys0.H, dtype=np.float64) / np.sum(sys0.H)
-            ref = coi_relative(np.asarray(sys0.equilibrium, dtype=np.float64)[1::2], sys0.H)
-        else:
-            w = ref = np.zeros(len(sys0.H) if sys0 is not None else 0)
         while ids.size:
             y0 = np.array([self._knots[i][-1][1][-1] if self._knots[i]
                            else self.cases[i].system.equilibrium for i in ids], dtype=np.float64)
             TS, YS, FS, RS, N, H, SL = dopri5_many(
                 y0, self.frontier[ids], t_end, self._h[ids], *self._shared, self._K[ids],
-                self.rtol, self.atol, self.h_max, *self._tab, 256, w, np.ascontiguousarray(ref),
-                slip)
+                self.rtol, self.atol, self.h_max, *self._tab, 256, self._w_coi, self._ref, slip)
             for row, i in enumerate(ids):
                 n, knots = int(N[row]), self._knots[i]
                 first = 1 if knots else 0  # a later chunk repeats its start
@@ -156,7 +157,8 @@ class FaultOnMarch:
             parts, starts, stops, n = [], [], [], 0
             for i, knots in enumerate(self._knots):
                 if knots:
-                    joined = knots[0] if len(knots) == 1 else tuple(np.concatenate(a) for a in zip(*knots))
+                    joined = knots[0] if len(knots) == 1 else tuple(
+                        np.concatenate(a) for a in zip(*knots))
                 else:  # nothing marched: the equilibrium at t = 0
                     y = np.asarray(self.cases[i].system.equilibrium, dtype=np.float64)[None]
                     joined = (np.zeros(1), y, np.zeros_like(y), np.zeros_like(y))
@@ -166,7 +168,8 @@ class FaultOnMarch:
                 stops.append(n)
             arrays = (tuple(np.concatenate(a) for a in zip(*parts)) if parts
                       else (np.zeros(0), *np.zeros((3, 0, 0))))
-            self._store = (*arrays, np.array(starts, dtype=np.int64), np.array(stops, dtype=np.int64))
+            self._store = (*arrays, np.array(starts, dtype=np.int64),
+                           np.array(stops, dtype=np.int64))
         times = [np.atleast_1d(np.asarray(t, dtype=np.float64)) for _, t in points]
         t = np.concatenate(times) if times else np.zeros(0)
         case = np.repeat(np.array([int(i) for i, _ in points], dtype=np.int64),

@@ -8,7 +8,9 @@ Cases: a fault at each generator bus 30-39 cleared without a trip, and six fault
 opening a branch at the bus. Each case gets a CCT by ``time_domain`` (the reference),
 ``zubov`` and, without a trip, ``nn`` (the model's own system only); the table holds each
 CCT, its bracket and cost, ``|zubov - time_domain|`` and ``|nn - time_domain|`` in ms, and
-the seconds per CCT of each method (``nn`` with and without its fault-on trajectory). The
+the seconds per CCT of each method (``nn`` with and without its fault-on trajectory), and
+the ``nn`` batch: the no-trip cases in one call, timed :data:`NN_BATCH_REPEATS` times, also
+with the weights cast to float32 (one untimed ``nn`` call first). The
 JSON is rewritten after every case and a rerun with the same settings skips the cases it
 already holds. Figures: ``ne39_cct_V.png`` (V of Algorithm 1 and V_NN of ``x_f(t_c)``
 against ``t_c`` for four cases, CCTs marked) and ``ne39_cct_bars.png`` (CCT by case and

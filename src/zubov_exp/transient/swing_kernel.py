@@ -2,8 +2,10 @@
 
 Why not ``scipy.integrate.solve_ivp``: for a 20-state system its cost is Python overhead, not
 arithmetic (issue 12's profile: a right-hand side of ~50 us and a step loop in Python, some
-170 evaluations per fault-on run; a ``V_NN`` CCT search spent 45 % of its time there). And
-why not a compiled ODE library: those on the registries here (numbalsoda 0.3, 2022;
+170 evaluations per fault-on run; a ``V_NN`` CCT search spent 45 % of its time there). Why
+not Algorithm 1's batched integrator (:mod:`zubov_exp.solvers.rk`, torch): it is made for
+thousands of states of one system, and for ten 20-state cases its ~60 small torch operations
+per step cost more than scipy's loop. And why not a compiled ODE library: those on the registries here (numbalsoda 0.3, 2022;
 numbakit-ode 0.5, 2022) are unmaintained, take no per-case coupling matrices and give no
 dense output. So this module writes the small part that matters by hand:
 
@@ -18,8 +20,8 @@ dense output. So this module writes the small part that matters by hand:
   Wanner, *Solving ODEs I*, II.6; ``Tableau.dense``): cubic Hermite between a step's ends
   plus one quartic term per step.
 
-The first call compiles (a few seconds; ``cache=True`` keeps the machine code in
-``__pycache__`` for later processes).
+The first call in a checkout compiles (about 15 s here); ``cache=True`` keeps the machine
+code in ``__pycache__``, so a later process loads it (1-2 s).
 """
 
 from __future__ import annotations
