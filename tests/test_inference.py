@@ -71,11 +71,16 @@ def _old_features(net, x):
     return z
 
 
+_OLD_ACTIVATIONS = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU, "silu": torch.nn.SiLU,
+                    "gelu": torch.nn.GELU, "softplus": torch.nn.Softplus}  # the net's act module
+
+
 def _old_forward(net, x):
     z = _old_features(net, x)
     h = z.to(net.out.weight.dtype)
+    act = _OLD_ACTIVATIONS[net.cfg.activation]()
     for k, layer in enumerate(net.hidden):
-        a = net.act(layer(h))
+        a = act(layer(h))
         h = h + a if (net.cfg.residual and k > 0) else a
     v = net.out(h).squeeze(-1).to(z.dtype)
     if net.cfg.output == "sigmoid":

@@ -127,20 +127,15 @@ def evaluate_nets(nets: Sequence[ZubovNet], arr: np.ndarray, batch_size: int = D
         xt = torch.as_tensor(arr)  # shares the memory (no copy)
         for s in range(0, arr.shape[0], batch_size):
             xs = xt[s:s + batch_size]
-            blocks = _blocks(xs.shape[0], block)
-            raw: list = [None] * len(nets)  # one block: its logits as they are, else stitched
-            if len(blocks) > 1:
-                raw = [torch.empty(xs.shape[0], dtype=torch.float64, device=device) for _ in nets]
-            for a, b in blocks:
+            parts: list[list[torch.Tensor]] = [[] for _ in nets]  # per net, its blocks' logits
+            for a, b in _blocks(xs.shape[0], block):
                 xb = xs[a:b].to(device)  # a no-op on the CPU
                 feats: list[torch.Tensor] = []
-                for k, (net, j) in enumerate(zip(nets, share)):
+                for net, j, part in zip(nets, share, parts):
                     z = net.features(xb) if j is None else feats[j]
                     feats.append(z)
-                    if len(blocks) > 1:
-                        raw[k][a:b] = net.logits(z)
-                    else:
-                        raw[k] = net.logits(z)
+                    part.append(net.logits(z))
+            raw = [p[0] if len(p) == 1 else torch.cat(p) for p in parts]
             for net, r, out in zip(nets, raw, outs):
                 out[s:s + batch_size] = net.squash(r).cpu().numpy()
     return outs

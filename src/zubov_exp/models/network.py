@@ -25,16 +25,10 @@ from torch.nn import functional as F
 from zubov_exp.errors import ConfigError
 from zubov_exp.models.config import NetworkConfig
 
-_ACTIVATIONS = {
-    "tanh": nn.Tanh,
-    "relu": nn.ReLU,
-    "silu": nn.SiLU,
-    "gelu": nn.GELU,
-    "softplus": nn.Softplus,
-}
-#: The same functions the modules' ``forward`` calls (their default arguments), called
-#: directly in :meth:`ZubovNet.logits`: a module call costs about as much as a small layer's
-#: arithmetic (a V_NN call of ten states: 16 module calls).
+#: The activations as the functions ``nn.Tanh``, ``nn.ReLU``, ... call in ``forward`` (with
+#: those modules' default arguments), called directly in :meth:`ZubovNet.logits`: a module
+#: call costs about as much as a small layer's arithmetic (a V_NN call of ten states made
+#: 16 module calls).
 _ACTIVATION_FNS = {
     "tanh": torch.tanh,
     "relu": F.relu,
@@ -141,12 +135,10 @@ class ZubovNet(nn.Module):
         self.register_buffer("halfwidth", torch.as_tensor(0.5 * (fhi - flo), dtype=torch.float64))
 
         dtype = _DTYPES[cfg.dtype]
-        act = _ACTIVATIONS[cfg.activation]
         self.hidden = nn.ModuleList(
             [nn.Linear(self.in_features if k == 0 else cfg.width, cfg.width, dtype=dtype)
              for k in range(cfg.depth)]
         )
-        self.act = act()
         self._act_fn = _ACTIVATION_FNS[cfg.activation]
         self.out = nn.Linear(cfg.width, 1, dtype=dtype)
         self.reset_parameters()
@@ -211,7 +203,7 @@ class ZubovNet(nn.Module):
         to float64 after the last)."""
         h = z.to(self.out.weight.dtype)
         act, residual = self._act_fn, self.cfg.residual
-        for k, layer in enumerate(self.hidden):  # = self.act(layer(h)), bit for bit
+        for k, layer in enumerate(self.hidden):  # = nn.Tanh()(layer(h)) etc., bit for bit
             a = act(F.linear(h, layer.weight, layer.bias))
             h = h + a if (residual and k > 0) else a
         return F.linear(h, self.out.weight, self.out.bias).squeeze(-1).to(z.dtype)
