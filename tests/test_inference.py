@@ -1,10 +1,14 @@
-"""V_NN inference (issue 13, item 3): the one-pass evaluation gives the old bits in float64,
-float32 stays within its rounding-error estimate, and bad dtypes are one-line errors.
+"""V_NN inference (issue 13, item 3): the one-pass evaluation gives the old path's values in
+float64, float32 stays within its rounding-error estimate, and bad dtypes are one-line errors.
 
 The reference here is the code ``model(x)`` ran before the one-pass evaluation, written out:
 per network, ``net(batch)`` on batches of 65,536 rows with the boolean-mask feature map, and for
 the composite ``np.where(classifier(x) > theta, 1, np.clip(regressor(x), 0, 1))`` from two
-such calls. Every shipped stage's metrics come from that path, so it must not move a bit.
+such calls. Every shipped stage's metrics come from that path. The two paths call the BLAS
+with other shapes, so on some CPUs they round differently: they must agree within the suite's
+tolerance policy (``tests/numerics.py``: 64 ulp(1.0)) with identical verdicts away from the
+level, not bit for bit. Calls of one path (a saved and loaded model, a cast done twice) still
+compare exactly.
 """
 
 from __future__ import annotations
@@ -20,6 +24,8 @@ from zubov_exp.models import load_model
 from zubov_exp.models.io import DEFAULT_BATCH, DEFAULT_BLOCK, evaluate_nets
 from zubov_exp.paths import REPO_ROOT
 from zubov_exp.samplers import sample_box
+
+from tests.numerics import VNN_ULPS, assert_close_ulps, assert_same_verdicts, near
 
 MODELS = REPO_ROOT / "models"
 OLD_BATCH = 65536  # the batch size of the old path
@@ -114,10 +120,10 @@ def _old(model, x, batch_size=OLD_BATCH):
     return _old_call(model, x, batch_size)
 
 
-# --- float64: bit for bit -----------------------------------------------------------------
+# --- float64: the old path's values within the tolerance policy ------------------------------
 
 # with one thread (blocks of 8,192 rows): 12,000 rows, one batch in 2 blocks; 8,194, one batch
-# whose naive 8,192-row blocks would leave 2 rows (MKL's GEMM gives 1-3 rows other bits than the
+# whose naive 8,192-row blocks would leave 2 rows (MKL's GEMM may round 1-3 rows other than the
 # same rows in a longer call); 5,000, one block. With two threads, whole batches.
 SIZES = [(12_000, 0), (8_194, 1), (5_000, 2)]
 
@@ -125,9 +131,18 @@ SIZES = [(12_000, 0), (8_194, 1), (5_000, 2)]
 MODEL_CASES = {"ne39": "ne39", "vdp": "vdp", "vdp_regressor": "vdp"}  # fixture: system
 
 
+def assert_like_old(model, x, V, ref, batch_size=OLD_BATCH, what=""):
+    """``V`` = the old path's ``ref`` within VNN_ULPS, except where a composite's classifier
+    score lies within the tolerance of theta (there V may jump between clip(r) and 1)."""
+    keep = np.ones(len(ref), dtype=bool)
+    if hasattr(model, "classifier"):
+        keep = ~near(_old_call(model.classifier, x, batch_size), model.theta)
+    assert_close_ulps(V[keep], ref[keep], what=what)
+
+
 @pytest.mark.parametrize("threads", [1, 2], indirect=True)
 @pytest.mark.parametrize("name", list(MODEL_CASES))
-def test_default_path_is_bit_identical_to_the_old_per_network_path(name, threads, request):
+def test_default_path_matches_the_old_per_network_path(name, threads, request):
     model = request.getfixturevalue(name)
     assert model.dtype == "float64" and DEFAULT_BATCH == OLD_BATCH
     region = load_system(MODEL_CASES[name]).region
@@ -136,22 +151,22 @@ def test_default_path_is_bit_identical_to_the_old_per_network_path(name, threads
         ref = _old(model, x)
         V = model(x)
         assert V.dtype == np.float64 and V.shape == (n,)
-        assert np.array_equal(V, ref), (name, n, int((V != ref).sum()))
-        assert np.array_equal(model.predict_doa(x), ref < 0.99)
+        assert_like_old(model, x, V, ref, what=f"{name} n={n}")
+        assert_same_verdicts(model.predict_doa(x), ref < 0.99, ref, 0.99, what=f"{name} n={n}")
         if hasattr(model, "classifier"):
             # the pieces too: the score (a sigmoid, whose last len mod 16 entries per call
             # use the scalar libm) and the raw regressor value, from one pass
             p, r = model.parts(x)
-            assert np.array_equal(p, _old_call(model.classifier, x))
-            assert np.array_equal(r, _old_call(model.regressor, x))
-            assert np.array_equal(model.unstable_score(x), p)
-    assert np.array_equal(model(x[3]), _old(model, x[3]))  # one state (a 1-row GEMM)
+            assert_close_ulps(p, _old_call(model.classifier, x), what="classifier score")
+            assert_close_ulps(r, _old_call(model.regressor, x), what="regressor value")
+            assert np.array_equal(model.unstable_score(x), p)  # one path: exact
+    assert_like_old(model, x[3:4], model(x[3]), _old(model, x[3]), what="one state")
 
 
 @pytest.mark.parametrize("name", list(MODEL_CASES))
 def test_batches_and_blocks_as_the_old_path_with_that_batch_size(name, request):
-    """Smaller batches and blocks, odd sizes: the bits of the old path at that batch size,
-    whatever the block size (the layers' bits do not depend on the other rows of a block)."""
+    """Smaller batches and blocks, odd sizes: the old path's values at that batch size within
+    the tolerance policy, whatever the block size."""
     model = request.getfixturevalue(name)
     x = sample_box(load_system(MODEL_CASES[name]).region, 3_003, seed=3)
     composite = hasattr(model, "classifier")
@@ -161,8 +176,9 @@ def test_batches_and_blocks_as_the_old_path_with_that_batch_size(name, request):
         for block in (7, 250, 999, DEFAULT_BLOCK):
             got = evaluate_nets(nets, x, batch, block)
             for g, r in zip(got, ref):
-                assert np.array_equal(g, r), (batch, block, int((g != r).sum()))
-        assert np.array_equal(model(x, batch_size=batch), _old(model, x, batch))
+                assert_close_ulps(g, r, what=f"batch {batch}, block {block}")
+        assert_like_old(model, x, model(x, batch_size=batch), _old(model, x, batch), batch,
+                        what=f"batch {batch}")
 
 
 # --- float32 -------------------------------------------------------------------------------
@@ -177,10 +193,6 @@ U32 = 2.0 ** -24  # float32 unit roundoff
 #: for vdp's 4 x 64 nets, whose layers' spectral norms are 3-8 (measured 4.4e-6 against an
 #: estimate of 2.0e-6); the worst-case estimate with those norms (up to 3e4) says nothing.
 FLOAT32_BUDGET = 1e-5
-
-
-def _val_sets() -> list[Path]:
-    return sorted((REPO_ROOT / "outputs" / "datasets").glob("ne39-val-*.npz"))
 
 
 def _float32_case(model, x, level=0.99):
@@ -213,11 +225,24 @@ def test_float32_within_its_budget_and_verdicts_only_near_the_level(name, reques
         _float32_case(model, x, level=model.theta)
 
 
-@pytest.mark.parametrize("path", _val_sets() or [None], ids=lambda p: p.stem if p else "none")
-def test_float32_on_the_ne39_validation_sets(path, ne39):
-    if path is None:
-        pytest.skip("no outputs/datasets/ne39-val-*.npz (made by the ne39 stage)")
-    _float32_case(ne39, np.load(path)["x"])
+def _trajectory_states(system, n_traj: int, seed: int) -> np.ndarray:
+    """States like a validation set's: uniform starts in R and points along their
+    trajectories (scipy DOP853), which crowd near the equilibrium."""
+    from scipy.integrate import solve_ivp
+
+    starts = sample_box(system.region, n_traj, seed=seed)
+    out = [starts]
+    for x0 in starts:
+        sol = solve_ivp(lambda t, y: system.f(y[None])[0], (0.0, 20.0), x0, method="DOP853",
+                        t_eval=np.linspace(0.5, 20.0, 40), rtol=1e-8, atol=1e-10)
+        out.append(sol.y.T)
+    return np.vstack(out)
+
+
+def test_float32_on_ne39_trajectory_states(ne39):
+    x = _trajectory_states(load_system("ne39"), 12, seed=6)
+    assert len(x) > 12 * 20
+    assert _float32_case(ne39, x) > 0
 
 
 def test_float32_casts_only_the_weights_and_round_trips(vdp_regressor, tmp_path):
@@ -230,8 +255,8 @@ def test_float32_casts_only_the_weights_and_round_trips(vdp_regressor, tmp_path)
     assert all(p.dtype == torch.float32 for p in net.parameters())
     assert net.center.dtype == net.halfwidth.dtype == torch.float64  # normalisation in float64
     x = sample_box(load_system("vdp").region, 500, seed=4)
-    assert np.array_equal(vdp(x), _old(vdp, x))  # the original is untouched
-    assert not np.array_equal(m32(x), vdp(x))
+    assert_close_ulps(vdp(x), _old(vdp, x), what="the original, untouched")
+    assert np.abs(m32(x) - vdp(x)).max() > VNN_ULPS * 2.0 ** -52  # float32 really ran
     again = load_model(save_model(m32, tmp_path / "m32"))
     assert again.dtype == "float32" and np.array_equal(again(x), m32(x))
     folder = MODELS / "vdp" / "regressor"
@@ -268,11 +293,11 @@ def test_bad_batch_size(bad, vdp):
 @pytest.mark.parametrize("activation, residual, output", [
     ("tanh", False, "linear"), ("relu", True, "sigmoid"), ("silu", False, "clamp"),
     ("gelu", True, "linear"), ("softplus", False, "sigmoid")])
-def test_every_architecture_keeps_the_old_bits(inp, activation, residual, output):
+def test_every_architecture_matches_the_old_path(inp, activation, residual, output):
     """The feature map's gathers (``index_select``; ``angle_trig`` normalising only the
     features it keeps) and the layers called as functions, not modules, give the old path's
-    bits for every activation, output and input kind, also for one state and small batches
-    (those the CCT search sends)."""
+    values (tolerance policy) for every activation, output and input kind, also for one
+    state and small batches (those the CCT search sends)."""
     from zubov_exp.models.config import NetworkConfig
     from zubov_exp.models.network import ZubovNet
 
@@ -286,4 +311,4 @@ def test_every_architecture_keeps_the_old_bits(inp, activation, residual, output
     x = np.random.default_rng(1).uniform(low - 1, high + 1, (3_001, dim))
     for n in (1, 7, 60, 3_001):
         got, ref = evaluate_nets([net], x[:n])[0], _old_net_call(net, x[:n])
-        assert np.array_equal(got, ref), (n, int((got != ref).sum()))
+        assert_close_ulps(got, ref, what=f"{inp} {activation} n={n}")
