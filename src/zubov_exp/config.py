@@ -349,11 +349,15 @@ class CCTConfig:
     """Stage ``cct`` (NE39 critical clearing times, :mod:`zubov_exp.transient.study`): the
     16 cases of the study by ``time_domain``, ``zubov`` and (no trip) ``nn`` with ``model``.
     ``tol`` and ``t_range`` default to those of ``critical_clearing_time`` (tests/test_cct.py
-    holds them equal); the study's command line takes its defaults from here."""
+    holds them equal); the study's command line takes its defaults from here, so that it
+    computes what the ``ne39_cct`` stage does (tests/test_cct_study_defaults.py). ``model``:
+    the no-slip V_NN trained also on fault-on states (conf/experiment/ne39_transient.yaml);
+    the states at clearing lie far outside the region of the plain ``models/ne39``, whose
+    verdict there is an extrapolation."""
 
     tol: float = 1e-3                # final bracket width (s)
     t_range: list[float] = field(default_factory=lambda: [0.01, 2.0])  # clearing times searched (s)
-    model: Optional[str] = "models/ne39"  # V_NN folder for method nn (null: nn skipped)
+    model: Optional[str] = "models/ne39_transient"  # V_NN folder for method nn (null: nn skipped)
     cases: Optional[int] = None      # the first N cases only (null: all 16)
     curve_points: int = 40           # clearing times per V(x_f(t_c)) curve of the figure
 

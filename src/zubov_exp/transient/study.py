@@ -2,7 +2,9 @@
 
 In the pipeline: ``python -m zubov_exp +experiment=ne39_cct`` (app stage ``cct``, the
 ``ne39_cct`` stage of ``dvc.yaml``); by hand also ``python -m zubov_exp.transient.study
---out FILE.json [--figures DIR] [--model models/ne39] [--cases N]``.
+--out FILE.json [--figures DIR] [--model DIR] [--cases N]``, whose defaults are the stage's
+(:class:`zubov_exp.config.CCTConfig`: model ``models/ne39_transient``, ``tol``, ``t_range``;
+the system ``conf/system/ne39.yaml``), so that it computes the stage's table.
 
 Cases: a fault at each generator bus 30-39 cleared without a trip, and six faults cleared by
 opening a branch at the bus. Each case gets a CCT by ``time_domain`` (the reference),
@@ -12,7 +14,8 @@ the seconds per CCT of each method (``nn`` with and without its fault-on traject
 the ``nn`` batch: the no-trip cases in one call, timed :data:`NN_BATCH_REPEATS` times, also
 with the weights cast to float32 (one untimed ``nn`` call first). The
 JSON is rewritten after every case and a rerun with the same settings skips the cases it
-already holds. Figures: ``ne39_cct_V.png`` (V of Algorithm 1 and V_NN of ``x_f(t_c)``
+already holds. A method that finds no CCT (NaN) says why, in the log line and as ``why`` in
+the table (:func:`nan_reason`). Figures: ``ne39_cct_V.png`` (V of Algorithm 1 and V_NN of ``x_f(t_c)``
 against ``t_c`` for four cases, CCTs marked) and ``ne39_cct_bars.png`` (CCT by case and
 method).
 """
@@ -26,7 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
-from zubov_exp.transient.cct import DEFAULT_ALPHA, DEFAULT_M
+from zubov_exp.transient.cct import (DEFAULT_ALPHA, DEFAULT_M, OK, STABLE_AT_END,
+                                     UNDECIDED_RUN, UNSTABLE_AT_START)
 
 CASES = [(b, None) for b in range(30, 40)] + [
     (16, (16, 17)), (4, (4, 14)), (21, (21, 22)), (26, (26, 29)), (15, (15, 16)), (2, (2, 3))]
@@ -40,9 +44,67 @@ def case_label(bus: int, line) -> str:
     return f"{bus}" if line is None else f"{bus} / {line[0]}-{line[1]}"
 
 
+#: ``time_domain``: what :attr:`~zubov_exp.transient.criterion.Verdict.reason` means.
+_VERDICT_REASONS = {"pole_slip": "a pole slip", "resynchronised": "a group pole slip",
+                    "returned": "a return to equilibrium",
+                    "t_max": "neither a return to equilibrium nor a pole slip by t_max"}
+
+
+def nan_reason(res) -> str | None:
+    """Why a :class:`~zubov_exp.transient.cct.CCTResult` holds no CCT (NaN), from its
+    ``status`` and what its search recorded in ``details``; None when it holds one.
+
+    ``stable_at_end``: no switch in ``t_range``; ``unstable_at_start``: unstable already at
+    its first clearing time (and what said so); ``undecided``: a time-domain run that
+    neither settled nor slipped. For ``nn`` also how many of the states at clearing it judged
+    lay outside the model's region R, where its verdict is an extrapolation (a model not
+    trained on such states then calls them stable or unstable without ground)."""
+    if res.status == OK:
+        return None
+    lo, hi = res.bracket
+    d = res.details
+    if res.status == STABLE_AT_END:
+        why = f"no switch in t_range: stable at every clearing time tried, up to {hi:g} s"
+    elif res.status == UNSTABLE_AT_START:
+        why = f"already unstable at the first clearing time tried, {lo:g} s"
+        if d.get("runs"):
+            run = d["runs"][0]
+            why += (f": {_VERDICT_REASONS.get(run['reason'], run['reason'])} "
+                    f"{run['t']:.3g} s after clearing")
+        elif d.get("levels") and d["levels"][0].get("status"):
+            why += f": Algorithm 1 stopped with {d['levels'][0]['status'][0]}"
+        elif res.method == "nn" and "level" in d:
+            why += f": V_NN >= {d['level']:g} there"
+    elif res.status == UNDECIDED_RUN:
+        t = d.get("undecided_t")
+        why = ("a time-domain run stayed undecided"
+               + ("" if t is None else f" (cleared at {t:g} s)") + ": "
+               + _VERDICT_REASONS["t_max"])
+    else:  # pragma: no cover - every status of cct.py is named above
+        why = f"status {res.status!r}"
+    if res.method == "nn" and d.get("levels"):
+        out = sum(lv.get("outside_model_region", 0) for lv in d["levels"])
+        judged = sum(lv.get("judged", len(lv["t_clear"])) for lv in d["levels"])
+        if out:
+            why += (f"; {'all' if out == judged else f'{out} of the'} {judged} states at "
+                    "clearing judged lay outside the model's region R, where its verdict is "
+                    "an extrapolation")
+    return why
+
+
+def _log_entry(method: str, r: dict) -> str:
+    """One method's part of a case's log line: the CCT, or NaN and why."""
+    if r["status"] == OK:
+        return f"{method} {r['cct']:.4f} s ({r['wall_time']:.3g} s)"
+    return f"{method} nan s ({r.get('why') or r['status']}; {r['wall_time']:.3g} s)"
+
+
 def _row(res) -> dict:
-    """The table's entry for one CCTResult (the per-run details stay out, but their size)."""
+    """The table's entry for one CCTResult (the per-run details stay out, but their size),
+    with ``why`` where it holds no CCT."""
     keep = {k: v for k, v in res.to_dict().items() if k != "details"}
+    if res.status != OK:
+        keep["why"] = nan_reason(res)
     d = res.details
     keep["seconds_fault_on"] = d.get("seconds_fault_on")
     if "levels" in d:
@@ -115,7 +177,9 @@ def nn_batch(system, cases, model, settings: dict, rows: list[dict],
             "seconds_fault_on_per_cct": res[0].details["seconds_fault_on"],
             "predict_calls": res[0].details["predict_calls"], "marches": res[0].details["marches"],
             "same_brackets_as_single": bool(all(same)) if same else None,
-            "cct": [r.cct for r in res]}
+            "cct": [r.cct for r in res],
+            "why": {case_label(b, l): nan_reason(r) for (b, l), r in zip(cases, res)
+                    if r.status != OK}}
 
 
 def summarize(rows: list[dict], batch: dict | None = None,
@@ -254,8 +318,7 @@ def run_study(system, model, settings: dict, out: Path, figures: Path | None = N
         table["cases"].append(row)
         save()
         echo(f"{row['case']:>10}: " + ", ".join(
-            f"{m} {row[m]['cct']:.4f} s ({row[m]['wall_time']:.3g} s)" for m in METHODS
-            if row[m] is not None))
+            _log_entry(m, row[m]) for m in METHODS if row[m] is not None))
     if model is not None and nn_cases and batch_due:
         for key, m in (("nn_batch", model), ("nn_batch_float32", model.astype("float32"))):
             table[key] = nn_batch(system, nn_cases, m, settings, table["cases"])
@@ -290,7 +353,8 @@ def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", required=True, help="the JSON table")
     ap.add_argument("--figures", help="folder for ne39_cct_V.png and ne39_cct_bars.png")
-    ap.add_argument("--model", default=d.model, help="V_NN folder ('' for none)")
+    ap.add_argument("--model", default=d.model,
+                    help=f"V_NN folder ('' for none; default: the ne39_cct stage's, {d.model})")
     ap.add_argument("--tol", type=float, default=d.tol)
     ap.add_argument("--t-range", type=float, nargs=2, default=tuple(d.t_range))
     ap.add_argument("--D", type=float, help="damping of every machine (default: the system's)")
@@ -309,6 +373,13 @@ def main(argv=None) -> dict:
                       Path(args.out), Path(args.figures) if args.figures else None,
                       args.cases, args.curve_points, echo=lambda s: print(s, flush=True))
     print(json.dumps(table["summary"], indent=1))
+    for method in METHODS:  # the summary counts CCTs; say where some are missing, and why
+        rows = [r for r in table.get("cases", []) if r.get(method) is not None]
+        nan = [r for r in rows if r[method]["status"] != OK]
+        if nan:
+            print(f"{method}: no CCT for {len(nan)} of {len(rows)} cases (" + "; ".join(
+                f"{r['case']}: {r[method].get('why') or r[method]['status']}" for r in nan)
+                + ")", flush=True)
     return table
 
 
