@@ -1,0 +1,400 @@
+"""``paper_figures/RESULTS.md``: the results document, written from the metrics JSON.
+
+    python -m zubov_exp.studies.results [--metrics DIR] [--out FILE]
+
+Every number in the document is read from a stage's JSON under ``paper_figures/metrics/``
+(the stage that wrote it is named beside it), so the document cannot go stale: the dvc stage
+``results`` rewrites it whenever one of those files changes. The only numbers written here
+are the paper's own (and its peers'), which are the references ours are compared with.
+A file or key that is missing (a stage not run yet) shows as ``-`` and is listed at the end.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Optional
+
+from zubov_exp.paths import REPO_ROOT
+
+
+@dataclass(frozen=True)
+class Row:
+    """One table row: ``label``, the value at ``key`` (dots go into nested dicts; several
+    keys joined by ``|`` show as ``a / b``) of ``metrics/<file>``, shown with ``fmt``, and the
+    paper's (or a peer's) value beside it."""
+
+    label: str
+    file: str
+    key: str
+    fmt: str = ".4g"
+    reference: str = ""
+
+
+@dataclass(frozen=True)
+class Section:
+    title: str
+    text: str
+    rows: tuple[Row, ...] = ()
+    figures: tuple[str, ...] = ()
+    table: Optional[Callable[["Metrics"], list[str]]] = None  # a table of its own
+
+
+class Metrics:
+    """Reads ``metrics/<file>`` once and remembers what was missing."""
+
+    def __init__(self, folder: Path):
+        self.folder = Path(folder)
+        self._cache: dict[str, Any] = {}
+        self.missing: list[str] = []
+
+    def load(self, file: str) -> Any:
+        if file not in self._cache:
+            path = self.folder / file
+            self._cache[file] = json.loads(path.read_text()) if path.is_file() else None
+        return self._cache[file]
+
+    def get(self, file: str, key: str) -> Any:
+        value = self.load(file)
+        for part in key.split("."):
+            if not isinstance(value, dict) or part not in value:
+                self.missing.append(f"{file}: {key}")
+                return None
+            value = value[part]
+        return value
+
+
+def fmt_value(value: Any, fmt: str = ".4g") -> str:
+    """A JSON value for a table cell: ``-`` for missing or non-finite, thousands separators
+    for integers, ``fmt`` for floats, ``%`` formats as percentages."""
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "-"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, int) and not fmt.endswith("%"):
+        return f"{value:,}"
+    if isinstance(value, (int, float)):
+        return format(float(value), fmt)
+    if isinstance(value, list):
+        return "[" + ", ".join(fmt_value(v, fmt) for v in value) + "]"
+    return str(value)
+
+
+def rows_table(metrics: Metrics, rows: tuple[Row, ...]) -> list[str]:
+    with_ref = any(r.reference for r in rows)
+    head = "| | ours | paper / peers | source |" if with_ref else "| | value | source |"
+    out = [head, "|---" * (4 if with_ref else 3) + "|"]
+    for r in rows:
+        value = " / ".join(fmt_value(metrics.get(r.file, k), r.fmt) for k in r.key.split("|"))
+        cells = [r.label, value]
+        if with_ref:
+            cells.append(r.reference)
+        cells.append(f"`{r.file}` `{r.key}`")
+        out.append("| " + " | ".join(cells) + " |")
+    return out
+
+
+def _damping_table(metrics: Metrics) -> list[str]:
+    data = metrics.load("ne39_damping.json")
+    if not data:
+        metrics.missing.append("ne39_damping.json")
+        return []
+    out = ["| D | samples | stable fraction | 95 % interval | suggested M |", "|---|---|---|---|---|"]
+    for r in data["rows"]:
+        out.append(f"| {fmt_value(r['D'], 'g')} | {fmt_value(r['n'])} | "
+                   f"{fmt_value(r['stable_fraction'], '.1%')} | "
+                   f"{fmt_value(r['ci95_low'], '.1%')} - {fmt_value(r['ci95_high'], '.1%')} | "
+                   f"{fmt_value(r['suggested_M'], 'g')} |")
+    out.append(f"\nThe paper's data-set sizes imply a stable fraction of "
+               f"{fmt_value(data['paper_implied'], '.1%')} (`ne39_damping.json` `paper_implied`).")
+    return out
+
+
+#: each sweep: how its member is labelled, and the key its rows are sorted by
+_ABLATION_LABELS: dict[str, tuple[str, Callable[[dict], str], Callable[[dict], Any]]] = {
+    "alpha": ("alpha", lambda r: fmt_value(r["alpha"], "g"), lambda r: r["alpha"]),
+    "M": ("M, alpha", lambda r: f"{fmt_value(r['M'], 'g')}, "
+                                f"{'20 / M = ' if r['alpha_rule'] else ''}"
+                                f"{fmt_value(r['alpha_value'], '.3g')}",
+          lambda r: (r["alpha_rule"], r["M"])),
+    "size": ("depth x width", lambda r: f"{r['depth']} x {r['width']}",
+             lambda r: (r["depth"], r["width"])),
+    "data": ("training trajectories", lambda r: fmt_value(r["train_n_traj"]),
+             lambda r: r["train_n_traj"]),
+}
+
+
+def _ablation_table(metrics: Metrics) -> list[str]:
+    data = metrics.load("ablations.json")
+    if not data:
+        metrics.missing.append("ablations.json")
+        return []
+    out = []
+    for sweep, (head, label, order) in _ABLATION_LABELS.items():
+        block = data.get(sweep)
+        if not block:
+            metrics.missing.append(f"ablations.json: {sweep}")
+            continue
+        out += [f"\n**{sweep}** ([figure]({block['figure']})):\n",
+                f"| {head} | validation RMSE | max abs error | false stable | false unstable |",
+                "|---|---|---|---|---|"]
+        for r in sorted(block["rows"], key=order):
+            out.append(f"| {label(r)} | {fmt_value(r['val_rmse'], '.3f')} | "
+                       f"{fmt_value(r['val_max_abs'], '.3f')} | "
+                       f"{fmt_value(r['val_verdict_false_stable_rate'], '.1%')} | "
+                       f"{fmt_value(r['val_verdict_false_unstable_rate'], '.1%')} |")
+        for fit_key, against in (("fit", "the number of training trajectories"),
+                                 ("fit_neurons", "the number of neurons")):
+            fit = block.get(fit_key)
+            if fit:
+                ci = fit["slope_ci95"]
+                out.append(f"\nLog-log slope of the RMSE against {against}: {fit['slope']:.3f}, "
+                           f"95 % CI [{ci[0]:.3f}, {ci[1]:.3f}] ({fit['n_points']} points)" + (
+                               f"; the rate -1/2 is {'inside' if fit['theory_in_ci95'] else 'outside'}"
+                               " the interval" if "theory_in_ci95" in fit else "") + ".")
+    return out
+
+
+def list_table(metrics: Metrics, file: str, columns: tuple[tuple[str, str, str], ...],
+               key: str = "") -> list[str]:
+    """A table of the list of dicts at ``key`` of ``metrics/<file>`` (the file itself with no
+    key), one ``(heading, field, fmt)`` per column."""
+    rows = metrics.load(file) if not key else metrics.get(file, key)
+    if not isinstance(rows, list):
+        if key == "":
+            metrics.missing.append(file)
+        return []
+    out = [f"`{file}`:", "", "| " + " | ".join(c[0] for c in columns) + " |",
+           "|---" * len(columns) + "|"]
+    rest = []  # entries without the table's first field: a summary (a fit), shown below it
+    for r in rows:
+        if columns[0][1] not in r:
+            rest.append(r)
+            continue
+        out.append("| " + " | ".join(fmt_value(r.get(f), fm) for _, f, fm in columns) + " |")
+    for r in rest:
+        out.append("\n" + ", ".join(f"{k}: {fmt_value(v)}" for k, v in r.items()))
+    return out + [""]
+
+
+def _studies_table(metrics: Metrics) -> list[str]:
+    scaling = (("fraction of the data", "fraction", "g"), ("training points", "train_points", ""),
+               ("ROC AUC", "auc", ".4f"), ("false stable at theta 0.5", "false_stable_at_0.5", ".1%"),
+               ("false unstable at theta 0.5", "false_unstable_at_0.5", ".1%"),
+               ("false stable at the shipped false-unstable rate", "false_stable_at_target", ".1%"))
+    out = ["**Classifier against data size** (`study_classifier_scaling`, "
+           "`study_classifier_scaling_ne39_noslip`):", ""]
+    out += list_table(metrics, "studies/classifier_scaling.json", scaling)
+    out += list_table(metrics, "studies/classifier_scaling_ne39_noslip.json", scaling)
+    out += ["**Classifier threshold** (`study_threshold`, `models/ne39` on its validation set):", ""]
+    out += list_table(metrics, "studies/threshold.json",
+                      (("theta", "theta", ".4g"), ("RMSE", "rmse", ".4f"),
+                       ("false stable", "false_stable", ".1%"),
+                       ("false unstable", "false_unstable", ".1%"), ("shipped", "shipped", "")),
+                      key="rows")
+    out += ["**Are the V = 1 labels right?** (`study_label_check`: the validation samples with "
+            "V = 1, integrated on to a longer horizon):", ""]
+    out += rows_table(metrics, (
+        Row("samples with V = 1 / horizon (s)", "studies/label_check.json", "n_V_equal_1|t_max"),
+        Row("still moving at the horizon / settled", "studies/label_check.json",
+            "status.TIME_CAP|status.CONVERGED"),
+        Row("settled below I = 250", "studies/label_check.json", "settled_below_250"),
+    )) + [""]
+    return out
+
+
+#: the paper's figures (labels of its LaTeX source) and ours: file and stage
+PAPER_FIGURES = (
+    ("`fig_tanh`", "tanh(z), why alpha M ~ 20 suffices", "tanh.png", "vdp"),
+    ("`fig_Idistribution`", "vdP I-values with the gap", "vdp_ivalues.png", "vdp"),
+    ("`fig_levelcurves`", "V = 0.7, 0.8, 0.99, exact limit cycle over them",
+     "vdp_levelcurves.png", "vdp"),
+    ("`fig_NNplot`", "the 16 x 40 tanh network", "ne39_recipe_network.png", "ne39_recipe"),
+    ("`fig:NE-39`", "New England 39-bus one-line diagram", "ne39_topology.png", "ne39_ivalues"),
+    ("`fig_Ix_powersystem`", "NE39 I-values with the gap", "ne39_ivalues.png", "ne39_ivalues"),
+    ("`fig_V_hist`", "V over the training set", "ne39_recipe_V_histogram.png", "ne39_recipe"),
+    ("`fig_err_hist`", "histogram and box plot of V_NN - V", "ne39_recipe_error_hist_box.png",
+     "ne39_recipe"),
+    ("`fig_Pei`", "layered DAG of the swing equation", "ne39_dag_f.png", "dags"),
+    ("`fig_z`", "layered DAG of the augmented system", "ne39_dag_augmented.png", "dags"),
+)
+
+
+def _paper_figures_table(metrics: Metrics) -> list[str]:
+    out = ["| paper | what it shows | ours | stage |", "|---|---|---|---|"]
+    for label, what, png, stage in PAPER_FIGURES:
+        present = (metrics.folder.parent / png).is_file()
+        if not present:
+            metrics.missing.append(png)
+        out.append(f"| {label} | {what} | [{png}]({png}) | `{stage}` |")
+    return out
+
+
+def _eval_rows(name: str, stage: str, paper: bool = False) -> tuple[Row, ...]:
+    f = f"{name}/evaluate.json"
+    ref = {"val_rmse": "2.0e-3", "val_p25": "-0.00073", "val_p75": "0.00086",
+           "val_max_abs": "0.0445"} if paper else {}
+    return (
+        Row(f"`{name}` validation RMSE ({stage})", f, "val_rmse", ".4f", ref.get("val_rmse", "")),
+        Row(f"`{name}` p25 / p75 of V_NN - V", f, "val_p25|val_p75", ".5f",
+            f"{ref['val_p25']} / {ref['val_p75']}" if ref else ""),
+        Row(f"`{name}` max abs error", f, "val_max_abs", ".4f", ref.get("val_max_abs", "")),
+        Row(f"`{name}` false stable at the verdict level", f, "val_verdict_false_stable_rate",
+            ".2%"),
+        Row(f"`{name}` false unstable at the verdict level", f,
+            "val_verdict_false_unstable_rate", ".2%"),
+    )
+
+
+def _cert_rows(file: str, model: str) -> tuple[Row, ...]:
+    return (
+        Row(f"`{model}` certified level c (95 %, epsilon 1 %)", file, "level", ".4f"),
+        Row("samples below c / unstable among them", file, "n_below|n_unstable_below"),
+        Row("fraction of R below c", file, "fraction_of_region", ".1%"),
+        Row("verdict V_NN < 0.99 on fresh samples: false stable", file,
+            "verdict.false_stable_rate", ".2%"),
+        Row("... false unstable", file, "verdict.false_unstable_rate", ".2%"),
+    )
+
+
+def _cct_rows(name: str) -> tuple[Row, ...]:
+    f = f"{name}/cct.json"
+    return (
+        Row("cases by Algorithm 1 (zubov) / within 3 ms of time domain", f,
+            "zubov_cases|zubov_within_3ms"),
+        Row("zubov max error (ms)", f, "zubov_max_error_ms", ".3g"),
+        Row("cases by V_NN (nn) / within 20 ms", f, "nn_cases|nn_within_20ms"),
+        Row("nn max error (ms)", f, "nn_max_error_ms", ".3g"),
+        Row("seconds per CCT: time domain", f, "seconds_per_cct_time_domain", ".3g"),
+        Row("seconds per CCT: zubov", f, "seconds_per_cct_zubov", ".3g"),
+        Row("seconds per CCT: nn, all cases in one call", f, "seconds_per_cct_nn_batch", ".3g"),
+        Row("time domain / nn (batch)", f, "ratio_time_domain_to_nn_batch", ",.0f"),
+    )
+
+
+SECTIONS: tuple[Section, ...] = (
+    Section("The paper's figures and ours",
+            "Every figure is a dvc stage output; the numbers behind it are in the sections below.",
+            table=_paper_figures_table),
+    Section(
+        "Example 1: reversed van der Pol",
+        "Algorithm 1 on uniform samples of [-3, 3]^2 (stage `vdp`), the level curves of V on a "
+        "grid checked against the exact boundary (the unstable limit cycle), V_NN (stage "
+        "`vdp_nn`, shipped as `models/vdp`) and its certificates (`certify_vdp_formal`, "
+        "`certify_vdp`).",
+        (
+            Row("samples", "vdp/ivalues.json", "n_samples"),
+            Row("stable fraction", "vdp/ivalues.json", "stable_fraction", ".1%"),
+            Row("largest converged I (the cluster's end)", "vdp/ivalues.json", "max_I_converged",
+                ".4g", "any M > 80 leaves a gap"),
+            Row("M used / suggested from the gap", "vdp/ivalues.json", "M|suggested_M", "g",
+                "200 / -"),
+            Row("seconds per V(x)", "vdp/ivalues.json", "seconds_per_point", ".2g",
+                "0.03 (MATLAB ode45)"),
+            Row("grid points farther than the margin from the cycle / misclassified",
+                "vdp/levelcurves.json", "n_checked|n_misclassified"),
+            *_eval_rows("vdp", "vdp_nn"),
+            Row("formally certified level c", "vdp/certificate.json", "level", ".4f"),
+            Row("{V_NN <= c}: fraction of the DOA's area", "vdp/certificate.json",
+                "certified_fraction_of_doa", ".2%", "LyZNet (dReal): 94.78 %"),
+            *_cert_rows("vdp/certificate_statistical.json", "models/vdp"),
+        ),
+        ("vdp_ivalues.png", "vdp_levelcurves.png", "vdp_levelcurves_nn.png",
+         "vdp_certificate.png"),
+    ),
+    Section(
+        "New England 39-bus system: Algorithm 1",
+        "Uniform samples of R at the configured damping (stage `ne39_ivalues`), and the "
+        "stable fraction of R against the damping D, which the paper leaves open "
+        "(`ne39_damping`).",
+        (
+            Row("samples", "ne39/ivalues.json", "n_samples"),
+            Row("stable fraction", "ne39/ivalues.json", "stable_fraction", ".1%", "~92 % (implied)"),
+            Row("largest converged I", "ne39/ivalues.json", "max_I_converged", ".4g"),
+            Row("M used / suggested from the gap", "ne39/ivalues.json", "M|suggested_M", "g",
+                "250 / -"),
+            Row("seconds per V(x)", "ne39/ivalues.json", "seconds_per_point", ".2g"),
+        ),
+        ("ne39_ivalues.png", "ne39_stable_fraction_vs_D.png"),
+        table=_damping_table,
+    ),
+    Section(
+        "New England 39-bus system: V_NN (Algorithm 2)",
+        "The paper's recipe (`ne39_recipe`: one 16 x 40 tanh regressor), our resync model "
+        "(`ne39`, `models/ne39`), the no-slip model (`ne39_noslip`, `models/ne39_noslip`) and "
+        "the models trained with fault-on states (`ne39_transient`, `ne39_transient_holdout`), "
+        "each on its own validation set; then the statistical certificates (`certify_ne39`, "
+        "`certify_ne39_noslip`, on fresh uniform samples of R).",
+        (
+            *_eval_rows("ne39_recipe", "ne39_recipe", paper=True),
+            *_eval_rows("ne39", "ne39"),
+            *_eval_rows("ne39_noslip", "ne39_noslip"),
+            *_eval_rows("ne39_transient", "ne39_transient"),
+            *_cert_rows("ne39/certificate.json", "models/ne39"),
+            *_cert_rows("ne39_noslip/certificate.json", "models/ne39_noslip"),
+        ),
+        ("ne39_recipe_error_hist_box.png", "ne39_error_hist_box.png", "ne39_certificate.png",
+         "ne39_noslip_certificate.png"),
+    ),
+    Section(
+        "Critical clearing times of NE39 faults",
+        "Bolted three-phase faults, with and without a line trip, each CCT by time-domain "
+        "simulation (scipy DOP853, the reference), by Algorithm 1 (zubov) and by V_NN along the "
+        "fault-on trajectory (nn, `models/ne39_transient`); stage `ne39_cct`, and "
+        "`ne39_cct_holdout` for faults the model never saw.",
+        _cct_rows("ne39_cct"),
+        ("ne39_cct_bars.png", "ne39_cct_V.png"),
+    ),
+    Section(
+        "Critical clearing times, held-out faults",
+        "The same search with `models/ne39_transient_holdout` (stage `ne39_cct_holdout`).",
+        _cct_rows("ne39_cct_holdout"),
+        ("ne39_cct_holdout_bars.png",),
+    ),
+    Section(
+        "Ablations",
+        "The recipe-like setting (one regressor, `angle_trig` inputs), one setting varied at a time (stages `ablation_*`, summary `ablations_summary`; what "
+        "each sweep varies: `experiments/ablations/README.md`).",
+        table=_ablation_table,
+    ),
+    Section("Studies of NE39's Algorithm 2", "Questions the paper leaves open (stages `study_*`).",
+            table=_studies_table),
+)
+
+
+def render(metrics_dir: Path) -> str:
+    metrics = Metrics(metrics_dir)
+    lines = ["# Results", "",
+             "Written by the dvc stage `results` (`python -m zubov_exp.studies.results`) from the "
+             "metrics JSON under `paper_figures/metrics/`; do not edit by hand. Each value names "
+             "its file and key. Measured on 2 CPU cores; `dvc repro` rebuilds every one.", ""]
+    for sec in SECTIONS:
+        lines += [f"## {sec.title}", "", sec.text, ""]
+        if sec.rows:
+            lines += rows_table(metrics, sec.rows) + [""]
+        if sec.table is not None:
+            lines += sec.table(metrics) + [""]
+        if sec.figures:
+            lines += [" ".join(f"[{f}]({f})" for f in sec.figures), ""]
+    if metrics.missing:
+        lines += ["## Not yet measured", ""] + [f"- {m}" for m in sorted(set(metrics.missing))] + [""]
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m zubov_exp.studies.results",
+                                 description=__doc__.split("\n\n")[0])
+    ap.add_argument("--metrics", type=Path, default=REPO_ROOT / "paper_figures" / "metrics")
+    ap.add_argument("--out", type=Path, default=REPO_ROOT / "paper_figures" / "RESULTS.md")
+    args = ap.parse_args(argv)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(render(args.metrics))
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
