@@ -1,4 +1,4 @@
-"""The predict CLI: header matching, malformed input and closed pipes end in one line."""
+"""The predict CLI: header matching, separators, malformed input and closed pipes end in one line."""
 
 from __future__ import annotations
 
@@ -70,6 +70,61 @@ def test_header_in_order_and_no_header_agree(tmp_path, capsys):
     ("0\n", ["line 1", "1 values, expected 2"]),
 ])
 def test_malformed_csv_is_one_line_and_exit_2(tmp_path, capsys, text, must):
+    (tmp_path / "in.csv").write_text(text)
+    assert main([str(MODEL), str(tmp_path / "in.csv")]) == 2
+    _one_error_line(capsys, *must)
+
+
+def _comma_reference(tmp_path, capsys):
+    np.savetxt(tmp_path / "comma.csv", X, delimiter=",", fmt="%.18e")
+    assert main([str(MODEL), str(tmp_path / "comma.csv")]) == 0
+    return _out(capsys)
+
+
+@pytest.mark.parametrize("sep", [" ", "   ", "\t", " \t ", ";", " ; "],
+                         ids=["space", "spaces", "tab", "tab-and-spaces", "semicolon", "semicolon-padded"])
+@pytest.mark.parametrize("header", [None, "x1{sep}x2", "x2{sep}x1", "# x1 x2"])
+def test_other_separators_read_as_the_comma_file(tmp_path, capsys, sep, header):
+    """Space-, tab- and semicolon-separated files, with or without a header (also
+    np.savetxt's "# x1 x2"), give the comma file's output: the same decimal strings parsed,
+    so the same values (exact)."""
+    ref = _comma_reference(tmp_path, capsys)
+    rows = X[:, ::-1] if header == "x2{sep}x1" else X
+    text = "".join(sep.join(f"{v:.18e}" for v in r) + "\n" for r in rows)
+    if header is not None:
+        text = header.format(sep=sep) + "\n" + text
+    (tmp_path / "in.csv").write_text(text)
+    assert main([str(MODEL), str(tmp_path / "in.csv")]) == 0, capsys.readouterr().err
+    np.testing.assert_array_equal(_out(capsys), ref)
+
+
+@pytest.mark.parametrize("header", [None, "x1 x2"])
+def test_np_savetxt_defaults_are_read(tmp_path, capsys, header):
+    """The issue's file: ``np.savetxt(path, X)`` (spaces, "%.18e"; with ``header=``, a
+    "# x1 x2" line), which was taken for a header of unknown columns."""
+    ref = _comma_reference(tmp_path, capsys)
+    np.savetxt(tmp_path / "states.csv", X, **({} if header is None else {"header": header}))
+    assert main([str(MODEL), str(tmp_path / "states.csv")]) == 0, capsys.readouterr().err
+    np.testing.assert_array_equal(_out(capsys), ref)
+
+
+@pytest.mark.parametrize("text, must", [
+    ("0,1\n0.5 0.2\n", ["line 2", "expected comma-separated values (as in line 1), found spaces"]),
+    ("0,1\n0.5\t0.2\n", ["line 2", "expected comma-separated values (as in line 1), found tabs"]),
+    ("0 1\n0.5,0.2\n", ["line 2", "expected space-separated values (as in line 1), found commas"]),
+    ("x1\tx2\n0;1\n", ["line 2", "expected space-separated values (as in line 1), found semicolons"]),
+    ("0;1\n1;2\n0.5 0.2\n", ["line 3", "expected semicolon-separated values (as in line 1)"]),
+    ("0.1 0.2,0.3\n", ["line 1", "found spaces between the numbers '0.1 0.2'"]),
+    ("x1;x2\n0,5;0,2\n", ["line 2", "commas and semicolons in one line (decimal commas?)"]),
+    ("0,5;0,2\n", ["line 1", "commas and semicolons in one line"]),
+    ("0.1 0.2\n0.1 abc\n", ["line 2", "'abc' (x2) is not a number"]),
+    ("x1;x2\n0.1;abc\n", ["line 2", "'abc' (x2) is not a number"]),
+    ("0.1 0.2\n1e-3 0x1p3\n", ["line 2", "'0x1p3' (x2) is not a number"]),
+    ("0.1 0.2 0.3\n", ["line 1", "3 values, expected 2"]),
+    ("0\n0 1\n", ["line 1", "1 values, expected 2"]),
+    ("# x1 foo\n0 1\n", ["unknown column(s) ['foo']", "missing state(s) ['x2']"]),
+])
+def test_mixed_or_unparsable_separators_are_one_line_and_exit_2(tmp_path, capsys, text, must):
     (tmp_path / "in.csv").write_text(text)
     assert main([str(MODEL), str(tmp_path / "in.csv")]) == 2
     _one_error_line(capsys, *must)

@@ -1,12 +1,15 @@
 """Evaluate a saved model on new states: ``python -m zubov_exp.predict MODEL INPUT [--out FILE]``.
 
-``INPUT`` is a ``.npy`` array or a ``.csv`` file of shape (N, dim). A CSV may start with a
-header row of state names: it is matched against the model's ``state_names`` (the system's),
-and its columns are reordered when it names them in another order; unknown or missing names
-are an error. Prints, or writes to ``--out`` (CSV), ``V_NN`` and the verdict ``V_NN < level``
-(1 = inside the DOA) per row. Bad input (an empty file, a non-numeric cell, a wrong column
-count, NaN or inf) ends with one line on stderr and exit code 2; output cut short by a
-closed pipe (``... | head -1``) with one line and exit code 1.
+``INPUT`` is a ``.npy`` array or a ``.csv`` file of shape (N, dim). A CSV's values are
+separated by commas, semicolons, or spaces and/or tabs (``np.savetxt``'s default), told by
+its first line; a line that separates them otherwise is an error. A CSV may start with a
+header row of state names (also ``# x1 x2``, as ``np.savetxt(..., header=...)`` writes it):
+it is matched against the model's ``state_names`` (the system's), and its columns are
+reordered when it names them in another order; unknown or missing names are an error.
+Prints, or writes to ``--out`` (CSV), ``V_NN`` and the verdict ``V_NN < level`` (1 = inside
+the DOA) per row. Bad input (an empty file, a non-numeric cell, a wrong column count, a
+line separated otherwise than the first, NaN or inf) ends with one line on stderr and exit
+code 2; output cut short by a closed pipe (``... | head -1``) with one line and exit code 1.
 """
 
 from __future__ import annotations
@@ -47,21 +50,97 @@ def _columns(header: list[str], names: Sequence[str], path: Path) -> list[int]:
     return [header.index(n) for n in names]
 
 
+#: The separators a CSV may use (``None``: runs of spaces and/or tabs), and their names.
+SEPARATORS = {",": "comma", ";": "semicolon", None: "space"}
+_PLURAL = {",": "commas", ";": "semicolons"}
+
+
+def _separator(line: str) -> str | None | bool:
+    """The separator of one line: ``","`` or ``";"`` when it holds one of them, ``None``
+    (whitespace) when it holds neither but two or more values, ``False`` when it holds a
+    single value (which any separator reads); raises ``ValueError`` when it holds both
+    commas and semicolons."""
+    hard = [d for d in ",;" if d in line]
+    if len(hard) > 1:
+        raise ValueError("commas and semicolons in one line (decimal commas?); expected "
+                         "values separated by one of comma, semicolon or spaces/tabs, "
+                         "with a decimal point")
+    if hard:
+        return hard[0]
+    return None if len(line.split()) > 1 else False
+
+
+def _spaces(text: str) -> str:
+    return "tabs" if "\t" in text.strip() else "spaces"
+
+
+def _cells(line: str, sep: str | None, where: str, first: int) -> list[str]:
+    """The values of ``line`` separated by ``sep``, the file's separator (told by line
+    ``first``); raises ``ValueError`` where the line separates its values otherwise (another
+    separator, or numbers separated by spaces inside a value)."""
+    try:
+        own = _separator(line)
+    except ValueError as exc:
+        raise ValueError(f"{where}: {exc}") from None
+    if own is not False and own != sep:
+        found = _PLURAL[own] if own is not None else _spaces(line)
+        raise ValueError(f"{where}: expected {SEPARATORS[sep]}-separated values (as in line "
+                         f"{first}), found {found}")
+    if sep is None:
+        return line.split()
+    cells = next(csv.reader([line], delimiter=sep))
+    for c in cells:
+        parts = c.split()
+        if len(parts) > 1 and all(_number(p) is not None for p in parts):
+            raise ValueError(f"{where}: expected {SEPARATORS[sep]}-separated values (as in "
+                             f"line {first}), found {_spaces(c)} between the numbers "
+                             f"{c.strip()!r}")
+    return cells
+
+
+def _file_separator(line: str, path: Path, n: int) -> str | None:
+    """The separator told by ``line`` (line ``n`` of ``path``): a single value reads as
+    comma-separated."""
+    try:
+        sep = _separator(line)
+    except ValueError as exc:
+        raise ValueError(f"{path}, line {n}: {exc}") from None
+    return "," if sep is False else sep
+
+
 def read_csv(path: Path, names: Sequence[str]) -> np.ndarray:
-    """States from a CSV (optional header of state names), shape (N, len(names))."""
+    """States from a CSV (optional header of state names), shape (N, len(names)); the
+    separator (comma, semicolon, or spaces/tabs) is the first line's, and every line must
+    use it (but a ``#`` header line, which ``np.savetxt`` writes from free text: the
+    separator is then the next line's)."""
     with open(path, newline="") as fh:
-        rows = [(i, r) for i, r in enumerate(csv.reader(fh), 1) if any(c.strip() for c in r)]
-    if not rows:
+        lines = [(i, ln.rstrip("\r\n")) for i, ln in enumerate(fh, 1) if ln.strip()]
+    if not lines:
         raise ValueError(f"{path} holds no states (empty file); expected rows of {len(names)} "
                          f"numbers {list(names)}")
     order = list(range(len(names)))
-    if any(_number(c) is None for c in rows[0][1]):
-        order = _columns(rows[0][1], names, path)
-        rows = rows[1:]
-        if not rows:
+    head = None
+    if lines[0][1].lstrip().startswith("#"):
+        # np.savetxt's header ("# x1 x2"): free text, with a separator of its own
+        n, text = lines.pop(0)
+        head = _cells(text.lstrip()[1:], _file_separator(text.lstrip()[1:], path, n),
+                      f"{path}, line {n}", n)
+        if not lines:
             raise ValueError(f"{path} has a header but no rows of states")
-    x = np.empty((len(rows), len(names)))
-    for k, (line, cells) in enumerate(rows):
+    first = lines[0][0]
+    sep = _file_separator(lines[0][1], path, first)
+    if head is None:
+        cells = _cells(lines[0][1], sep, f"{path}, line {first}", first)
+        if any(_number(c) is None for c in cells):
+            head = cells
+            lines = lines[1:]
+            if not lines:
+                raise ValueError(f"{path} has a header but no rows of states")
+    if head is not None:
+        order = _columns(head, names, path)
+    x = np.empty((len(lines), len(names)))
+    for k, (line, text) in enumerate(lines):
+        cells = _cells(text, sep, f"{path}, line {line}", first)
         if len(cells) != len(names):
             raise ValueError(f"{path}, line {line}: {len(cells)} values, expected {len(names)} "
                              f"(the states {list(names)})")
