@@ -22,7 +22,7 @@ stages:
   # Example 1 (reversed van der Pol), Algorithm 1: tanh, I-value plot, level curves.
   # < 1 min (3,000 samples + a 201 x 201 grid, ~1e-4 s per point).
   vdp:
-    cmd: .venv/bin/python -m zubov_exp +experiment=vdp
+    cmd: .venv/bin/python -m zubov_exp +experiment=vdp paths.publish=true
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
@@ -90,7 +90,7 @@ stages:
   # Example 1, Algorithm 2 (16 x 40 tanh, MSE); shares paper_figures/metrics/vdp/ with
   # stage vdp (name: vdp), file by file. ~1-2 min (~8k training points, <= 300 epochs).
   vdp_nn:
-    cmd: .venv/bin/python -m zubov_exp +experiment=vdp_nn
+    cmd: .venv/bin/python -m zubov_exp +experiment=vdp_nn paths.publish=true
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
@@ -173,7 +173,7 @@ stages:
   # NE39, Algorithm 1: one-line diagram and I-value plot (6,000 samples, M = 250).
   # ~2-3 min (~0.02 s per sample).
   ne39_ivalues:
-    cmd: .venv/bin/python -m zubov_exp +experiment=ne39_ivalues
+    cmd: .venv/bin/python -m zubov_exp +experiment=ne39_ivalues paths.publish=true
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
@@ -241,7 +241,7 @@ stages:
   # 0.004-0.03 s each).
   ne39_damping:
     cmd:
-      - .venv/bin/python -m zubov_exp -m +experiment=ne39_damping system.D=50,75,100,110,125,150,200
+      - .venv/bin/python -m zubov_exp -m +experiment=ne39_damping paths.publish=true system.D=50,75,100,110,125,150,200
       - .venv/bin/python -m zubov_exp.studies.summarize_damping
     deps:
       - src/zubov_exp/__init__.py
@@ -333,7 +333,7 @@ stages:
   # NE39, Algorithm 2 exactly as the paper describes it (6,000 trajectories per set,
   # 16 x 40 tanh on the state). ~3-5 min (data ~70 s, training ~45-120 s).
   ne39_recipe:
-    cmd: .venv/bin/python -m zubov_exp +experiment=ne39_recipe
+    cmd: .venv/bin/python -m zubov_exp +experiment=ne39_recipe paths.publish=true
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
@@ -413,7 +413,7 @@ stages:
   # Topology and I-values: stage ne39_ivalues. ~25 min (data ~4 min + bisection ~8 min, two networks).
   # tests/test_dvc.py checks these outs against ne39.yaml (model.kind adds a figure).
   ne39:
-    cmd: .venv/bin/python -m zubov_exp +experiment=ne39 'stages=[generate,train,evaluate]'
+    cmd: .venv/bin/python -m zubov_exp +experiment=ne39 paths.publish=true 'stages=[generate,train,evaluate]'
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
@@ -497,7 +497,7 @@ stages:
   # 3 x 128 classifier whose threshold leaves 1.5 % of the calibration set's stable samples
   # called unstable, the 4 x 80 regressor. ~30 min on one core (data ~12 min, two networks).
   ne39_noslip:
-    cmd: .venv/bin/python -m zubov_exp +experiment=ne39_noslip 'stages=[generate,train,evaluate]'
+    cmd: .venv/bin/python -m zubov_exp +experiment=ne39_noslip paths.publish=true 'stages=[generate,train,evaluate]'
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
@@ -581,7 +581,7 @@ stages:
   # along fault-on trajectories of faults at every bus, started from perturbed pre-fault
   # states (not the trajectories ne39_cct judges; conf/experiment/ne39_transient.yaml).
   ne39_transient:
-    cmd: .venv/bin/python -m zubov_exp +experiment=ne39_transient 'stages=[generate,generate_fault_on,train,evaluate]'
+    cmd: .venv/bin/python -m zubov_exp +experiment=ne39_transient paths.publish=true 'stages=[generate,generate_fault_on,train,evaluate]'
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
@@ -670,7 +670,7 @@ stages:
   # The same with the generator buses left out of the fault-on data (a hold-out by fault
   # location for the CCT study ne39_cct_holdout).
   ne39_transient_holdout:
-    cmd: .venv/bin/python -m zubov_exp +experiment=ne39_transient_holdout 'stages=[generate,generate_fault_on,train,evaluate]'
+    cmd: .venv/bin/python -m zubov_exp +experiment=ne39_transient_holdout paths.publish=true 'stages=[generate,generate_fault_on,train,evaluate]'
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
@@ -760,7 +760,7 @@ stages:
   # Layered DAGs of the swing equation and of W (paper Figs. fig_Pei, fig_z) and their
   # compositional features |V|, r_max, L_max (zubov_exp.plotting.dag). ~10 s.
   dags:
-    cmd: .venv/bin/python -m zubov_exp +experiment=ne39_ivalues 'stages=[dags]' name=ne39
+    cmd: .venv/bin/python -m zubov_exp +experiment=ne39_ivalues paths.publish=true 'stages=[dags]' name=ne39
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
@@ -817,7 +817,7 @@ stages:
   # rm drops them from paper_figures/ (4 PNGs, ~0.7 MB, per member).
   ablation_alpha:
     cmd:
-      - .venv/bin/python -m zubov_exp -m +experiment=ablation_alpha zubov.alpha=0.02,0.04,0.08,0.16,0.32 hydra/launcher=joblib hydra.launcher.n_jobs=2
+      - .venv/bin/python -m zubov_exp -m +experiment=ablation_alpha paths.publish=true zubov.alpha=0.02,0.04,0.08,0.16,0.32 hydra/launcher=joblib hydra.launcher.n_jobs=2
       - rm -f paper_figures/abl_alpha_*.png
     deps:
       - src/zubov_exp/__init__.py
@@ -896,7 +896,7 @@ stages:
   # rm drops them from paper_figures/ (4 PNGs, ~0.7 MB, per member).
   ablation_M:
     cmd:
-      - .venv/bin/python -m zubov_exp -m +experiment=ablation_M zubov.M=40,60,120,250,1000 zubov.alpha=null,0.08 hydra/launcher=joblib hydra.launcher.n_jobs=2
+      - .venv/bin/python -m zubov_exp -m +experiment=ablation_M paths.publish=true zubov.M=40,60,120,250,1000 zubov.alpha=null,0.08 hydra/launcher=joblib hydra.launcher.n_jobs=2
       - rm -f paper_figures/abl_M_*.png
     deps:
       - src/zubov_exp/__init__.py
@@ -985,7 +985,7 @@ stages:
   # rm drops them from paper_figures/ (4 PNGs, ~0.7 MB, per member).
   ablation_size:
     cmd:
-      - .venv/bin/python -m zubov_exp -m +experiment=ablation_size network.depth=2,4,8,16 network.width=10,20,40,80 hydra/launcher=joblib hydra.launcher.n_jobs=2
+      - .venv/bin/python -m zubov_exp -m +experiment=ablation_size paths.publish=true network.depth=2,4,8,16 network.width=10,20,40,80 hydra/launcher=joblib hydra.launcher.n_jobs=2
       - rm -f paper_figures/abl_size_*.png
     deps:
       - src/zubov_exp/__init__.py
@@ -1086,7 +1086,7 @@ stages:
   # rm drops them from paper_figures/ (4 PNGs, ~0.7 MB, per member).
   ablation_data:
     cmd:
-      - .venv/bin/python -m zubov_exp -m +experiment=ablation_data data.n_traj_train=750,1500,3000,6000,12000 hydra/launcher=joblib hydra.launcher.n_jobs=2
+      - .venv/bin/python -m zubov_exp -m +experiment=ablation_data paths.publish=true data.n_traj_train=750,1500,3000,6000,12000 hydra/launcher=joblib hydra.launcher.n_jobs=2
       - rm -f paper_figures/abl_data_*.png
     deps:
       - src/zubov_exp/__init__.py
@@ -1501,7 +1501,7 @@ stages:
   # reference), Algorithm 1 (no-slip) on grids of clearing times, V_NN of models/ne39_noslip along
   # the fault-on trajectory (no-trip cases). Resumable case by case (cct_cases.json).
   ne39_cct:
-    cmd: .venv/bin/python -m zubov_exp +experiment=ne39_cct
+    cmd: .venv/bin/python -m zubov_exp +experiment=ne39_cct paths.publish=true
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
@@ -1564,7 +1564,7 @@ stages:
 
   # The no-trip cases with the hold-out model (no generator-bus fault in its data).
   ne39_cct_holdout:
-    cmd: .venv/bin/python -m zubov_exp +experiment=ne39_cct_holdout
+    cmd: .venv/bin/python -m zubov_exp +experiment=ne39_cct_holdout paths.publish=true
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py

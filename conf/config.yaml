@@ -14,6 +14,12 @@ defaults:
 name: default
 stages: [ivalues]
 progress: true
+paths:
+  # false: figures and metrics to ${paths.outputs}/figures (or paths.figures), the trained
+  # model stays in ${paths.outputs}/<name>/model. true (the dvc.yaml stages only): the
+  # committed paper_figures/ and evaluate.export (models/...). A profile never publishes.
+  publish: false
+  figures: null   # null: paper_figures/ if publishing, else ${paths.outputs}/figures
 
 hydra:
   run:

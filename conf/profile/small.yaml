@@ -2,7 +2,9 @@
 # The `small` profile: every study of dvc.yaml at toy sizes, to check the whole pipeline
 # (`make run`, i.e. `python experiments/small/run.py`: 22 min measured on 2 cores). Add `+profile=small`
 # after `+experiment=...`; it wins over the experiment's sizes. Results go to outputs/small/
-# (figures, metrics, data, MLflow store), never to paper_figures/ or models/; the numbers
+# (figures, metrics, data, MLflow store), never to paper_figures/ or models/, even though the
+# dvc.yaml commands it reuses say paths.publish=true (a profile never publishes: the app's
+# Context.publish; command-line values beat a profile's, so the rule is in code); the numbers
 # are not meant to be read, only to show that each stage runs. The profile alone makes any
 # experiment small: experiments/small/run.py adds no sizes of its own (it only thins sweeps).
 sampler:
@@ -23,6 +25,6 @@ evaluate:
   export: null
 paths:
   outputs: ${paths.root}/outputs/small
-  figures: ${paths.root}/outputs/small/paper_figures
+  figures: ${paths.outputs}/paper_figures   # follows paths.outputs (a test's tmp folder)
 # the MLflow store follows paths.outputs: outputs/small/mlflow.db, artifacts in outputs/small/mlartifacts
 profile: small          # figures say "small profile" in their titles

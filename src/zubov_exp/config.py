@@ -8,6 +8,7 @@ running their ``__post_init__`` checks) rejects out-of-range values before any w
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Optional
 
 from hydra.core.config_store import ConfigStore
@@ -158,9 +159,36 @@ class TrackingConfig:
 
 @dataclass
 class PathsConfig:
+    """Where a run writes. ``outputs``: shards, data sets, the trained model, Hydra's logs and
+    the MLflow store. ``figures``: figures and ``metrics/<name>/<stage>.json``; null means
+    ``<root>/paper_figures`` when the run publishes and ``<outputs>/figures`` otherwise.
+
+    ``publish``: whether the run writes the committed results, ``paper_figures/`` and the
+    ``evaluate.export`` folder under ``models/``. Only the dvc.yaml stages set it, so that a
+    user's run of the same experiment leaves the repository (and ``dvc status``) untouched; a
+    profile (``+profile=small``) never publishes, even with ``paths.publish=true`` on the
+    command line (:attr:`zubov_exp.app.context.Context.publish`).
+    """
+
     root: str = str(REPO_ROOT)
-    figures: str = str(REPO_ROOT / "paper_figures")
+    figures: Optional[str] = None
     outputs: str = str(REPO_ROOT / "outputs")
+    publish: bool = False
+
+    def figures_dir(self, publish: bool) -> Path:
+        """``figures`` if set, else ``paper_figures/`` when publishing, else ``<outputs>/figures``."""
+        if self.figures is not None:
+            return Path(self.figures)
+        return Path(self.root) / "paper_figures" if publish else Path(self.outputs) / "figures"
+
+    def published_folder(self, path: str | Path) -> Optional[str]:
+        """The committed result folder under ``root`` (``paper_figures`` or ``models``) that
+        ``path`` lies in (a relative path counts from ``root``), or None."""
+        p = Path(self.root, path).resolve()
+        for name in ("paper_figures", "models"):
+            if p.is_relative_to((Path(self.root) / name).resolve()):
+                return name
+        return None
 
 
 @dataclass

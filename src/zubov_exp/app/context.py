@@ -1,15 +1,25 @@
-"""What every stage gets: the typed config, the system, output folders and the tracker."""
+"""What every stage gets: the typed config, the system, output folders and the tracker.
+
+Where results go: a run publishes (writes the committed ``paper_figures/`` and exports the
+trained model to ``evaluate.export`` under ``models/``) only with ``paths.publish=true``, which
+the dvc.yaml stages pass, and never with a profile. Any other run writes its figures and
+metrics to ``paths.figures`` or, if that is null, ``<paths.outputs>/figures``.
+"""
 
 from __future__ import annotations
 
 import json
+import logging
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from zubov_exp.config import AppConfig
+from zubov_exp.errors import ConfigError
 from zubov_exp.executors import Executor, make_executor
 from zubov_exp.systems.base import Box, System
 from zubov_exp.tracking import Tracker
+
+log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -24,6 +34,23 @@ class Context:
         self.cfg.network = self.cfg.network.for_system(self.system)
         if self.cfg.model.classifier is not None:
             self.cfg.model.classifier = self.cfg.model.classifier.for_system(self.system)
+        paths = self.cfg.paths
+        if paths.publish and not self.publish:
+            log.info("profile %s: paths.publish=true ignored (a profile never publishes); "
+                     "figures and metrics go to %s", self.cfg.profile, self.figures)
+        folder = paths.published_folder(self.figures)
+        if folder is not None and not self.publish:
+            raise ConfigError(
+                f"paths.figures={paths.figures} lies in the committed {folder}/, which only a "
+                f"publishing run writes (paths.publish=true, the dvc.yaml stages"
+                f"{'; never a profile' if self.cfg.profile else ''}); name a folder outside it")
+
+    @property
+    def publish(self) -> bool:
+        """Whether this run writes the committed results: ``paths.publish`` and no profile
+        (command-line overrides beat a profile's values, so a profile cannot unset the flag
+        that the dvc.yaml commands it reuses pass)."""
+        return self.cfg.paths.publish and self.cfg.profile is None
 
     def executor(self) -> Executor:
         """Where Algorithm 1's shards run (``executor.*``), started on first use."""
@@ -39,7 +66,9 @@ class Context:
 
     @property
     def figures(self) -> Path:
-        return Path(self.cfg.paths.figures)
+        """Figures and ``metrics/``: ``paper_figures/`` when publishing, else
+        ``<paths.outputs>/figures`` (``paths.figures`` overrides either)."""
+        return self.cfg.paths.figures_dir(self.publish)
 
     @property
     def outputs(self) -> Path:
@@ -67,7 +96,7 @@ class Context:
         return self.figures / f"{stem}.png"
 
     def write_metrics(self, stage: str, metrics: dict) -> Path:
-        """``paper_figures/metrics/<name>/<stage>.json``; also sent to MLflow."""
+        """``<figures>/metrics/<name>/<stage>.json``; also sent to MLflow."""
         path = self.figures / "metrics" / self.cfg.name / f"{stage}.json"
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(json.dumps(metrics, indent=2, sort_keys=True) + "\n")

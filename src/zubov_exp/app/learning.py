@@ -1,7 +1,8 @@
 """Algorithm 2 stages: ``generate`` (data sets), ``train`` (Lightning), ``evaluate``.
 
 Files under ``outputs/<name>/``: ``data/<split>.npz`` (+ ``.json`` with sizes, seed, key),
-``model/`` (the trained model). Figures and metrics go to ``paper_figures/``.
+``model/`` (the trained model). Figures and metrics go to :attr:`Context.figures`
+(``paper_figures/`` in a publishing run, the dvc.yaml stages).
 """
 
 from __future__ import annotations
@@ -324,13 +325,29 @@ def run_train(ctx: Context) -> dict:
         "val_hash": dataset_hash(val),
     })
     if cfg.evaluate.export:
-        dest = Path(cfg.paths.root) / cfg.evaluate.export
-        if dest.exists():
-            shutil.rmtree(dest)
-        shutil.copytree(out, dest)
-        metrics["exported_to"] = str(cfg.evaluate.export)
+        if export_model(ctx, out):
+            metrics["exported_to"] = str(cfg.evaluate.export)
     ctx.write_metrics("train", metrics)
     return metrics
+
+
+def export_model(ctx: Context, model: Path) -> bool:
+    """Copy the trained model folder to ``evaluate.export`` (relative: from ``paths.root``),
+    replacing what is there; returns whether it did. An export into the committed ``models/``
+    (the experiments' ``models/<name>``) happens only in a publishing run (the dvc.yaml
+    stages, :attr:`Context.publish`): any other run keeps the model in its outputs folder and
+    says so, so that trying an experiment never overwrites the shipped model."""
+    export = ctx.cfg.evaluate.export
+    dest = Path(ctx.cfg.paths.root) / export
+    if not ctx.publish and ctx.cfg.paths.published_folder(dest) is not None:
+        why = ("a profile never publishes" if ctx.cfg.profile else
+               "paths.publish=true would export it, as the dvc stage does")
+        log.info("model in %s, not exported to %s: %s", model, export, why)
+        return False
+    if dest.exists():
+        shutil.rmtree(dest)
+    shutil.copytree(model, dest)
+    return True
 
 
 def classifier_network(cfg: AppConfig) -> NetworkConfig:
