@@ -1,5 +1,6 @@
-"""The README's snippets run as written: every ```python block (in order, as one session), and the fast shell commands of
-its ```bash blocks (the allow-list below; the long ones, the experiments and the pipeline, are
+"""The README's snippets run as written: every ```python block of the README and of
+docs/api.md (in order, each file as one session), and the fast shell commands of its ```bash
+blocks (the allow-list below; the long ones, the experiments and the pipeline, are
 what `make run` and `make repro` run). The README is read at test time."""
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import pytest
 from zubov_exp.paths import REPO_ROOT
 
 README = REPO_ROOT / "README.md"
+API_DOC = REPO_ROOT / "docs" / "api.md"
 #: shell commands run here: (command prefix, what its output must contain)
 FAST = {
     ".venv/bin/python -m zubov_exp --help": "Experiments",
@@ -22,8 +24,8 @@ FAST = {
 }
 
 
-def blocks(lang: str) -> list[str]:
-    return re.findall(rf"^```{lang}\n(.*?)^```", README.read_text(), flags=re.S | re.M)
+def blocks(lang: str, path=README) -> list[str]:
+    return re.findall(rf"^```{lang}\n(.*?)^```", path.read_text(), flags=re.S | re.M)
 
 
 def shell_commands() -> list[str]:
@@ -36,13 +38,21 @@ def shell_commands() -> list[str]:
     return cmds
 
 
-@pytest.mark.parametrize("i", range(len(blocks("python"))))
-def test_python_block_runs(i):
-    """Block ``i`` after the blocks before it (the README reads as one session)."""
-    code = "\n".join(blocks("python")[: i + 1])
+@pytest.mark.parametrize("path, i", [(path, i) for path in (README, API_DOC)
+                                     for i in range(len(blocks("python", path)))],
+                         ids=lambda v: v.name if hasattr(v, "name") else str(v))
+def test_python_block_runs(path, i):
+    """Block ``i`` after the blocks before it (each document reads as one session)."""
+    code = "\n".join(blocks("python", path)[: i + 1])
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO_ROOT,
                        timeout=300)
-    assert p.returncode == 0, f"README python block {i} failed:\n{code}\n{p.stderr[-3000:]}"
+    assert p.returncode == 0, f"{path.name} python block {i} failed:\n{code}\n{p.stderr[-3000:]}"
+
+
+def test_readme_is_short_and_points_to_the_results():
+    text = README.read_text()
+    assert len(text.splitlines()) < 250
+    assert "paper_figures/RESULTS.md" in text and "docs/api.md" in text
 
 
 def test_api_snippet_prints_status_names():
