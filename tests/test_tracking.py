@@ -75,6 +75,53 @@ def test_failed_and_interrupted_runs_do_not_stay_running(app_cfg, tmp_path):
     assert status == {"vdp a=1": "FAILED", "vdp a=2": "KILLED"}
 
 
+def _hydra_cfg(*overrides):
+    """A run's full config as Hydra hands it to the app (with its ``hydra`` node)."""
+    from hydra import compose, initialize_config_dir
+    from hydra.types import RunMode
+    from omegaconf import open_dict
+
+    from zubov_exp.paths import CONF_DIR
+
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=list(overrides), return_hydra_config=True)
+    with open_dict(cfg.hydra):
+        cfg.hydra.mode = RunMode.RUN
+    return cfg
+
+
+def test_a_run_is_named_and_filed_after_the_experiment_that_ran(tmp_path):
+    """+experiment=ne39_ivalues has name: ne39 (it shares ne39's folders): its run is still
+    "ne39_ivalues ..." in MLflow experiment ne39_ivalues, not a run "ne39" in experiment ne39."""
+    from hydra.core.hydra_config import HydraConfig
+
+    uri = f"sqlite:///{tmp_path}/mlflow.db"
+    overrides = ["+experiment=ne39_ivalues", "sampler.n=10"]
+    full = _hydra_cfg(*overrides, f"tracking.uri={uri}", f"paths.outputs={tmp_path}/o",
+                      f"paths.figures={tmp_path}/f", "progress=false")
+    assert full.name == "ne39"  # the premise: the data folder is ne39's
+    HydraConfig.instance().set_config(full)
+    try:
+        with tracking_run(tracking._app_config(full), overrides):
+            pass
+    finally:
+        HydraConfig.instance().cfg = None
+    (run,) = _runs(uri, "ne39_ivalues")
+    assert run.info.run_name == "ne39_ivalues n=10"
+    assert _runs(uri, "ne39") == []
+
+
+def test_the_mlflow_experiment_rule():
+    assert tracking.experiment_name(_hydra_cfg("+experiment=ne39_ivalues")) == "ne39_ivalues"
+    assert tracking.experiment_name(_hydra_cfg("+experiment=vdp_nn")) == "vdp_nn"  # name: vdp
+    # a config's own tracking.experiment wins (a sweep's members, ne39 and ne39_recipe)
+    assert tracking.experiment_name(_hydra_cfg("+experiment=ne39")) == "ne39_algorithm2"
+    assert tracking.experiment_name(_hydra_cfg("+experiment=vdp", "tracking.experiment=mine")) == "mine"
+    # no experiment config: the config's name (outside a Hydra job: too)
+    assert tracking.experiment_name(_hydra_cfg()) == "default"
+    assert tracking.experiment_name(tracking._app_config(_hydra_cfg("+experiment=ne39_ivalues"))) == "ne39"
+
+
 @pytest.mark.slow
 def test_sigterm_ends_the_run_killed(tmp_path):
     script = f"""

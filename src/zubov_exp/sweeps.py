@@ -17,7 +17,7 @@ from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf, open_dict
 
 from zubov_exp.tracking import (
-    PARENT_ENV, SWEEP_TAG, SweepAbort, _OPEN_SWEEPS, _app_config, _sweep_overrides, check_sweep_keys, end_sweep, experiment_id, launcher_name, make_store_folder, parse_objective, run_name, store_uri, sweeper_name,
+    PARENT_ENV, SWEEP_TAG, SweepAbort, _OPEN_SWEEPS, _app_config, _sweep_overrides, check_sweep_keys, end_sweep, experiment_id, experiment_name, launcher_name, make_store_folder, parse_objective, run_name, store_uri, sweeper_name,
 )
 
 log = logging.getLogger(__name__)
@@ -76,7 +76,7 @@ class SweepCallback(Callback):
         uri = store_uri(config)
         make_store_folder(uri)
         client = MlflowClient(uri)
-        exp_name = config.tracking.experiment or config.name
+        exp_name = experiment_name(config)  # the members' experiment
         exp_id = experiment_id(client, exp_name, uri)
         sweep_id = f"{uuid.uuid4().hex[:12]}-{os.getpid()}"
         label = "optuna" if sweeper == "optuna" else "sweep"

@@ -120,6 +120,28 @@ def run_name(experiment: str, overrides: Sequence[str] = (), only: Sequence[str]
     return " ".join([experiment, *words])[:250]
 
 
+def experiment_name(cfg: DictConfig) -> str:
+    """The MLflow experiment of a run of ``cfg``, which also starts its run names.
+
+    ``tracking.experiment`` where the config sets one (a sweep's members share it), else the
+    experiment config that ran (Hydra's ``experiment`` choice, ``+experiment=ne39_ivalues``:
+    from ``cfg``'s own ``hydra`` node, or the running Hydra job's), and only without one
+    ``cfg.name``. Not ``cfg.name`` first: it names the data and figure folders, which an
+    experiment may share with another (``ne39_ivalues`` has ``name: ne39``), and its runs would
+    then be filed under the other experiment's name.
+    """
+    if cfg.tracking.experiment:
+        return str(cfg.tracking.experiment)
+    choices = OmegaConf.select(cfg, "hydra.runtime.choices", default=None)
+    if choices is None:
+        from hydra.core.hydra_config import HydraConfig
+
+        if HydraConfig.initialized():
+            choices = HydraConfig.get().runtime.choices
+    chosen = (choices or {}).get("experiment")
+    return str(chosen) if chosen else str(cfg.name)
+
+
 def sweep_keys(argv: Sequence[str]) -> list[str]:
     """Keys that a command line sweeps (``a=1,2``, ``a=range(3)``, ``a=choice(x,y)``)."""
     from hydra.core.override_parser.overrides_parser import OverridesParser
@@ -244,7 +266,7 @@ def tracking_run(cfg: DictConfig, overrides: list[str] | None = None) -> Iterato
     make_store_folder(uri)
     mlflow.set_tracking_uri(uri)
     client = MlflowClient(uri)
-    exp_name = tc.experiment or cfg.name
+    exp_name = experiment_name(cfg)
     exp_id = experiment_id(client, exp_name, uri)
     job = _hydra_job()
     tags = {"zubov.overrides": " ".join(overrides)[:5000], "zubov.role": "run", "zubov.pid": str(os.getpid())}
