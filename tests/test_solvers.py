@@ -1,6 +1,8 @@
 """Algorithm 1: exact solutions, the scipy DOP853 reference, the exact vdp limit cycle,
 stopping rules and bad input."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -160,3 +162,33 @@ def test_bad_states(vdp, x0, msg):
 def test_bad_parameters(vdp, kw, msg):
     with pytest.raises(ValueError, match=msg):
         zubov_values(vdp, np.zeros((2, 2)) + 0.1, **kw)
+
+
+#: the end of a tqdm bar: elapsed<remaining (the ETA) and the rate in points per second
+BAR = r"\| *(\d+)/\1 \[\d+:\d\d<\d+:\d\d, +\d+(\.\d+)?pt/s\]"
+
+
+def test_scipy_progress_shows_rate_and_eta_and_nothing_when_off(spiral, capfd):
+    x0 = sample_box(spiral.region, 5, seed=3)
+    zubov_values(spiral, x0, M=200, solver="scipy", progress=True)
+    err = capfd.readouterr().err
+    assert "Algorithm 1 (spiral, scipy)" in err and re.search(BAR, err), err
+    assert re.search(BAR, err).group(1) == "5"
+    zubov_values(spiral, x0, M=200, solver="scipy", progress=False)
+    assert capfd.readouterr() == ("", "")
+
+
+@pytest.mark.parametrize("progress", ["true", "false"])
+def test_the_apps_level_curve_grid_shows_its_progress(app_cfg, capfd, progress):
+    """The app's long Algorithm 1 runs (here the level-curve grid, scipy) follow cfg.progress:
+    a bar with the rate and the time left, or nothing on stderr."""
+    from zubov_exp.app.main import run
+
+    run(app_cfg(f"progress={progress}", "solver=scipy", "stages=[levelcurves]", "levelcurves.n=4",
+                "tracking.enabled=false"))
+    err = capfd.readouterr().err
+    bar = re.search(BAR, err)
+    if progress == "true":
+        assert "Algorithm 1 [vdp:grid4]" in err and bar and bar.group(1) == "16", err
+    else:
+        assert "Algorithm 1" not in err and bar is None, err
