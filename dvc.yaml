@@ -1859,28 +1859,62 @@ stages:
       - paper_figures/metrics/ne39/evaluate.json
       - paper_figures/metrics/ablations.json
     outs:
-      - paper_figures/metrics/headline/vdp.json:
+      - paper_figures/metrics/headline/vdp_stable_fraction.json:
           cache: false
-      - paper_figures/metrics/headline/vdp_nn.json:
+      - paper_figures/metrics/headline/vdp_suggested_M.json:
           cache: false
-      - paper_figures/metrics/headline/ne39_ivalues.json:
+      - paper_figures/metrics/headline/vdp_misclassified.json:
           cache: false
-      - paper_figures/metrics/headline/ne39_recipe.json:
+      - paper_figures/metrics/headline/ne39_ivalues_stable_fraction.json:
           cache: false
-      - paper_figures/metrics/headline/ne39.json:
+      - paper_figures/metrics/headline/ne39_ivalues_suggested_M.json:
           cache: false
-      - paper_figures/metrics/headline/ablation_data.json:
+      - paper_figures/metrics/headline/vdp_nn_rmse.json:
+          cache: false
+      - paper_figures/metrics/headline/vdp_nn_max_abs.json:
+          cache: false
+      - paper_figures/metrics/headline/vdp_nn_false_stable.json:
+          cache: false
+      - paper_figures/metrics/headline/ne39_recipe_rmse.json:
+          cache: false
+      - paper_figures/metrics/headline/ne39_recipe_max_abs.json:
+          cache: false
+      - paper_figures/metrics/headline/ne39_recipe_false_stable.json:
+          cache: false
+      - paper_figures/metrics/headline/ne39_rmse.json:
+          cache: false
+      - paper_figures/metrics/headline/ne39_max_abs.json:
+          cache: false
+      - paper_figures/metrics/headline/ne39_false_stable.json:
+          cache: false
+      - paper_figures/metrics/headline/ablation_data_slope.json:
+          cache: false
+      - paper_figures/metrics/headline/ablation_data_slope_ci_low.json:
+          cache: false
+      - paper_figures/metrics/headline/ablation_data_slope_ci_high.json:
           cache: false
 
-# `dvc metrics show`: the headline numbers (one row per result); every other metrics file is
-# a plain stage out above (cache: false), `dvc metrics show <file>` shows any of them.
+# `dvc metrics show`: the headline numbers, one row per result (columns value and what); every
+# other metrics file is a plain stage out above (cache: false), `dvc metrics show <file>`
+# shows any of them.
 metrics:
-  - paper_figures/metrics/headline/vdp.json
-  - paper_figures/metrics/headline/vdp_nn.json
-  - paper_figures/metrics/headline/ne39_ivalues.json
-  - paper_figures/metrics/headline/ne39_recipe.json
-  - paper_figures/metrics/headline/ne39.json
-  - paper_figures/metrics/headline/ablation_data.json
+  - paper_figures/metrics/headline/vdp_stable_fraction.json
+  - paper_figures/metrics/headline/vdp_suggested_M.json
+  - paper_figures/metrics/headline/vdp_misclassified.json
+  - paper_figures/metrics/headline/ne39_ivalues_stable_fraction.json
+  - paper_figures/metrics/headline/ne39_ivalues_suggested_M.json
+  - paper_figures/metrics/headline/vdp_nn_rmse.json
+  - paper_figures/metrics/headline/vdp_nn_max_abs.json
+  - paper_figures/metrics/headline/vdp_nn_false_stable.json
+  - paper_figures/metrics/headline/ne39_recipe_rmse.json
+  - paper_figures/metrics/headline/ne39_recipe_max_abs.json
+  - paper_figures/metrics/headline/ne39_recipe_false_stable.json
+  - paper_figures/metrics/headline/ne39_rmse.json
+  - paper_figures/metrics/headline/ne39_max_abs.json
+  - paper_figures/metrics/headline/ne39_false_stable.json
+  - paper_figures/metrics/headline/ablation_data_slope.json
+  - paper_figures/metrics/headline/ablation_data_slope_ci_low.json
+  - paper_figures/metrics/headline/ablation_data_slope_ci_high.json
 
 # Summary figures for `dvc plots show` (images).
 plots:

@@ -110,3 +110,44 @@ def test_headline_copies_each_number_from_its_source(tmp_path):
 def test_headline_names_a_missing_source(tmp_path):
     with pytest.raises(FileNotFoundError, match="ivalues.json"):
         headline.main(["--figures", str(tmp_path)])
+
+
+def test_every_headline_file_has_the_same_few_keys(tmp_path):
+    """dvc metrics show gives each key of any file a column: the same keys everywhere leave
+    no empty (-) cell. The rows of the committed metrics, and of a made folder."""
+    from zubov_exp.paths import REPO_ROOT
+
+    rows = headline.headline(REPO_ROOT / "paper_figures" / "metrics")
+    assert set(rows) == set(headline.SOURCES)
+    assert {tuple(sorted(r)) for r in rows.values()} == {("value", "what")}
+    assert all(isinstance(r["value"], (int, float)) and r["what"] for r in rows.values())
+    committed = REPO_ROOT / "paper_figures" / "metrics" / "headline"
+    assert {p.stem for p in committed.glob("*.json")} == set(headline.SOURCES), "rerun the headline stage"
+
+
+#: the most columns `dvc metrics show` may take (a terminal, a README code block)
+MAX_WIDTH = 120
+
+
+def test_dvc_metrics_show_is_narrow_and_has_no_empty_columns():
+    import os
+    import shutil
+    import subprocess
+    import sys
+
+    from zubov_exp.paths import REPO_ROOT
+
+    dvc = shutil.which("dvc", path=str(Path(sys.executable).parent))
+    if dvc is None:
+        pytest.skip("no dvc beside this python")
+    env = {**os.environ, "PYTHONPATH": str(REPO_ROOT / "src"), "COLUMNS": "400"}
+    p = subprocess.run([dvc, "metrics", "show"], capture_output=True, text=True, cwd=REPO_ROOT, env=env,
+                       timeout=120)
+    assert p.returncode == 0, p.stderr
+    lines = p.stdout.rstrip("\n").splitlines()
+    assert max(map(len, lines)) <= MAX_WIDTH, p.stdout
+    header, rows = lines[0].split(), [line.split() for line in lines[1:]]
+    assert header[:3] == ["Path", "value", "what"], header
+    assert len(rows) == len(headline.SOURCES), p.stdout
+    for row in rows:  # a '-' is dvc's empty cell: none anywhere
+        assert "-" not in row[1:], row
