@@ -12,12 +12,18 @@ down 10x. Everything lands in ``outputs/small/`` (figures in ``outputs/small/pap
 the MLflow store ``outputs/small/mlflow.db`` with its artifacts in ``outputs/small/mlartifacts``): ``paper_figures/``, ``models/`` and
 ``dvc.lock`` are never touched, so the committed results stay what ``dvc repro`` made. The
 numbers it prints are not results; it shows that the whole pipeline runs (``make run``).
+
+Ctrl-C (or SIGTERM) stops the stage that runs: the stage's command gets one SIGINT (it runs in
+a process group of its own, so that the terminal's Ctrl-C does not reach it a second time),
+ends as it ends on Ctrl-C (the app: its MLflow run KILLED, Algorithm 1's finished shards kept)
+and is waited for; then one line names the stage and the exit code is 130.
 """
 
 from __future__ import annotations
 
 import argparse
 import shlex
+import signal
 import subprocess
 import sys
 import time
@@ -31,6 +37,10 @@ FIGS = OUT / "paper_figures"
 PROFILE = "+profile=small"
 #: sweep keys whose values are scaled down, not just thinned
 SCALE = {"data.n_traj_train": 0.1}
+#: exit code of an interrupted run (128 + SIGINT, like the app's)
+INTERRUPTED = 130
+#: a stage command's exit codes that mean it was interrupted, not that it failed
+INTERRUPT_CODES = (INTERRUPTED, -signal.SIGINT, -signal.SIGTERM)
 
 
 def thin(values: list[str], keep: int) -> list[str]:
@@ -109,6 +119,33 @@ def small_command(cmd: str) -> list[str] | None:
     raise SystemExit(f"small profile: unknown command {cmd!r}")
 
 
+def run_command(argv: list[str]) -> int:
+    """Run one stage command and return its exit code. It runs in a process group of its own:
+    a Ctrl-C at the terminal raises KeyboardInterrupt here only, and is passed on to it as one
+    SIGINT; we wait until it has ended the way it ends on Ctrl-C (a second Ctrl-C kills it),
+    then re-raise."""
+    proc = subprocess.Popen(argv, cwd=REPO, process_group=0)
+    try:
+        return proc.wait()
+    except KeyboardInterrupt:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait()
+        except KeyboardInterrupt:  # a second Ctrl-C: stop it now
+            proc.kill()
+            proc.wait()
+        raise
+
+
+def interrupted_line(name: str, done: int, total: int) -> str:
+    return (f"small profile: interrupted: stage {name} stopped ({done} of {total} stages done); "
+            f"finished stages' outputs and data are kept, rerun resumes")
+
+
+def _sigterm(signum, frame):
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("stages", nargs="*", help="dvc.yaml stage names (default: all)")
@@ -121,22 +158,32 @@ def main(argv: list[str] | None = None) -> int:
     names = args.stages or list(stages)
     FIGS.mkdir(parents=True, exist_ok=True)
     t_all = time.perf_counter()
-    for i, name in enumerate(names, 1):
-        cmds = stages[name]["cmd"]
-        t0 = time.perf_counter()
-        for cmd in [cmds] if isinstance(cmds, str) else cmds:
-            run = small_command(cmd)
-            if run is None:
-                print(f"[{i}/{len(names)}] {name}: skipped in the small profile ({cmd})", flush=True)
-                continue
-            print(f"[{i}/{len(names)}] {name}: {shlex.join(run)}", flush=True)
-            if args.dry_run:
-                continue
-            rc = subprocess.run(run, cwd=REPO).returncode
-            if rc:
-                print(f"small profile: stage {name} failed (exit {rc})", file=sys.stderr)
-                return rc
-        print(f"[{i}/{len(names)}] {name} done in {time.perf_counter() - t0:.0f} s", flush=True)
+    previous = signal.signal(signal.SIGTERM, _sigterm)  # SIGTERM stops a stage as Ctrl-C does
+    name, i = names[0], 1
+    try:
+        for i, name in enumerate(names, 1):
+            cmds = stages[name]["cmd"]
+            t0 = time.perf_counter()
+            for cmd in [cmds] if isinstance(cmds, str) else cmds:
+                run = small_command(cmd)
+                if run is None:
+                    print(f"[{i}/{len(names)}] {name}: skipped in the small profile ({cmd})", flush=True)
+                    continue
+                print(f"[{i}/{len(names)}] {name}: {shlex.join(run)}", flush=True)
+                if args.dry_run:
+                    continue
+                rc = run_command(run)
+                if rc in INTERRUPT_CODES:  # interrupted by a signal of its own
+                    raise KeyboardInterrupt(rc)
+                if rc:
+                    print(f"small profile: stage {name} failed (exit {rc})", file=sys.stderr)
+                    return rc
+            print(f"[{i}/{len(names)}] {name} done in {time.perf_counter() - t0:.0f} s", flush=True)
+    except KeyboardInterrupt:
+        print(interrupted_line(name, i - 1, len(names)), file=sys.stderr)
+        return INTERRUPTED
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     print(f"small profile: {len(names)} stages in {time.perf_counter() - t_all:.0f} s; "
           f"figures in {FIGS.relative_to(REPO)}")
     return 0

@@ -6,6 +6,10 @@ a value of the wrong type or out of range) ends with one line on stderr,
 Hydra's own ``HYDRA_FULL_ERROR=1``) shows the full traceback instead. ``--help`` lists the
 experiments and the main keys (``conf/hydra/help/zubov.yaml``).
 
+Ctrl-C or SIGTERM, in any stage (Algorithm 1, training under Lightning, ...), ends the MLflow
+run KILLED and the process with one line, ``zubov_exp: interrupted: stage NAME stopped ...``
+(:func:`zubov_exp.tracking.interrupt_message`), and exit code :data:`INTERRUPTED` (130).
+
 The run returns ``objective`` (``stage.metric``, e.g. ``evaluate.val_rmse``) to Hydra: the
 value an Optuna sweep (``+sweep=ne39_optuna``) minimises; with ``objective: null``, the last
 stage's ``stable_fraction`` as before. A member of a parallel sweep (``hydra/launcher=joblib``
@@ -28,6 +32,8 @@ from zubov_exp.config import STAGES, register
 from zubov_exp.paths import CONF_DIR
 
 USER_ERROR = 2
+#: exit code of a run stopped by Ctrl-C or SIGTERM (128 + SIGINT, as a shell reports it)
+INTERRUPTED = 130
 PREFIX = "zubov_exp: error: "
 
 register()
@@ -173,7 +179,7 @@ def main() -> None:
     A sweep's parent run that this process opened (:class:`zubov_exp.sweeps.SweepCallback`)
     and that the sweep did not end is ended here: KILLED on Ctrl-C / SIGTERM, FAILED otherwise.
     """
-    from zubov_exp.tracking import SweepAbort, _sigterm_as_interrupt, end_open_sweeps
+    from zubov_exp.tracking import SweepAbort, _sigterm_as_interrupt, end_open_sweeps, interrupt_message
 
     os.environ["HYDRA_FULL_ERROR"] = "1"
     try:
@@ -182,12 +188,12 @@ def main() -> None:
                 app()
             except SweepAbort as abort:  # raised by the sweep callback before any member ran
                 raise abort.exc from None
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         end_open_sweeps("KILLED")
         if DEBUG:
             raise
-        print(PREFIX + "interrupted", file=sys.stderr)
-        sys.exit(130)
+        print(f"zubov_exp: {interrupt_message(exc)}", file=sys.stderr)
+        sys.exit(INTERRUPTED)
     except SystemExit as exc:
         if exc.code not in (0, None):
             end_open_sweeps("FAILED")

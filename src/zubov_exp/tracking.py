@@ -244,6 +244,31 @@ def _sigterm_as_interrupt() -> Iterator[None]:
         signal.signal(signal.SIGTERM, previous)
 
 
+class StageInterrupted(KeyboardInterrupt):
+    """A Ctrl-C / SIGTERM that stopped the app's stage ``stage``, after the stages ``done``
+    finished. Still a KeyboardInterrupt (the MLflow run ends KILLED, the app exits 130); it only
+    adds what :func:`interrupt_message` tells the user."""
+
+    def __init__(self, stage: str, done: Sequence[str] = ()):
+        super().__init__(stage)
+        self.stage = stage
+        self.done = list(done)
+
+
+#: what an interrupted run keeps: the stages write their files when they finish, Algorithm 1
+#: each shard as it finishes (zubov_exp.data.shards), and a rerun starts from those files
+KEPT = "finished data and Algorithm 1's finished shards are kept, the same command resumes"
+
+
+def interrupt_message(exc: BaseException) -> str:
+    """The one line an interrupted app run ends with: the stage it stopped (when one ran),
+    the stages it had finished and what a rerun starts from."""
+    if isinstance(exc, StageInterrupted):
+        done = f" (after {', '.join(exc.done)})" if exc.done else ""
+        return f"interrupted: stage {exc.stage} stopped{done}; {KEPT}"
+    return f"interrupted; {KEPT}"
+
+
 @contextlib.contextmanager
 def tracking_run(cfg: DictConfig, overrides: list[str] | None = None) -> Iterator[Tracker]:
     """Open an MLflow run for ``cfg`` (or a no-op tracker when ``tracking.enabled`` is false).

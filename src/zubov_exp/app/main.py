@@ -17,7 +17,7 @@ from zubov_exp.app.registry import stage_functions
 from zubov_exp.config import validate
 from zubov_exp.plotting.style import set_marker
 from zubov_exp.systems.registry import build_system
-from zubov_exp.tracking import tracking_run
+from zubov_exp.tracking import StageInterrupted, tracking_run
 
 log = logging.getLogger(__name__)
 
@@ -38,7 +38,10 @@ def run(cfg: DictConfig, overrides: list[str] | None = None) -> dict:
         try:
             for stage in typed.stages:
                 log.info("stage %s", stage)
-                results[stage] = functions[stage](ctx)
+                try:
+                    results[stage] = functions[stage](ctx)
+                except KeyboardInterrupt as exc:  # Ctrl-C / SIGTERM: say which stage stopped
+                    raise StageInterrupted(stage, list(results)) from exc
         finally:
             ctx.close()
     return results

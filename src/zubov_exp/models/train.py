@@ -5,18 +5,25 @@ of the best validation loss and early stopping, then an optional full-batch L-BF
 refinement that keeps the best-on-validation weights, and saves the result with
 :func:`~zubov_exp.models.io.save_model`. It logs nothing to MLflow: the caller gets the
 learning curves in ``history`` and logs what it wants.
+
+Ctrl-C or SIGTERM during ``trainer.fit`` comes out of :func:`train_model` as a plain
+``KeyboardInterrupt``, as it does anywhere else in the app (which then exits 130 and ends the
+MLflow run KILLED): Lightning's own handling of it (a "Detected KeyboardInterrupt" message,
+SIGINT ignored from then on, ``sys.exit(1)``) never runs, see :func:`_interrupts_pass_lightning`.
 """
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import json
 import logging
 import math
+import signal
 import time
 import warnings
 from pathlib import Path
-from typing import Optional, Sequence
+from typing import Iterator, Optional, Sequence
 
 import lightning.pytorch as pl
 import numpy as np
@@ -33,11 +40,14 @@ CHECKPOINT_DIR = "checkpoints"
 
 
 class NoAdvertisements(logging.Filter):
-    """Drops Lightning's promotions ("Tip: ... try installing litlogger / litmodels ...") from
-    the training log; every other message passes."""
+    """Drops Lightning's promotions ("Tip: ... try installing litlogger / litmodels ...") and
+    its "Detected KeyboardInterrupt" line (the app says in one line of its own what an
+    interrupt stopped) from the training log; every other message passes."""
 
     def filter(self, record: logging.LogRecord) -> bool:
         msg = record.getMessage()
+        if "Detected KeyboardInterrupt" in msg:
+            return False
         return not ("Tip:" in msg and ("litlogger" in msg or "litmodels" in msg))
 
 
@@ -68,6 +78,64 @@ class HistoryCallback(pl.Callback):
         for k in self.KEYS:
             if k in m:
                 self.history[k].append(float(m[k]))
+
+
+class _SignalDuringFit(BaseException):
+    """Raised by :func:`_interrupts_pass_lightning`'s handler of SIGINT / SIGTERM inside
+    ``trainer.fit``. Not a KeyboardInterrupt, so Lightning's ``_call_and_handle_interrupt``
+    takes it as any other exception: its callbacks see it, it tears down (restoring the signal
+    handlers it replaced) and re-raises it. A BaseException, so that no ``except Exception``
+    on the way swallows it."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+class _InterruptWatch(pl.Callback):
+    """Notes a KeyboardInterrupt that reached Lightning all the same (one raised by code, not
+    by our signal handler): Lightning then calls ``sys.exit(1)``, which
+    :func:`_interrupts_pass_lightning` turns back into the KeyboardInterrupt."""
+
+    def __init__(self):
+        self.interrupt: KeyboardInterrupt | None = None
+
+    def on_exception(self, trainer, pl_module, exception: BaseException) -> None:
+        if isinstance(exception, KeyboardInterrupt):
+            self.interrupt = exception
+
+
+@contextlib.contextmanager
+def _interrupts_pass_lightning(watch: _InterruptWatch) -> Iterator[None]:
+    """Around ``trainer.fit``: SIGINT and SIGTERM raise :class:`_SignalDuringFit` instead of
+    KeyboardInterrupt, and leave the block as ``KeyboardInterrupt``; so does a
+    KeyboardInterrupt that Lightning caught (``watch`` saw it) and answered with exit(1),
+    with the SIGINT handler that Lightning had set to "ignore" put back. The handlers of both
+    signals are restored on the way out."""
+    def handler(signum, frame):
+        raise _SignalDuringFit(signum)
+
+    sigs = (signal.SIGINT, signal.SIGTERM)
+    previous = {s: signal.getsignal(s) for s in sigs}
+    try:
+        for s in sigs:
+            signal.signal(s, handler)
+        installed = True
+    except ValueError:  # not the main thread: signals are the main thread's business
+        installed = False
+    try:
+        yield
+    except _SignalDuringFit as exc:
+        raise KeyboardInterrupt(f"signal {exc.signum} during training") from None
+    except SystemExit:
+        if watch.interrupt is None:
+            raise
+        raise KeyboardInterrupt(*watch.interrupt.args) from None
+    finally:
+        if installed:
+            for s, h in previous.items():
+                if h is not None:  # None: set outside Python, cannot be put back
+                    signal.signal(s, h)
 
 
 def _accelerator(cfg: TrainerConfig) -> str:
@@ -213,7 +281,8 @@ def train_model(
                                monitor="val_loss", mode="min", save_top_k=1,
                                save_weights_only=True, enable_version_counter=False)
         hist_cb = HistoryCallback()
-        callbacks = [ckpt, hist_cb]
+        watch = _InterruptWatch()
+        callbacks = [ckpt, hist_cb, watch]
         if trainer.early_stopping_patience:
             callbacks.append(EarlyStopping(monitor="val_loss", mode="min",
                                            patience=trainer.early_stopping_patience))
@@ -229,7 +298,8 @@ def train_model(
             warnings.filterwarnings("ignore", message=r".*does not have many workers.*")
             warnings.filterwarnings("ignore", message=r".*log_every_n_steps.*")
             warnings.filterwarnings("ignore", message=r".*LeafSpec.*")
-            fit.fit(module, datamodule=data)
+            with _interrupts_pass_lightning(watch):
+                fit.fit(module, datamodule=data)
         seconds_adam = time.perf_counter() - t0
 
         best_val, best_epoch = initial, 0
