@@ -102,3 +102,67 @@ def test_experiments_help_reads_the_first_sentence():
     starts = {re.match(r"  \S+ +", ln).end() for ln in text.splitlines()}
     assert len(starts) == 1  # one column for the sentences, past the longest name
     assert len(text.splitlines()) == len(EXPERIMENTS)
+
+
+# --- what to type instead (issue 23, item 6) -------------------------------------------------
+
+def _one_error_line(p, tmp_path):
+    """rc 2, exactly one ``zubov_exp: error:`` line and nothing else on stderr, nothing
+    written under the outputs folder (``tmp_path / "out"``): the error's text."""
+    assert p.returncode == USER_ERROR, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("zubov_exp: error: "), p.stderr
+    assert "Traceback" not in p.stderr and "HYDRA_FULL_ERROR" not in p.stderr
+    assert not (tmp_path / "out").exists()
+    return lines[0].removeprefix("zubov_exp: error: ")
+
+
+@pytest.mark.parametrize("args", [[], ["zubov.M=100"], ["-m", "zubov.M=100,200"]])
+def test_no_experiment_prints_the_usage_and_runs_nothing(args, tmp_path):
+    # without +experiment the app would run config.yaml's placeholder experiment "default"
+    p = _cli(*args, f"paths.outputs={tmp_path}/out", f"paths.figures={tmp_path}/fig")
+    assert p.returncode == USER_ERROR, p.stderr
+    text = p.stderr
+    assert text.startswith("usage: python -m zubov_exp +experiment=NAME")
+    listed = re.findall(r"[A-Za-z0-9_]+", text.partition("NAME:")[2].partition("python -m")[0])
+    assert sorted(listed, key=str.lower) == sorted(EXPERIMENTS, key=str.lower)
+    assert "--help" in text
+    assert text.strip().splitlines()[-1].startswith("zubov_exp: error: no experiment given")
+    assert "+experiment=vdp" in text.strip().splitlines()[-1]
+    assert len(text.splitlines()) < 10 and p.stdout == ""
+    assert not (tmp_path / "out").exists() and not (tmp_path / "fig").exists()
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("args", [["--help"], ["--cfg", "job"], ["--hydra-help"]])
+def test_information_flags_need_no_experiment(args):
+    p = _cli(*args)
+    assert p.returncode == 0, p.stderr
+    assert "usage: python -m zubov_exp +experiment=NAME [key=value" not in p.stderr
+
+
+@pytest.mark.parametrize("group, value", [("experiment", "vdp"), ("profile", "small")])
+def test_group_without_plus_suggests_the_plus(group, value, tmp_path):
+    args = [f"{group}=vdp" if group == "experiment" else "+experiment=vdp", f"{group}={value}"]
+    msg = _one_error_line(_cli(*dict.fromkeys(args), f"paths.outputs={tmp_path}/out"), tmp_path)
+    assert msg.startswith(f"{group}={value}: "), msg
+    assert msg.endswith(f"did you mean +{group}={value}?"), msg
+    assert "Could not override" not in msg
+
+
+def test_scalar_for_the_sampling_box_says_the_list_to_type(tmp_path):
+    from zubov_exp import load_system
+
+    vdp = load_system("vdp")
+    for key, corner in [("sampler.low", vdp.region.low), ("sampler.high", vdp.region.high)]:
+        msg = _one_error_line(_cli("+experiment=vdp", f"{key}=3", f"paths.outputs={tmp_path}/out"),
+                              tmp_path)
+        example = "[" + ",".join(f"{v:g}" for v in corner) + "]"
+        assert msg.startswith(f"{key} must be a list of {vdp.dim} numbers for system vdp, got 3; "
+                              f"e.g. {key}={example}"), msg
+        assert "ListConfig" not in msg
+
+
+def test_scalar_for_another_list_key_says_the_brackets():
+    msg = _compose_error("stages=ivalues")
+    assert msg == "stages must be a list, got 'ivalues'; e.g. stages=[ivalues]"

@@ -2,7 +2,11 @@
 
 Every user error (a misspelt key, an unknown group option, an override that does not parse,
 a value of the wrong type or out of range) ends with one line on stderr,
-``zubov_exp: error: ...``, and exit code :data:`USER_ERROR` (2). ``ZUBOV_DEBUG=1`` (or
+``zubov_exp: error: ...``, and exit code :data:`USER_ERROR` (2); where the mistake has a
+usual fix, the line says what to type (``experiment=vdp``: did you mean ``+experiment=vdp``?;
+``sampler.low=3``: a list of as many numbers as the system has states, e.g.
+``sampler.low=[-3,-3]``). A command line without ``+experiment=NAME`` runs nothing: it prints
+a short usage with the experiments (:func:`usage`) and exits 2. ``ZUBOV_DEBUG=1`` (or
 Hydra's own ``HYDRA_FULL_ERROR=1``) shows the full traceback instead. ``--help`` lists the
 experiments and the main keys (``conf/hydra/help/zubov.yaml``).
 
@@ -20,13 +24,15 @@ share of the cores, so that the members do not oversubscribe them (:func:`member
 from __future__ import annotations
 
 import os
+import re
 import sys
+import textwrap
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from hydra.errors import HydraException, MissingConfigException, OverrideParseException
 from omegaconf import DictConfig, OmegaConf
-from omegaconf.errors import OmegaConfBaseException
+from omegaconf.errors import OmegaConfBaseException, ValidationError
 
 from zubov_exp.config import STAGES, register
 from zubov_exp.paths import CONF_DIR
@@ -72,6 +78,35 @@ def _first_line(text: str) -> str:
     return next((ln.strip() for ln in str(text).splitlines() if ln.strip()), "")
 
 
+#: Hydra's words for ``group=option`` where the defaults list has no ``group`` (``experiment=vdp``)
+_NOT_IN_DEFAULTS = re.compile(r"Could not override '([^']+)'\. No match in the defaults list\.\s*"
+                              r"To append to your default list use (\+\S+)")
+#: OmegaConf's words for a scalar given where the schema has a list (``sampler.low=3``)
+_NOT_A_LIST = "is not a ListConfig"
+
+
+def _numbers(values) -> str:
+    return "[" + ",".join(f"{float(v):g}" for v in values) + "]"
+
+
+def list_hint(key: str, value, root: DictConfig | None) -> str:
+    """What to type for a list key given a scalar: for ``sampler.low`` / ``sampler.high`` the
+    system's dimension and its region's corner as the example (the default those keys
+    replace), else the value in brackets."""
+    if key in ("sampler.low", "sampler.high") and root is not None:
+        try:
+            from zubov_exp.systems.registry import build_system
+
+            system = build_system(root.system)
+            corner = system.region.low if key.endswith("low") else system.region.high
+            example = _numbers(corner) if system.dim <= 6 else f"[{_numbers(corner[:2])[1:-1]},...]"
+            return (f"{key} must be a list of {system.dim} numbers for system {system.name}, "
+                    f"got {value!r}; e.g. {key}={example} (the region's {key.rpartition('.')[2]} corner)")
+        except Exception:  # a system that does not build says so itself later; the plain hint here
+            pass
+    return f"{key} must be a list, got {value!r}; e.g. {key}=[{value}]"
+
+
 def describe_error(exc: BaseException) -> str | None:
     """One line for a user error raised while Hydra composes the config; None for a bug."""
     if isinstance(exc, OverrideParseException):
@@ -82,11 +117,20 @@ def describe_error(exc: BaseException) -> str | None:
             return (f"unknown {group or 'config'} {name!r}; expected one of "
                     f"[{', '.join(exc.options)}]")
         return _first_line(exc)
+    missing_plus = _NOT_IN_DEFAULTS.search(str(exc)) if isinstance(exc, HydraException) else None
+    if missing_plus:
+        group, suggestion = missing_plus.groups()
+        given = suggestion[1:]
+        return (f"{given}: no {group} is chosen by default, so there is none to override; "
+                f"did you mean {suggestion}?")
     cause = exc.__cause__
     if isinstance(cause, OmegaConfBaseException):
         key = getattr(cause, "full_key", None)
         msg = _first_line(getattr(cause, "msg", None) or cause)
         parent = getattr(cause, "parent_node", None)
+        if isinstance(cause, ValidationError) and _NOT_A_LIST in msg and key:
+            root = parent._get_root() if isinstance(parent, DictConfig) else None
+            return list_hint(key, getattr(cause, "value", None), root)
         if msg.startswith("Key ") and isinstance(parent, DictConfig) and key:
             choices = ", ".join(str(k) for k in parent.keys())
             return f"unknown key {key!r}; expected one of [{choices}]"
@@ -98,6 +142,35 @@ def describe_error(exc: BaseException) -> str | None:
     if isinstance(exc, ValueError):  # includes zubov_exp.errors.ConfigError
         return _first_line(exc)
     return None
+
+
+#: command-line flags that make Hydra print something instead of running the app
+_INFO_FLAGS = ("--help", "-h", "--hydra-help", "--cfg", "-c", "--info", "-i", "--version",
+               "--shell-completion", "-sc", "--resolve", "--package", "-p")
+#: flags that choose another primary config, which may name its experiment itself
+_OTHER_CONFIG = ("--config-name", "-cn", "--config-path", "-cp", "--config-dir", "-cd",
+                 "--experimental-rerun")
+
+
+def names_experiment(argv: list[str]) -> bool:
+    """Whether a command line runs an experiment: it has ``+experiment=...`` (or
+    ``experiment=...``, which Hydra then refuses with a suggestion), only asks Hydra for
+    information (``--help``, ``--cfg job``, ...), or picks another primary config."""
+    for arg in argv:
+        flag = arg.partition("=")[0]
+        if arg.lstrip("+~").startswith("experiment=") or flag in _INFO_FLAGS or flag in _OTHER_CONFIG:
+            return True
+    return False
+
+
+def usage() -> str:
+    """The short usage printed instead of running when no experiment is named."""
+    names = sorted((p.stem for p in (CONF_DIR / "experiment").glob("*.yaml")), key=str.lower)
+    listed = textwrap.fill(", ".join(names), width=96, initial_indent="  NAME: ",
+                           subsequent_indent="        ")
+    return (f"usage: python -m zubov_exp +experiment=NAME [key=value ...]\n{listed}\n"
+            f"  python -m zubov_exp --help: what each experiment does and the main keys\n"
+            f"{PREFIX}no experiment given, nothing run; e.g. python -m zubov_exp +experiment=vdp")
 
 
 def fail(message: str) -> None:
@@ -181,6 +254,9 @@ def main() -> None:
     """
     from zubov_exp.tracking import SweepAbort, _sigterm_as_interrupt, end_open_sweeps, interrupt_message
 
+    if not names_experiment(sys.argv[1:]):  # config.yaml alone would run a placeholder "default"
+        print(usage(), file=sys.stderr)
+        sys.exit(USER_ERROR)
     os.environ["HYDRA_FULL_ERROR"] = "1"
     try:
         with _sigterm_as_interrupt():
