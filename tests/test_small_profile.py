@@ -111,3 +111,19 @@ def test_run_py_adds_nothing_but_the_profile(small, stage, cmd):
     new = [a for a in after if a not in before]
     assert new[0] == "+profile=small"
     assert all("," in a.partition("=")[2] or a.startswith("data.n_traj_train=") for a in new[1:]), new
+
+
+def test_dry_run_prints_the_commands_and_a_count_only(small, capsys, monkeypatch, tmp_path):
+    """--dry-run: each command (and each skipped one) and one final count; no "done in 0 s"
+    lines for stages that never ran, no timing, nothing made on disk."""
+    monkeypatch.setattr(small, "FIGS", tmp_path / "figs")
+    stages = ["vdp", "ablation_alpha", "study_threshold"]  # 1 command, 2 commands, 1 skipped
+    assert small.main(["--dry-run", *stages]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert not any("done in" in line or " s;" in line for line in lines), lines
+    runs = [line for line in lines[:-1] if "skipped in the small profile" not in line]
+    assert [line.partition(":")[0] for line in runs] == ["[1/3] vdp", "[2/3] ablation_alpha", "[2/3] ablation_alpha"]
+    assert "+experiment=vdp +profile=small" in runs[0]
+    assert len(lines) == 5 and "[3/3] study_threshold: skipped" in lines[3]
+    assert lines[-1] == "small profile, dry run: 3 commands of 3 stages, none run"
+    assert not (tmp_path / "figs").exists()

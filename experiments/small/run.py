@@ -156,8 +156,10 @@ def main(argv: list[str] | None = None) -> int:
     if unknown:
         raise SystemExit(f"unknown stage(s) {unknown}; dvc.yaml has {list(stages)}")
     names = args.stages or list(stages)
-    FIGS.mkdir(parents=True, exist_ok=True)
+    if not args.dry_run:
+        FIGS.mkdir(parents=True, exist_ok=True)
     t_all = time.perf_counter()
+    n_commands = 0
     previous = signal.signal(signal.SIGTERM, _sigterm)  # SIGTERM stops a stage as Ctrl-C does
     name, i = names[0], 1
     try:
@@ -170,7 +172,8 @@ def main(argv: list[str] | None = None) -> int:
                     print(f"[{i}/{len(names)}] {name}: skipped in the small profile ({cmd})", flush=True)
                     continue
                 print(f"[{i}/{len(names)}] {name}: {shlex.join(run)}", flush=True)
-                if args.dry_run:
+                n_commands += 1
+                if args.dry_run:  # the commands only: nothing ran, so no timings either
                     continue
                 rc = run_command(run)
                 if rc in INTERRUPT_CODES:  # interrupted by a signal of its own
@@ -178,12 +181,16 @@ def main(argv: list[str] | None = None) -> int:
                 if rc:
                     print(f"small profile: stage {name} failed (exit {rc})", file=sys.stderr)
                     return rc
-            print(f"[{i}/{len(names)}] {name} done in {time.perf_counter() - t0:.0f} s", flush=True)
+            if not args.dry_run:
+                print(f"[{i}/{len(names)}] {name} done in {time.perf_counter() - t0:.0f} s", flush=True)
     except KeyboardInterrupt:
         print(interrupted_line(name, i - 1, len(names)), file=sys.stderr)
         return INTERRUPTED
     finally:
         signal.signal(signal.SIGTERM, previous)
+    if args.dry_run:
+        print(f"small profile, dry run: {n_commands} commands of {len(names)} stages, none run")
+        return 0
     print(f"small profile: {len(names)} stages in {time.perf_counter() - t_all:.0f} s; "
           f"figures in {FIGS.relative_to(REPO)}")
     return 0
