@@ -19,7 +19,7 @@ API_DOC = REPO_ROOT / "docs" / "api.md"
 #: shell commands run here: (command prefix, what its output must contain)
 FAST = {
     ".venv/bin/python -m zubov_exp --help": "Experiments",
-    ".venv/bin/dvc dag": "vdp",
+    ".venv/bin/dvc dag --mermaid": "vdp",
     ".venv/bin/python -m zubov_exp.tracking_import --help": "--uri",
 }
 
