@@ -20,7 +20,7 @@ import pytest
 from zubov_exp.models import NetworkConfig, TrainerConfig, train_model
 from zubov_exp.models.train import HistoryCallback
 from zubov_exp.paths import REPO_ROOT
-from zubov_exp.tracking import StageInterrupted, interrupt_message
+from zubov_exp.interrupts import StageInterrupted, interrupt_message
 
 LIGHTNING_SAYS = "Detected KeyboardInterrupt"
 
@@ -120,7 +120,7 @@ def _at_epoch(n, action, monkeypatch):
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_a_signal_during_fit_leaves_train_model_as_keyboard_interrupt(tmp_path, monkeypatch, caplog, sig):
-    def as_interrupt(signum, frame):  # what the app does with SIGTERM (tracking._sigterm_as_interrupt)
+    def as_interrupt(signum, frame):  # what the app does with SIGTERM (interrupts.sigterm_as_interrupt)
         raise KeyboardInterrupt(signum)
 
     before_term = signal.signal(signal.SIGTERM, as_interrupt)

@@ -17,13 +17,12 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import OmegaConf, open_dict
 
-from zubov_exp import tracking
+from zubov_exp import sweeps, tracking
 from zubov_exp.__main__ import available_cores, member_threads
 from zubov_exp.errors import ConfigError
 from zubov_exp.paths import CONF_DIR, REPO_ROOT
-from zubov_exp.sweeps import SweepCallback
-from zubov_exp.tracking import (PARENT_ENV, check_sweep_keys, end_open_sweeps, parse_objective,
-                                status_of_members, tracking_run)
+from zubov_exp.sweeps import SweepCallback, check_sweep_keys, end_open_sweeps, status_of_members
+from zubov_exp.tracking import PARENT_ENV, parse_objective, tracking_run
 
 ABLATIONS = ["ablation_alpha", "ablation_M", "ablation_size", "ablation_data"]
 
@@ -152,7 +151,7 @@ def sweep_cfg(tmp_path, store, request):
         cfg.hydra.mode = RunMode.MULTIRUN
     yield cfg
     HydraConfig.instance().cfg = None
-    tracking._OPEN_SWEEPS.clear()
+    sweeps._OPEN_SWEEPS.clear()
 
 
 def _status(store, experiment):
@@ -169,7 +168,7 @@ def _member(cfg, num, overrides, monkeypatch, exc=None, objective=None):
     HydraConfig.instance().set_config(member)
     monkeypatch.setenv(PARENT_ENV, cfg.hydra.overrides.hydra[-1].split("=", 1)[1].strip("'"))
     try:
-        with tracking_run(tracking._app_config(member), overrides) as tr:
+        with tracking_run(tracking.app_config(member), overrides) as tr:
             if objective is not None:
                 tr.metrics({"ivalues.stable_fraction": objective})
             if exc is not None:

@@ -102,7 +102,7 @@ def test_a_run_is_named_and_filed_after_the_experiment_that_ran(tmp_path):
     assert full.name == "ne39"  # the premise: the data folder is ne39's
     HydraConfig.instance().set_config(full)
     try:
-        with tracking_run(tracking._app_config(full), overrides):
+        with tracking_run(tracking.app_config(full), overrides):
             pass
     finally:
         HydraConfig.instance().cfg = None
@@ -119,7 +119,7 @@ def test_the_mlflow_experiment_rule():
     assert tracking.experiment_name(_hydra_cfg("+experiment=vdp", "tracking.experiment=mine")) == "mine"
     # no experiment config: the config's name (outside a Hydra job: too)
     assert tracking.experiment_name(_hydra_cfg()) == "default"
-    assert tracking.experiment_name(tracking._app_config(_hydra_cfg("+experiment=ne39_ivalues"))) == "ne39"
+    assert tracking.experiment_name(tracking.app_config(_hydra_cfg("+experiment=ne39_ivalues"))) == "ne39"
 
 
 @pytest.mark.slow

@@ -12,7 +12,7 @@ experiments and the main keys (``conf/hydra/help/zubov.yaml``).
 
 Ctrl-C or SIGTERM, in any stage (Algorithm 1, training under Lightning, ...), ends the MLflow
 run KILLED and the process with one line, ``zubov_exp: interrupted: stage NAME stopped ...``
-(:func:`zubov_exp.tracking.interrupt_message`), and exit code :data:`INTERRUPTED` (130).
+(:func:`zubov_exp.interrupts.interrupt_message`), and exit code :data:`INTERRUPTED` (130).
 
 The run returns ``objective`` (``stage.metric``, e.g. ``evaluate.val_rmse``) to Hydra: the
 value an Optuna sweep (``+sweep=ne39_optuna``) minimises; with ``objective: null``, the last
@@ -35,11 +35,10 @@ from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException, ValidationError
 
 from zubov_exp.config import STAGES, register
+from zubov_exp.interrupts import INTERRUPTED
 from zubov_exp.paths import CONF_DIR
 
 USER_ERROR = 2
-#: exit code of a run stopped by Ctrl-C or SIGTERM (128 + SIGINT, as a shell reports it)
-INTERRUPTED = 130
 PREFIX = "zubov_exp: error: "
 
 register()
@@ -252,14 +251,15 @@ def main() -> None:
     A sweep's parent run that this process opened (:class:`zubov_exp.sweeps.SweepCallback`)
     and that the sweep did not end is ended here: KILLED on Ctrl-C / SIGTERM, FAILED otherwise.
     """
-    from zubov_exp.tracking import SweepAbort, _sigterm_as_interrupt, end_open_sweeps, interrupt_message
+    from zubov_exp.interrupts import interrupt_message, sigterm_as_interrupt
+    from zubov_exp.sweeps import SweepAbort, end_open_sweeps
 
     if not names_experiment(sys.argv[1:]):  # config.yaml alone would run a placeholder "default"
         print(usage(), file=sys.stderr)
         sys.exit(USER_ERROR)
     os.environ["HYDRA_FULL_ERROR"] = "1"
     try:
-        with _sigterm_as_interrupt():
+        with sigterm_as_interrupt():
             try:
                 app()
             except SweepAbort as abort:  # raised by the sweep callback before any member ran

@@ -11,13 +11,14 @@ import logging
 import os
 import uuid
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf, open_dict
 
 from zubov_exp.tracking import (
-    PARENT_ENV, SWEEP_TAG, SweepAbort, _OPEN_SWEEPS, _app_config, _sweep_overrides, check_sweep_keys, end_sweep, experiment_id, experiment_name, launcher_name, make_store_folder, parse_objective, run_name, store_uri, sweeper_name,
+    OBJECTIVE, PARENT_ENV, SWEEP_TAG, app_config, experiment_id, experiment_name, make_store_folder,
+    parse_objective, run_name, store_uri,
 )
 
 log = logging.getLogger(__name__)
@@ -98,7 +99,7 @@ class SweepCallback(Callback):
     def _prepare(self, config: DictConfig) -> None:
         from zubov_exp.app.main import run
 
-        cfg = _app_config(config)
+        cfg = app_config(config)
         outputs = Path(str(OmegaConf.select(config, "paths.outputs")))
         with open_dict(cfg):
             cfg.stages = self.prepare
@@ -111,3 +112,113 @@ class SweepCallback(Callback):
                 cfg.name = "sweep_prepare"
         log.info("sweep: preparing %s once for the base config", self.prepare)
         run(cfg, [])
+
+
+# --- sweeps across processes: one parent run per sweep, made by the launching process ------------
+
+#: parent runs this process opened and has not ended: {run_id: store uri}
+_OPEN_SWEEPS: dict[str, str] = {}
+
+
+def _sweep_overrides(config: DictConfig) -> tuple[list[str], list[str]]:
+    """(swept keys, the other task overrides) of a multirun's config: the command line's sweep
+    overrides (``a=1,2``) and the keys of ``hydra.sweeper.params`` (Optuna's search space, or
+    the basic sweeper's ``params``)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    task = list(config.hydra.overrides.task)
+    parsed = OverridesParser.create().parse_overrides(task)
+    keys = [o.key_or_group for o in parsed if o.is_sweep_override()]
+    params = OmegaConf.select(config, "hydra.sweeper.params", default=None)
+    for key in (params or {}):
+        if key not in keys:
+            keys.append(str(key))
+    common = [o.input_line for o in parsed if not o.is_sweep_override() and o.key_or_group not in keys]
+    return keys, common
+
+
+_NOT_FOUND = object()
+
+
+def check_sweep_keys(config: DictConfig, keys: Sequence[str]) -> None:
+    """Every swept key names a config value or a config group (``+key`` adds one): else a
+    :class:`zubov_exp.errors.ConfigError` naming it, before any member runs."""
+    from zubov_exp.errors import ConfigError
+
+    choices = OmegaConf.select(config, "hydra.runtime.choices", default=None) or {}
+    for key in keys:
+        if key.startswith(("+", "~", "hydra.", "hydra/")) or key in choices:
+            continue
+        if OmegaConf.select(config, key, default=_NOT_FOUND, throw_on_missing=False) is _NOT_FOUND:
+            where = "hydra.sweeper.params" if key in (OmegaConf.select(config, "hydra.sweeper.params",
+                                                                        default=None) or {}) else "the sweep"
+            parent, _, leaf = key.rpartition(".")
+            node = OmegaConf.select(config, parent, default=None) if parent else config
+            known = (f"; {parent or 'the config'} has [{', '.join(map(str, node.keys()))}]"
+                     if isinstance(node, DictConfig) else "")
+            raise ConfigError(f"unknown parameter {key!r} in {where}{known}")
+
+
+def sweeper_name(config: DictConfig) -> str:
+    target = str(OmegaConf.select(config, "hydra.sweeper._target_", default="") or "")
+    return "optuna" if "optuna" in target.lower() else "basic"
+
+
+def launcher_name(config: DictConfig) -> str:
+    return str(OmegaConf.select(config, "hydra.runtime.choices", default={}).get("hydra/launcher", "basic"))
+
+
+_SEVERITY = ["FINISHED", "KILLED", "FAILED"]
+
+
+def status_of_members(statuses: Sequence[str]) -> str:
+    """A sweep's status from its members': FAILED if one failed, else KILLED if one was killed
+    or is still running, else FINISHED."""
+    if "FAILED" in statuses:
+        return "FAILED"
+    if "KILLED" in statuses or "RUNNING" in statuses or "SCHEDULED" in statuses:
+        return "KILLED"
+    return "FINISHED"
+
+
+def end_sweep(parent: str, uri: str, status: str | None = None, direction: str = "minimize") -> str:
+    """End the parent run ``parent``: with ``status``, or with the status its children give;
+    logs ``best_objective`` (and tags ``zubov.best_run``) when children logged ``objective``."""
+    from mlflow.tracking import MlflowClient
+
+    client = MlflowClient(uri)
+    run = client.get_run(parent)
+    children = client.search_runs([run.info.experiment_id], f"tags.`mlflow.parentRunId` = '{parent}'",
+                                  max_results=10_000)
+    members = status_of_members([c.info.status for c in children])
+    status = members if status is None else max(status, members, key=_SEVERITY.index)
+    scored = [(c.data.metrics[OBJECTIVE], c.info.run_id) for c in children if OBJECTIVE in c.data.metrics]
+    if scored:
+        best = (min if direction == "minimize" else max)(scored)
+        client.log_metric(parent, "best_objective", best[0])
+        client.set_tag(parent, "zubov.best_run", best[1])
+    client.set_tag(parent, "zubov.n_members", str(len(children)))
+    client.set_terminated(parent, status)
+    _OPEN_SWEEPS.pop(parent, None)
+    log.info("MLflow sweep %s ended %s (%d members)", parent, status, len(children))
+    return status
+
+
+def end_open_sweeps(status: str) -> None:
+    """End every parent run this process opened and did not end (the launching process raised,
+    was interrupted or exits): FAILED / KILLED as given, or worse if a member says so."""
+    for parent, uri in list(_OPEN_SWEEPS.items()):
+        try:
+            end_sweep(parent, uri, status)
+        except Exception as exc:  # never hide the error that brought us here
+            log.warning("could not end MLflow sweep %s: %s", parent, exc)
+            _OPEN_SWEEPS.pop(parent, None)
+
+
+class SweepAbort(BaseException):
+    """A sweep that must not start (bad keys, a failed ``prepare``): raised past Hydra's
+    callback wrapper, which would turn an Exception into a warning; ``exc`` is the cause."""
+
+    def __init__(self, exc: BaseException) -> None:
+        super().__init__(str(exc))
+        self.exc = exc

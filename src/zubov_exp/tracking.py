@@ -21,7 +21,7 @@ before any member starts, and hands its id to the members through the sweep's ow
 whatever the launcher: basic, joblib, submitit, SLURM); at the end of the sweep it ends the
 parent FINISHED, FAILED or KILLED from its members' endings (and from the sweep's own: a
 launching process that raises or is interrupted ends it FAILED / KILLED, see
-:func:`end_open_sweeps`). Its ``prepare`` option runs stages (``[generate]``) once for the
+:func:`zubov_exp.sweeps.end_open_sweeps`). Its ``prepare`` option runs stages (``[generate]``) once for the
 sweep's base config before the members, so that members that share a data set do not make it
 side by side.
 """
@@ -31,7 +31,6 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
-import signal
 import sys
 import time
 from pathlib import Path
@@ -39,6 +38,8 @@ from typing import Iterator, Sequence
 from urllib.parse import urlparse
 
 from omegaconf import DictConfig, OmegaConf
+
+from zubov_exp.interrupts import sigterm_as_interrupt
 
 log = logging.getLogger(__name__)
 
@@ -228,48 +229,6 @@ def sweep_parent(client, exp_id: str, sweep_id: str, name: str, tags: dict | Non
 
 
 @contextlib.contextmanager
-def _sigterm_as_interrupt() -> Iterator[None]:
-    """SIGTERM raises KeyboardInterrupt inside the block, so that the run ends KILLED."""
-    def handler(signum, frame):
-        raise KeyboardInterrupt(f"signal {signum}")
-
-    try:
-        previous = signal.signal(signal.SIGTERM, handler)
-    except ValueError:  # not the main thread: leave signals alone
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-
-
-class StageInterrupted(KeyboardInterrupt):
-    """A Ctrl-C / SIGTERM that stopped the app's stage ``stage``, after the stages ``done``
-    finished. Still a KeyboardInterrupt (the MLflow run ends KILLED, the app exits 130); it only
-    adds what :func:`interrupt_message` tells the user."""
-
-    def __init__(self, stage: str, done: Sequence[str] = ()):
-        super().__init__(stage)
-        self.stage = stage
-        self.done = list(done)
-
-
-#: what an interrupted run keeps: the stages write their files when they finish, Algorithm 1
-#: each shard as it finishes (zubov_exp.data.shards), and a rerun starts from those files
-KEPT = "finished data and Algorithm 1's finished shards are kept, the same command resumes"
-
-
-def interrupt_message(exc: BaseException) -> str:
-    """The one line an interrupted app run ends with: the stage it stopped (when one ran),
-    the stages it had finished and what a rerun starts from."""
-    if isinstance(exc, StageInterrupted):
-        done = f" (after {', '.join(exc.done)})" if exc.done else ""
-        return f"interrupted: stage {exc.stage} stopped{done}; {KEPT}"
-    return f"interrupted; {KEPT}"
-
-
-@contextlib.contextmanager
 def tracking_run(cfg: DictConfig, overrides: list[str] | None = None) -> Iterator[Tracker]:
     """Open an MLflow run for ``cfg`` (or a no-op tracker when ``tracking.enabled`` is false).
 
@@ -323,7 +282,7 @@ def tracking_run(cfg: DictConfig, overrides: list[str] | None = None) -> Iterato
     run = mlflow.start_run(experiment_id=exp_id, run_name=name, parent_run_id=parent, tags=tags)
     status = "FAILED"
     try:
-        with _sigterm_as_interrupt():
+        with sigterm_as_interrupt():
             mlflow.log_params({k: str(v)[:6000] for k, v in flatten(resolved).items()})
             mlflow.log_text(OmegaConf.to_yaml(cfg, resolve=True), "config.yaml")
             log.info("MLflow run %r (%s) in experiment %r at %s", name, run.info.run_id, exp_name, uri)
@@ -336,32 +295,6 @@ def tracking_run(cfg: DictConfig, overrides: list[str] | None = None) -> Iterato
         mlflow.end_run(status)
         if own_parent is not None:
             client.set_terminated(own_parent, status)
-
-
-# --- sweeps across processes: one parent run per sweep, made by the launching process ------------
-
-#: parent runs this process opened and has not ended: {run_id: store uri}
-_OPEN_SWEEPS: dict[str, str] = {}
-
-
-def _sweep_overrides(config: DictConfig) -> tuple[list[str], list[str]]:
-    """(swept keys, the other task overrides) of a multirun's config: the command line's sweep
-    overrides (``a=1,2``) and the keys of ``hydra.sweeper.params`` (Optuna's search space, or
-    the basic sweeper's ``params``)."""
-    from hydra.core.override_parser.overrides_parser import OverridesParser
-
-    task = list(config.hydra.overrides.task)
-    parsed = OverridesParser.create().parse_overrides(task)
-    keys = [o.key_or_group for o in parsed if o.is_sweep_override()]
-    params = OmegaConf.select(config, "hydra.sweeper.params", default=None)
-    for key in (params or {}):
-        if key not in keys:
-            keys.append(str(key))
-    common = [o.input_line for o in parsed if not o.is_sweep_override() and o.key_or_group not in keys]
-    return keys, common
-
-
-_NOT_FOUND = object()
 
 
 def parse_objective(objective: str | None, stages: Sequence[str]) -> tuple[str, str] | None:
@@ -379,35 +312,7 @@ def parse_objective(objective: str | None, stages: Sequence[str]) -> tuple[str, 
     return stage, metric
 
 
-def check_sweep_keys(config: DictConfig, keys: Sequence[str]) -> None:
-    """Every swept key names a config value or a config group (``+key`` adds one): else a
-    :class:`zubov_exp.errors.ConfigError` naming it, before any member runs."""
-    from zubov_exp.errors import ConfigError
-
-    choices = OmegaConf.select(config, "hydra.runtime.choices", default=None) or {}
-    for key in keys:
-        if key.startswith(("+", "~", "hydra.", "hydra/")) or key in choices:
-            continue
-        if OmegaConf.select(config, key, default=_NOT_FOUND, throw_on_missing=False) is _NOT_FOUND:
-            where = "hydra.sweeper.params" if key in (OmegaConf.select(config, "hydra.sweeper.params",
-                                                                        default=None) or {}) else "the sweep"
-            parent, _, leaf = key.rpartition(".")
-            node = OmegaConf.select(config, parent, default=None) if parent else config
-            known = (f"; {parent or 'the config'} has [{', '.join(map(str, node.keys()))}]"
-                     if isinstance(node, DictConfig) else "")
-            raise ConfigError(f"unknown parameter {key!r} in {where}{known}")
-
-
-def sweeper_name(config: DictConfig) -> str:
-    target = str(OmegaConf.select(config, "hydra.sweeper._target_", default="") or "")
-    return "optuna" if "optuna" in target.lower() else "basic"
-
-
-def launcher_name(config: DictConfig) -> str:
-    return str(OmegaConf.select(config, "hydra.runtime.choices", default={}).get("hydra/launcher", "basic"))
-
-
-def _app_config(config: DictConfig) -> DictConfig:
+def app_config(config: DictConfig) -> DictConfig:
     """The app's part of a Hydra config (without the ``hydra`` node), typed as composed."""
     import copy
 
@@ -417,59 +322,3 @@ def _app_config(config: DictConfig) -> DictConfig:
     with flag_override(cfg, ["struct", "readonly"], [False, False]):
         cfg.pop("hydra", None)
     return cfg
-
-
-_SEVERITY = ["FINISHED", "KILLED", "FAILED"]
-
-
-def status_of_members(statuses: Sequence[str]) -> str:
-    """A sweep's status from its members': FAILED if one failed, else KILLED if one was killed
-    or is still running, else FINISHED."""
-    if "FAILED" in statuses:
-        return "FAILED"
-    if "KILLED" in statuses or "RUNNING" in statuses or "SCHEDULED" in statuses:
-        return "KILLED"
-    return "FINISHED"
-
-
-def end_sweep(parent: str, uri: str, status: str | None = None, direction: str = "minimize") -> str:
-    """End the parent run ``parent``: with ``status``, or with the status its children give;
-    logs ``best_objective`` (and tags ``zubov.best_run``) when children logged ``objective``."""
-    from mlflow.tracking import MlflowClient
-
-    client = MlflowClient(uri)
-    run = client.get_run(parent)
-    children = client.search_runs([run.info.experiment_id], f"tags.`mlflow.parentRunId` = '{parent}'",
-                                  max_results=10_000)
-    members = status_of_members([c.info.status for c in children])
-    status = members if status is None else max(status, members, key=_SEVERITY.index)
-    scored = [(c.data.metrics[OBJECTIVE], c.info.run_id) for c in children if OBJECTIVE in c.data.metrics]
-    if scored:
-        best = (min if direction == "minimize" else max)(scored)
-        client.log_metric(parent, "best_objective", best[0])
-        client.set_tag(parent, "zubov.best_run", best[1])
-    client.set_tag(parent, "zubov.n_members", str(len(children)))
-    client.set_terminated(parent, status)
-    _OPEN_SWEEPS.pop(parent, None)
-    log.info("MLflow sweep %s ended %s (%d members)", parent, status, len(children))
-    return status
-
-
-def end_open_sweeps(status: str) -> None:
-    """End every parent run this process opened and did not end (the launching process raised,
-    was interrupted or exits): FAILED / KILLED as given, or worse if a member says so."""
-    for parent, uri in list(_OPEN_SWEEPS.items()):
-        try:
-            end_sweep(parent, uri, status)
-        except Exception as exc:  # never hide the error that brought us here
-            log.warning("could not end MLflow sweep %s: %s", parent, exc)
-            _OPEN_SWEEPS.pop(parent, None)
-
-
-class SweepAbort(BaseException):
-    """A sweep that must not start (bad keys, a failed ``prepare``): raised past Hydra's
-    callback wrapper, which would turn an Exception into a warning; ``exc`` is the cause."""
-
-    def __init__(self, exc: BaseException) -> None:
-        super().__init__(str(exc))
-        self.exc = exc

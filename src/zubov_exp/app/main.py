@@ -15,9 +15,10 @@ import zubov_exp.app.topology  # noqa: F401  on the code of the app stages it ru
 from zubov_exp.app.context import Context
 from zubov_exp.app.registry import stage_functions
 from zubov_exp.config import validate
+from zubov_exp.interrupts import StageInterrupted
 from zubov_exp.plotting.style import set_marker
 from zubov_exp.systems.registry import build_system
-from zubov_exp.tracking import StageInterrupted, tracking_run
+from zubov_exp.tracking import tracking_run
 
 log = logging.getLogger(__name__)
 
