@@ -2,7 +2,8 @@
 
 A formal certificate needs ``f`` in interval arithmetic and a region around the equilibrium
 where a quadratic Lyapunov function of the linearisation provably works, with the remainder of
-the nonlinearity bounded rigorously. Both are written out per system here (one class each);
+the nonlinearity bounded rigorously. Both are written out per system here (one class each), or,
+for a system from equations, derived from its sympy expressions (:class:`ExpressionField`);
 the quadratic region's inequality is checked in Arb (python-flint) when it is installed, in
 outward-rounded float64 otherwise.
 """
@@ -23,6 +24,16 @@ class QuadraticRegion:
     P: np.ndarray
     r: float
     proof: dict
+    #: enclosure ``(lo, hi)`` (each ``(2,)``) of the equilibrium x_e when Omega is
+    #: ``{(x - x_e)' P (x - x_e) <= r}``; None: x_e = 0 (vdp)
+    center: tuple | None = None
+
+    @property
+    def center_point(self) -> np.ndarray:
+        """x_e as float64 (the middle of its enclosure; zeros without a center)."""
+        if self.center is None:
+            return np.zeros(self.P.shape[0])
+        return 0.5 * (np.asarray(self.center[0]) + np.asarray(self.center[1]))
 
     def contains_boxes(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
         """Whether each box lies in Omega: its corners do (Omega is convex); outward rounded."""
@@ -30,6 +41,8 @@ class QuadraticRegion:
         for corner in ((lo[:, 0], lo[:, 1]), (lo[:, 0], hi[:, 1]), (hi[:, 0], lo[:, 1]),
                        (hi[:, 0], hi[:, 1])):
             x = [ia.point(c) for c in corner]
+            if self.center is not None:
+                x = [ia.sub(x[i], (self.center[0][i], self.center[1][i])) for i in range(2)]
             q = ia.scale(self.P[0, 0], ia.square(x[0]))
             q = ia.add(q, ia.scale(2.0 * self.P[0, 1], ia.mul(x[0], x[1])))
             q = ia.add(q, ia.scale(self.P[1, 1], ia.square(x[1])))
@@ -42,6 +55,14 @@ class VanDerPolField:
 
     def __init__(self, system):
         self.mu = float(system.mu)
+
+    def arb_f(self, X):
+        """``f`` on Arb balls ``X = [x1, x2]`` (the Arb re-check)."""
+        import flint
+
+        x1, x2 = X
+        mu = flint.arb(self.mu)
+        return [-x2, x1 - mu * (1 - x1 * x1) * x2]
 
     def interval(self, lo: np.ndarray, hi: np.ndarray):
         x1, x2 = (lo[:, 0], hi[:, 0]), (lo[:, 1], hi[:, 1])
@@ -107,13 +128,198 @@ def _vdp_radius_bound(P: np.ndarray, mu: float) -> tuple[float, float, float, fl
     return lo(r), lo(lam), hi(pinv11), hi(p2)
 
 
+class ExpressionField:
+    """The field of a 2-D system from equations (:class:`zubov_exp.systems.ExpressionSystem`).
+
+    Built from the system's exact sympy expressions (``system.symbolic``): the interval
+    extension of ``f`` (:func:`.symbolic.interval_function`), ``f`` on Arb balls for the
+    re-check, and a quadratic Lyapunov region from the Jacobian at x_e and a rigorous bound on
+    the Hessian of ``f`` (:meth:`quadratic_region`).
+    """
+
+    def __init__(self, system):
+        from zubov_exp.certify.symbolic import arb_function, interval_function
+
+        sym = system.symbolic
+        if len(sym.states) != 2:
+            raise ValueError(f"formal certificates are 2-D; system {system.name!r} has "
+                             f"{len(sym.states)} states")
+        self.system, self.sym = system, sym
+        self._F = [interval_function(e, sym.states, sym.params) for e in sym.f]
+        self._arb = [arb_function(e, sym.states, sym.params) for e in sym.f]
+        enc = [interval_function(e, [], {})([]) for e in sym.equilibrium]
+        self.center = (np.array([float(c[0]) for c in enc]), np.array([float(c[1]) for c in enc]))
+
+    def interval(self, lo: np.ndarray, hi: np.ndarray):
+        X = [(lo[:, 0], hi[:, 0]), (lo[:, 1], hi[:, 1])]
+        out = [F(X) for F in self._F]
+        return np.stack([o[0] for o in out], 1), np.stack([o[1] for o in out], 1)
+
+    def arb_f(self, X):
+        return [g(X) for g in self._arb]
+
+    def quadratic_region(self, n_sub: int = 8, steps: int = 24) -> QuadraticRegion:
+        """``Omega = {d' P d <= r}``, ``d = x - x_e``, with ``d/dt d'Pd < 0`` on it but at x_e.
+
+        With ``A`` the Jacobian at x_e (exact, in Arb), ``P`` from ``A'P + PA = -I`` (float64,
+        symmetrised) and ``Q = -(A'P + PA)`` recomputed from that P in Arb: f(x_e) = 0 exactly
+        (checked in sympy) and Taylor's theorem give ``|g_i(x)| <= |H_i|_2 / 2 |d|^2`` for
+        ``g = f(x) - A d`` on a convex set B holding Omega (``H_i`` the Hessian of ``f_i``, its
+        entries enclosed in Arb on an ``n_sub x n_sub`` grid of B, the bounding box of Omega).
+        So ``2 d'P g <= K |d|^3`` with ``K = sum_i |p_i| |H_i|_2`` (``p_i`` the rows of P),
+        ``d/dt d'Pd <= -|d|^2 (lambda_min(Q) - K |d|)`` and, on Omega,
+        ``|d|^2 <= r / lambda_min(P)``: it is negative for ``d != 0`` when
+        ``r < lambda_min(P) (lambda_min(Q) / K)^2``. r: the largest found by bisection
+        (``steps``) for which that holds with K taken on its own B, at most the r whose B
+        spans the system's region.
+        """
+        import flint
+        import sympy as sp
+        from scipy.linalg import solve_continuous_lyapunov
+
+        from zubov_exp.certify.symbolic import arb_function, arb_number
+
+        sym, name = self.sym, self.system.name
+        at = dict(zip(sym.states, sym.equilibrium))
+        for i, e in enumerate(sym.f):
+            v = sp.simplify(e.subs(sym.params).subs(at))
+            if v != 0:
+                raise ValueError(
+                    f"system {name!r}: the formal certificate needs f(x_e) = 0 exactly, but "
+                    f"f[{i}](x_e) simplifies to {v} (~{float(sp.N(v)):.3g}); give the "
+                    "equilibrium exactly (its entries may be expressions such as 'pi/3')")
+        xe = [arb_number(e) for e in sym.equilibrium]
+        A = [[arb_function(sym.jacobian[i, j], sym.states, sym.params)(xe) for j in range(2)]
+             for i in range(2)]
+        A_mid = np.array([[float(a.mid()) for a in row] for row in A])
+        P = solve_continuous_lyapunov(A_mid.T, -np.eye(2))
+        P = 0.5 * (P + P.T)
+        Pa = [[flint.arb(float(P[i, j])) for j in range(2)] for i in range(2)]
+        Q = [[-sum((A[k][i] * Pa[k][j] + Pa[i][k] * A[k][j] for k in range(2)), flint.arb(0))
+              for j in range(2)] for i in range(2)]
+        q12 = Q[0][1].union(Q[1][0])
+        lam_Q = _lambda_min(Q[0][0], q12, Q[1][1])
+        lam_P = _lambda_min(Pa[0][0], Pa[0][1], Pa[1][1])
+        norm_P = _lambda_max(Pa[0][0], Pa[0][1], Pa[1][1])
+        if not (lam_Q > 0 and lam_P > 0):
+            eig = np.linalg.eigvals(A_mid)
+            raise ValueError(f"system {name!r}: no quadratic Lyapunov region: the Jacobian at "
+                             f"x_e has eigenvalues {np.round(eig, 6).tolist()} (all need "
+                             "real part < 0)")
+        prow = [(Pa[i][0] ** 2 + Pa[i][1] ** 2).sqrt() for i in range(2)]
+        det = Pa[0][0] * Pa[1][1] - Pa[0][1] * Pa[0][1]
+        pinv = [float((Pa[1][1] / det).upper()), float((Pa[0][0] / det).upper())]
+        hess = [[[arb_function(sp.diff(e, a, b), sym.states, sym.params) for b in sym.states]
+                 for a in sym.states] for e in sym.f]
+        span = self.system.region.high - self.system.region.low
+        r_cap = float(min(span[i] ** 2 / pinv[i] for i in range(2)))
+
+        def halfwidths(r):
+            return [float(flint.arb(r * pinv[i]).sqrt().upper()) for i in range(2)]
+
+        def K_on(r):
+            w = halfwidths(r)
+            edges = [np.linspace(self.center[0][i] - w[i], self.center[1][i] + w[i], n_sub + 1)
+                     for i in range(2)]
+            edges = [(down_(e[0]),) + tuple(e[1:-1]) + (up_(e[-1]),) for e in edges]
+            top = np.zeros((2, 2, 2))
+            for a in range(n_sub):
+                for b in range(n_sub):
+                    X = [flint.arb(edges[0][a]).union(flint.arb(edges[0][a + 1])),
+                         flint.arb(edges[1][b]).union(flint.arb(edges[1][b + 1]))]
+                    for i in range(2):
+                        for j in range(2):
+                            for k in range(j, 2):
+                                h = abs(hess[i][j][k](X))
+                                u = float(h.upper()) if h.is_finite() else np.inf
+                                top[i, j, k] = top[i, k, j] = max(top[i, j, k], u)
+            if not np.all(np.isfinite(top)):
+                return np.inf
+            # sum_i |row i of P| |H_i|_2, |H_i|_2 <= the spectral norm of its entries' bounds
+            S = flint.arb(0)
+            for i in range(2):
+                m = [flint.arb(float(v)) for v in (top[i, 0, 0], top[i, 0, 1], top[i, 1, 1])]
+                S += prow[i] * _lambda_max(*m)
+            return float(S.upper())
+
+        def r_max(K):
+            if K == 0:
+                return np.inf
+            if not np.isfinite(K):
+                return 0.0
+            return float((lam_P * (lam_Q / K) ** 2).lower())
+
+        def ok(r):
+            K = K_on(r)
+            return r <= r_max(K), K
+
+        good, bad, K_good = 0.0, r_cap, None
+        passed, K = ok(r_cap)
+        if passed:
+            good, K_good = r_cap, K
+        else:
+            r = r_cap
+            for _ in range(60):  # shrink until one passes
+                r = min(0.98 * r_max(K), 0.5 * r) if np.isfinite(K) else 0.5 * r
+                passed, K = ok(r)
+                if passed:
+                    good, K_good = r, K
+                    break
+                bad = r
+            if not good:
+                raise ValueError(f"system {name!r}: no quadratic Lyapunov region found (the "
+                                 f"Hessian bound stays too large down to r = {r:.3g})")
+            for _ in range(steps):  # between the largest r that passed and the least that failed
+                mid = float(np.sqrt(good * bad))
+                passed, K = ok(mid)
+                if passed:
+                    good, K_good = mid, K
+                else:
+                    bad = mid
+        lo = lambda x: float(x.lower())  # noqa: E731
+        hi = lambda x: float(x.upper())  # noqa: E731
+        return QuadraticRegion(P, float(good), {
+            "P": P.tolist(), "r": float(good), "center": [c.tolist() for c in self.center],
+            "A": A_mid.tolist(), "lambda_min_Q_lower": lo(lam_Q), "lambda_min_P_lower": lo(lam_P),
+            "norm_P_upper": hi(norm_P), "hessian_bound_K_upper": K_good,
+            "omega_halfwidths_upper": halfwidths(good),
+            "remainder": "2 d'P (f(x) - A d) <= K |d|^3, K = sum_i |p_i| |H_i|_2 (Taylor; "
+                         "Hessians in Arb)",
+            "checked_with": _BACKEND}, center=self.center)
+
+
+def down_(v: float) -> float:
+    return float(ia.down(np.array(v)))
+
+
+def up_(v: float) -> float:
+    return float(ia.up(np.array(v)))
+
+
+def _lambda_min(a, b, c):
+    """Lower bound (an arb) on the smaller eigenvalue of the symmetric ``[[a, b], [b, c]]``."""
+    root = flint.arb(((a - c) ** 2 + 4 * b * b).upper()).sqrt()
+    return flint.arb((a + c - root).lower()) / 2
+
+
+def _lambda_max(a, b, c):
+    """Upper bound (an arb) on the larger eigenvalue of the symmetric ``[[a, b], [b, c]]``."""
+    root = flint.arb(((a - c) ** 2 + 4 * b * b).upper()).sqrt()
+    return flint.arb((a + c + root).upper()) / 2
+
+
 FIELDS = {"vdp": VanDerPolField}
 
 
 def field_for(system):
-    """The interval field for ``system``; ``ValueError`` for systems without one."""
+    """The interval field for ``system``; ``ValueError`` for systems without one.
+
+    A system from equations (one with ``symbolic``, :class:`ExpressionField`), else by name."""
+    if getattr(system, "symbolic", None) is not None:
+        return ExpressionField(system)
     cls = FIELDS.get(getattr(system, "name", None))
     if cls is None:
-        raise ValueError(f"formal certificates are implemented for systems {sorted(FIELDS)}, "
+        raise ValueError(f"formal certificates are implemented for systems {sorted(FIELDS)} "
+                         f"and 2-D systems from equations (ExpressionSystem), "
                          f"got {getattr(system, 'name', system)!r}")
     return cls(system)

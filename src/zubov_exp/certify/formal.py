@@ -275,6 +275,8 @@ def _default_c0(net: TanhMLP, region, n: int = 4000, frac: float = 0.7) -> float
     w, U = np.linalg.eigh(region.P)
     t = np.linspace(0, 2 * np.pi, n, endpoint=False)
     pts = (np.stack([np.cos(t), np.sin(t)], 1) * np.sqrt(region.r / w)) @ U.T
+    if region.center is not None:
+        pts = pts + region.center_point
     return frac * float(net.value(pts).min())
 
 

@@ -131,3 +131,153 @@ def dtanh(a: Interval, t: Interval) -> Interval:
 
 def contains(a: Interval, x: np.ndarray) -> np.ndarray:
     return (a[0] <= x) & (x <= a[1])
+
+
+# ---- the elementary functions of a system from equations (ExpressionSystem) -----------------
+# libm's exp, log, sin, ... are not correctly rounded (glibc documents <= 1-2 ulp for the
+# double versions); every end is widened by LIBM_REL relative (>= 8 ulp) plus TINY, and, as for
+# tanh, the boxes that close a proof are re-checked in Arb. A result outside a function's
+# domain (log of a box reaching 0 or below, asin beyond [-1, 1], a pole of tan or of 1/x) is
+# NaN or unbounded: such a box never closes.
+
+LIBM_REL = 2.0 ** -48
+
+
+def _wide(lo: np.ndarray, hi: np.ndarray) -> Interval:
+    return lo - (np.abs(lo) * LIBM_REL + TINY), hi + (np.abs(hi) * LIBM_REL + TINY)
+
+
+def _increasing(fn, a: Interval) -> Interval:
+    with np.errstate(all="ignore"):
+        return _wide(fn(a[0]), fn(a[1]))
+
+
+def _undefined(mask: np.ndarray, a: Interval) -> Interval:
+    """NaN where ``mask`` (the box leaves the function's domain)."""
+    return np.where(mask, np.nan, a[0]), np.where(mask, np.nan, a[1])
+
+
+def exp(a: Interval) -> Interval:
+    lo, hi = _increasing(np.exp, a)
+    return np.maximum(lo, 0.0), hi
+
+
+def log(a: Interval) -> Interval:
+    return _undefined(a[0] <= 0, _increasing(np.log, a))
+
+
+def sqrt(a: Interval) -> Interval:
+    """IEEE square root is correctly rounded: one step outward suffices."""
+    with np.errstate(all="ignore"):
+        lo, hi = np.sqrt(np.maximum(a[0], 0.0)), np.sqrt(a[1])
+    return _undefined(a[0] < 0, (np.maximum(down(lo), 0.0), up(hi)))
+
+
+def sinh(a: Interval) -> Interval:
+    return _increasing(np.sinh, a)
+
+
+def atan(a: Interval) -> Interval:
+    return _increasing(np.arctan, a)
+
+
+def asin(a: Interval) -> Interval:
+    lo, hi = _increasing(np.arcsin, a)
+    return _undefined((a[0] < -1) | (a[1] > 1), (lo, hi))
+
+
+def acos(a: Interval) -> Interval:
+    with np.errstate(all="ignore"):
+        lo, hi = _wide(np.arccos(a[1]), np.arccos(a[0]))  # decreasing
+    return _undefined((a[0] < -1) | (a[1] > 1), (np.maximum(lo, 0.0), hi))
+
+
+def cosh(a: Interval) -> Interval:
+    """Decreasing then increasing, minimum 1 at 0."""
+    with np.errstate(all="ignore"):
+        c0, c1 = np.cosh(a[0]), np.cosh(a[1])
+    lo, hi = _wide(np.minimum(c0, c1), np.maximum(c0, c1))
+    straddle = (a[0] <= 0) & (a[1] >= 0)
+    return np.where(straddle, 1.0, np.maximum(lo, 1.0)), hi
+
+
+def absolute(a: Interval) -> Interval:
+    lo = np.where(a[0] >= 0, a[0], np.where(a[1] <= 0, -a[1], 0.0))
+    return lo, np.maximum(np.abs(a[0]), np.abs(a[1]))
+
+
+def sign(a: Interval) -> Interval:
+    return np.sign(a[0]), np.sign(a[1])
+
+
+def _hits(a: Interval, offset: float, period: float) -> np.ndarray:
+    """Whether ``[lo, hi]`` may contain a point ``offset + k period`` (k integer), decided with
+    slack so that float rounding can only add hits (which widens, never narrows, a result)."""
+    t0 = (a[0] - offset) / period
+    t1 = (a[1] - offset) / period
+    slack = 1e-9 + 1e-12 * np.maximum(np.abs(t0), np.abs(t1))
+    with np.errstate(all="ignore"):
+        return np.floor(t1 + slack) >= np.ceil(t0 - slack)
+
+
+def _periodic(fn, a: Interval, top: float, bottom: float) -> Interval:
+    """sin / cos: the ends' values, and +-1 where the box may hold a maximum / minimum."""
+    with np.errstate(all="ignore"):
+        v0, v1 = fn(a[0]), fn(a[1])
+    lo, hi = _wide(np.minimum(v0, v1), np.maximum(v0, v1))
+    full = ~((a[1] - a[0]) < 2 * np.pi)  # also NaN / inf ends
+    hi = np.where(full | _hits(a, top, 2 * np.pi), 1.0, np.minimum(hi, 1.0))
+    lo = np.where(full | _hits(a, bottom, 2 * np.pi), -1.0, np.maximum(lo, -1.0))
+    return lo, hi
+
+
+def sin(a: Interval) -> Interval:
+    return _periodic(np.sin, a, 0.5 * np.pi, -0.5 * np.pi)
+
+
+def cos(a: Interval) -> Interval:
+    return _periodic(np.cos, a, 0.0, np.pi)
+
+
+def tan(a: Interval) -> Interval:
+    """Increasing between its poles at ``pi/2 + k pi``; a box that may hold a pole: unbounded."""
+    lo, hi = _increasing(np.tan, a)
+    pole = ~((a[1] - a[0]) < np.pi) | _hits(a, 0.5 * np.pi, np.pi)
+    return np.where(pole, -np.inf, lo), np.where(pole, np.inf, hi)
+
+
+def reciprocal(a: Interval) -> Interval:
+    """``1 / a``; unbounded (-inf, inf) where ``a`` holds 0."""
+    zero = (a[0] <= 0) & (a[1] >= 0)
+    with np.errstate(all="ignore"):
+        lo, hi = down(1.0 / a[1]), up(1.0 / a[0])
+    return np.where(zero, -np.inf, lo), np.where(zero, np.inf, hi)
+
+
+def power_int(a: Interval, n: int) -> Interval:
+    """``a ** n`` for an integer ``n``: monotone for odd ``n``, in ``|a|`` for even ``n``.
+
+    ``x ** n`` by libm ``pow`` (glibc: correctly rounded in nearly all cases, < 1 ulp); widened
+    by :data:`LIBM_REL` relative as the other libm functions."""
+    if n == 0:
+        return np.ones_like(a[0]), np.ones_like(a[1])
+    if n == 1:
+        return a
+    if n == 2:
+        return square(a)
+    if n < 0:
+        return reciprocal(power_int(a, -n))
+    with np.errstate(all="ignore"):
+        if n % 2:
+            return _wide(a[0] ** n, a[1] ** n)
+        m = absolute(a)
+        lo, hi = _wide(m[0] ** n, m[1] ** n)
+    return np.maximum(lo, 0.0), hi
+
+
+def power(a: Interval, p: float) -> Interval:
+    """``a ** p`` for a real exponent ``p`` (not an integer) on ``a >= 0``: monotone."""
+    with np.errstate(all="ignore"):
+        v0, v1 = np.maximum(a[0], 0.0) ** p, a[1] ** p
+    lo, hi = _wide(np.minimum(v0, v1), np.maximum(v0, v1))
+    return _undefined(a[0] < 0, (np.maximum(lo, 0.0), hi))

@@ -115,20 +115,23 @@ def _check_batch(net, fld, region, lo, hi, c0, c, touches):
     arb = flint.arb
     nb = len(lo)
     X, V_nat, G, V_mvs = _enclosures(net, lo, hi)
-    mu = arb(fld.mu)
     P, r = region.P, arb(region.r)
+    center = None if region.center is None else [
+        arb(float(region.center[0][i])).union(arb(float(region.center[1][i]))) for i in range(2)]
     ok = np.zeros(nb, bool)
     for j in range(nb):
         V_mv = V_mvs[j]
         V_lo = max(float(V_nat[j].lower()), float(V_mv.lower()))
         V_hi = min(float(V_nat[j].upper()), float(V_mv.upper()))
         x1, x2 = X[0][j], X[1][j]
-        f1, f2 = -x2, x1 - mu * (1 - x1 * x1) * x2
+        f1, f2 = fld.arb_f([x1, x2])
         D_hi = float((G[0][j] * f1 + G[1][j] * f2).upper())
         in_omega = True
         for a in (lo[j, 0], hi[j, 0]):
             for b in (lo[j, 1], hi[j, 1]):
                 a_, b_ = arb(float(a)), arb(float(b))
+                if center is not None:
+                    a_, b_ = a_ - center[0], b_ - center[1]
                 q = P[0, 0] * a_ * a_ + 2 * P[0, 1] * a_ * b_ + P[1, 1] * b_ * b_
                 in_omega &= bool(q.upper() <= r.lower())
         c0_ok = in_omega or V_lo > c0
