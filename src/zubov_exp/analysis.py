@@ -6,6 +6,15 @@ import math
 
 import numpy as np
 
+#: The paper's rule alpha * M = 20: tanh(20) = 1 - 4e-18, so a sample stopped at z = M reads
+#: as V = 1 in float64, and nothing below M does.
+ALPHA_TIMES_M = 20.0
+
+
+def alpha_for(M: float, alpha: float | None = None) -> float:
+    """``alpha`` where given, else the paper's ``20 / M``: the one place that rule is written."""
+    return ALPHA_TIMES_M / M if alpha is None else float(alpha)
+
 
 def suggest_M(I: np.ndarray, M_probe: float, max_above: float = 0.005) -> dict:
     """Suggest M from the gap between the converged cluster of I values and the rest.
@@ -23,7 +32,7 @@ def suggest_M(I: np.ndarray, M_probe: float, max_above: float = 0.005) -> dict:
     v = np.sort(np.asarray(I, dtype=np.float64)[np.isfinite(I)])
     v = v[v > 0]
     if v.size == 0:
-        return {"M": float(M_probe), "alpha": 20.0 / M_probe, "gap_low": float("nan"),
+        return {"M": float(M_probe), "alpha": alpha_for(M_probe), "gap_low": float("nan"),
                 "gap_high": float(M_probe), "n_above": 0}
     ends = np.append(v, M_probe)
     above = v.size - 1 - np.arange(v.size)  # converged values above v[j]
@@ -36,7 +45,7 @@ def suggest_M(I: np.ndarray, M_probe: float, max_above: float = 0.005) -> dict:
     M = math.ceil(mid / digits) * digits
     if not lo < M < hi:  # rounding can only push past hi when the gap is tiny
         M = mid
-    return {"M": float(M), "alpha": 20.0 / M, "gap_low": lo, "gap_high": hi,
+    return {"M": float(M), "alpha": alpha_for(M), "gap_low": lo, "gap_high": hi,
             "n_above": int((v > M).sum())}
 
 

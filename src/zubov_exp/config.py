@@ -14,6 +14,7 @@ from typing import Any, Optional
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
+from zubov_exp.analysis import alpha_for
 from zubov_exp.checks import choices_text, require_positive
 from zubov_exp.errors import ConfigError
 from zubov_exp.models.config import NetworkConfig, TrainerConfig
@@ -100,7 +101,7 @@ class ZubovConfig:
 
     @property
     def alpha_value(self) -> float:
-        return 20.0 / self.M if self.alpha is None else float(self.alpha)
+        return alpha_for(self.M, self.alpha)
 
 
 @dataclass

@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
+from zubov_exp.analysis import alpha_for
 from zubov_exp.paths import REPO_ROOT
 from zubov_exp.plotting.style import new_figure, save
 
@@ -81,7 +82,7 @@ def read_rows(metrics_dir: Path) -> tuple[dict[str, list[dict]], list[str]]:
             row.update({k: m[k] for k in KEEP[stage] if k in m})
         if sweep == "M":
             row["alpha_rule"] = row["alpha"] is None
-            row["alpha_value"] = 20.0 / row["M"] if row["alpha"] is None else row["alpha"]
+            row["alpha_value"] = alpha_for(row["M"], row["alpha"])
         rows[sweep].append(row)
     return rows, incomplete
 
@@ -126,12 +127,13 @@ def plot_alpha(rows, path):
     ax.plot(a, [r["val_rmse"] for r in rows], "o-", label="all validation points")
     if all("val_rmse_inner" in r for r in rows):
         ax.plot(a, [r["val_rmse_inner"] for r in rows], "^:", label="inner (V < 0.95)")
-    ax.axvline(20.0 / PAPER_M, color="0.4", ls="--", lw=1, label=f"alpha = 20/M = {20 / PAPER_M:g}")
+    ax.axvline(alpha_for(PAPER_M), color="0.4", ls="--", lw=1,
+               label=f"alpha = 20/M = {alpha_for(PAPER_M):g}")
     ax.set(xscale="log", xlabel="alpha (M = 250)", ylabel="validation RMSE of V_NN",
            title="RMSE vs alpha")
     ax.legend(fontsize=9)
     _verdict_panel(ax2, a, rows)
-    ax2.axvline(20.0 / PAPER_M, color="0.4", ls="--", lw=1)
+    ax2.axvline(alpha_for(PAPER_M), color="0.4", ls="--", lw=1)
     ax2.set(xscale="log", xlabel="alpha (M = 250)", ylabel="rate (validation, level 0.99)",
             title="Verdict errors vs alpha")
     ax2.legend(fontsize=9)
