@@ -10,7 +10,7 @@ import pytest
 
 from zubov_exp import load_system
 from zubov_exp.plotting.dag import (augmented_dag, augmented_system_dag, compositional_features,
-                                    evaluate, swing_dag, swing_params, write_dag_figures)
+                                    dag_coefficients, evaluate, swing_dag, write_dag_figures)
 
 
 @pytest.fixture(scope="module")
@@ -76,7 +76,7 @@ def test_graphs_compute_f_and_W(ne39):
     box = ne39.region
     x = box.low + (box.high - box.low) * rng.random((64, ne39.dim))
     F, W = ne39.f(x), ne39.W(x)
-    p = swing_params(ne39)
+    p = dag_coefficients(ne39)
     vals = _state_values(x)
     for i in (1, 4, 10):
         g = swing_dag(10, i, p)
@@ -90,7 +90,7 @@ def test_graphs_compute_f_and_W(ne39):
 
 
 def test_lipschitz_constants(ne39):
-    p = swing_params(ne39)
+    p = dag_coefficients(ne39)
     g = swing_dag(10, 3, p)
     c = p["omega0"] / (2 * p["H"][2])
     # the paper's example: the cos node of d_i - d_1 has w0 / (2 H_i) E_i E_1 G_i1

@@ -185,8 +185,9 @@ def _check_m_i(m: int, i: int) -> None:
         raise ValueError(f"machine i must be an integer in 1..{m}, got {i!r}")
 
 
-def swing_params(system) -> dict[str, np.ndarray]:
-    """``E, H, G, B, D, Pm, omega0`` of a power system (``zubov_exp.systems.ne39.NE39``)."""
+def dag_coefficients(system) -> dict[str, np.ndarray]:
+    """``E, H, G, B, D, Pm, omega0`` of a power system, the numbers a DAG's nodes show (not
+    :func:`zubov_exp.systems.grid.swing_params`, the right-hand side's own coefficients)."""
     return {k: np.asarray(getattr(system, k), dtype=float)
             for k in ("E", "H", "G", "B", "D", "Pm", "omega0")}
 
@@ -201,7 +202,7 @@ def _omega(i: int) -> Expr:
 
 def swing_expr(m: int, i: int, params: Optional[dict] = None, prefix: str = "") -> Expr:
     """Expression tree of ``dw_i/dt`` (paper eq. ``eq_powersystem``), machine ``i`` of ``m``
-    (1-based). With ``params`` (see :func:`swing_params`) the coefficients are numeric."""
+    (1-based). With ``params`` (see :func:`dag_coefficients`) the coefficients are numeric."""
     _check_m_i(m, i)
     p = params
     ii = i - 1
@@ -462,7 +463,7 @@ def write_dag_figures(figdir, m: int = 10, system=None, *, i: int = 1,
     augmented vector field in one graph.
     """
     figdir = Path(figdir)
-    params = swing_params(system) if system is not None else None
+    params = dag_coefficients(system) if system is not None else None
     if params is not None and len(params["E"]) != m:
         raise ValueError(f"system has {len(params['E'])} machines, m = {m}")
     gf = swing_dag(m, i, params)

@@ -19,8 +19,8 @@ from pathlib import Path
 import numpy as np
 from scipy.stats import rankdata
 
-from zubov_exp.data.generate import KIND_SAMPLE
 from zubov_exp.paths import REPO_ROOT
+from zubov_exp.point_kinds import PointKind
 
 #: the experiment whose data sets and model the studies read (``--experiment`` changes it)
 EXPERIMENT = "ne39"
@@ -125,5 +125,5 @@ def operating_point(shipped, val: dict) -> tuple[np.ndarray, np.ndarray, dict]:
 
 def uniform_samples(val: dict) -> tuple[np.ndarray, np.ndarray]:
     """The validation set's uniform samples of R and their labels (True = V = 1)."""
-    samples = val["kind"] == KIND_SAMPLE
+    samples = val["kind"] == PointKind.SAMPLE
     return val["x"][samples], val["V"][samples] >= 1
