@@ -1774,8 +1774,10 @@ stages:
 
   # Formal certificate of models/vdp (issue 11 item 4): a proof by interval branch and bound
   # that {V_NN <= c} lies in the DOA (src/zubov_exp/certify/formal.py; ~9 min on one core).
+  # --attach: also models/vdp.certificate.json, beside models/vdp (vdp_nn's out, which no other
+  # stage may write into), so that load_model("models/vdp").predict_doa uses the proven level.
   certify_vdp_formal:
-    cmd: .venv/bin/python -m zubov_exp.certify --model models/vdp --system vdp --kind formal --max-seconds 1800 --out paper_figures/metrics/vdp/certificate.json --figure paper_figures/vdp_certificate.png
+    cmd: .venv/bin/python -m zubov_exp.certify --model models/vdp --system vdp --kind formal --max-seconds 1800 --out paper_figures/metrics/vdp/certificate.json --figure paper_figures/vdp_certificate.png --attach
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/certify/__init__.py
@@ -1819,6 +1821,8 @@ stages:
       - paper_figures/metrics/vdp/certificate.json:
           cache: false
       - paper_figures/vdp_certificate.png:
+          cache: false
+      - models/vdp.certificate.json:
           cache: false
 
   # The headline numbers, one small file per result with shared keys, for `dvc metrics show`.

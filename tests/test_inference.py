@@ -152,7 +152,8 @@ def test_default_path_matches_the_old_per_network_path(name, threads, request):
         V = model(x)
         assert V.dtype == np.float64 and V.shape == (n,)
         assert_like_old(model, x, V, ref, what=f"{name} n={n}")
-        assert_same_verdicts(model.predict_doa(x), ref < 0.99, ref, 0.99, what=f"{name} n={n}")
+        assert_same_verdicts(model.predict_doa(x, level=0.99), ref < 0.99, ref, 0.99,
+                             what=f"{name} n={n}")  # level: models/vdp has a certified one
         if hasattr(model, "classifier"):
             # the pieces too: the score (a sigmoid, whose last len mod 16 entries per call
             # use the scalar libm) and the raw regressor value, from one pass

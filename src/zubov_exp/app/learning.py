@@ -366,11 +366,15 @@ def _config_yaml(ctx: Context) -> str:
 
 
 def evaluate_split(model, data: dict, level: float) -> dict:
+    """Error statistics of ``model`` on one split, and its verdicts' confusion counts by the
+    rule of ``predict_doa`` (a state outside the model's region is called unstable;
+    ``verdict_n_outside_region`` counts them)."""
     from zubov_exp.metrics.regression import error_stats, split_rmse, verdict_confusion
 
     pred = model(data["x"])
     out = error_stats(pred, data["V"])
-    out.update({f"verdict_{k}": v for k, v in verdict_confusion(pred, data["V"], level).items()})
+    confusion = verdict_confusion(pred, data["V"], level, in_region=model.in_region(data["x"]))
+    out.update({f"verdict_{k}": v for k, v in confusion.items()})
     out.update(split_rmse(pred, data["V"], data["kind"]))
     inner = data["V"] < 0.99  # the part of the DOA the level curves show (H5, issue 11)
     out["rmse_stable_099"] = float(np.sqrt(np.mean((pred[inner] - data["V"][inner]) ** 2)))
@@ -422,13 +426,14 @@ def _levelcurves_nn(ctx: Context, model) -> dict:
                                 boundary=boundary, labels=ctx.system.state_names[:2])
     ctx.tracker.artifact(fig, "figures")
     err = V_nn - V
+    stable_nn = (V_nn < ctx.cfg.evaluate.level) & model.in_region(pts)  # as predict_doa
     out = {"grid_rmse": float(np.sqrt(np.mean(err ** 2))),
-           "grid_verdict_disagreement": float(np.mean((V_nn < ctx.cfg.evaluate.level) != (V < 1)))}
+           "grid_verdict_disagreement": float(np.mean(stable_nn != (V < 1)))}
     if boundary is not None:  # verdicts farther than the margin from the exact DOA boundary
         from zubov_exp.analysis import inside_curve, polyline_distance
 
         far = polyline_distance(pts, boundary) > lc.boundary_margin
-        inside, stable_nn = inside_curve(pts, boundary), V_nn < ctx.cfg.evaluate.level
+        inside = inside_curve(pts, boundary)
         out["grid_n_outside_far"] = int((stable_nn & ~inside & far).sum())
         out["grid_n_inside_far_unstable"] = int((~stable_nn & inside & far).sum())
     return out

@@ -7,6 +7,14 @@ The system is the one the model was trained on: ``--system NAME`` with the param
 in the model's ``config.yaml`` (NE39's ``D``, ``equilibrium``, ``stability``), so that
 ``--model models/ne39_noslip --system ne39`` labels the samples in the no-slip notion;
 ``--system-param KEY=VALUE`` (repeatable) overrides one of them.
+
+``--attach`` also writes the certificate beside the model folder, as
+``<MODEL>.certificate.json`` (``models/vdp`` -> ``models/vdp.certificate.json``; beside, not
+inside, because the folder is another DVC stage's output), with a fingerprint of the model's
+files (``model_sha256``, also in ``--out``): ``load_model(MODEL)`` then carries it, and
+``predict_doa`` and the predict CLI use its level by default (a formal certificate's is proven
+inside the DOA; a statistical one's bounds the unstable fraction below it). A later attach
+replaces it; a retrained model no longer matches the fingerprint and ignores it.
 """
 
 from __future__ import annotations
@@ -50,6 +58,9 @@ def main(argv=None) -> int:
     p.add_argument("--kind", choices=["formal", "statistical"], required=True)
     p.add_argument("--out", required=True, help="certificate JSON")
     p.add_argument("--figure", default=None, help="figure (png)")
+    p.add_argument("--attach", action="store_true",
+                   help="also write the certificate to MODEL.certificate.json, beside the model "
+                        "folder: load_model(MODEL).predict_doa then uses its level by default")
     p.add_argument("--n", type=int, default=20000, help="statistical: fresh samples")
     p.add_argument("--epsilon", type=float, default=0.01, help="statistical: bound")
     p.add_argument("--seed", type=int, default=20_261_216, help="statistical: sample seed")
@@ -68,9 +79,11 @@ def main(argv=None) -> int:
 
     import zubov_exp as zx
     from zubov_exp.certify import CertificationError, certify_formal, certify_statistical
+    from zubov_exp.models.io import attach_certificate, model_fingerprint
 
     try:
         model = zx.load_model(args.model)
+        fingerprint = model_fingerprint(args.model)
         params = system_params(args.model, args.system, args.system_param)
         system = zx.load_system(args.system, **params)
         if args.kind == "formal":
@@ -86,9 +99,16 @@ def main(argv=None) -> int:
         print(f"certify: {err}", file=sys.stderr)
         return 2
     out = {"model": str(args.model), "system": args.system, "system_params": params,
-           **cert.to_dict()}
+           **cert.to_dict(), "model_sha256": fingerprint}
+    if args.attach and out.get("level") is None:
+        print(f"certify: --attach: the {args.kind} certificate found no level to attach",
+              file=sys.stderr)
+        return 2
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(out, indent=2) + "\n")
+    if args.attach:
+        print(f"certify: attached to {args.model}: {attach_certificate(args.model, out)}",
+              file=sys.stderr)
     if args.figure:
         from zubov_exp.certify.figure import plot_formal, plot_statistical
 

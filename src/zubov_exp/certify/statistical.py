@@ -8,6 +8,10 @@ labels) is at most the bound. What it does not: it is no proof about any single 
 largest such ``c`` is chosen on the same samples (a scan over nested sets), so the 95 % holds
 for each level separately, not for the scanned maximum (a second fresh sample at that ``c``
 gives the strict statement); and it inherits Algorithm 1's labels (M, the time cap).
+
+A sample outside the model's region (``model.in_region``; none where the model was trained on
+``system.region`` or a larger box) counts as the model calls it: unstable, i.e. never inside
+``{V_NN <= c}``; ``n_outside_region`` says how many there were.
 """
 
 from __future__ import annotations
@@ -38,9 +42,13 @@ class StatisticalCertificate:
     alpha: float
     seconds: float
     kind: str = "statistical"
-    #: the model's own verdict (``V_NN < 0.99``, as ``predict_doa``) on the same fresh samples
-    #: against their labels: :func:`~zubov_exp.metrics.regression.verdict_confusion`
+    #: the model's own verdict (``V_NN < 0.99`` inside its region, as ``predict_doa`` with the
+    #: default level; not an attached certificate's, so the result does not depend on one) on
+    #: the same fresh samples against their labels:
+    #: :func:`~zubov_exp.metrics.regression.verdict_confusion`
     verdict: dict = field(default_factory=dict)
+    #: samples outside the model's region (called unstable, never below the level)
+    n_outside_region: int = 0
     #: the samples' V_NN and labels (for the figure; not written to JSON)
     samples: dict = field(default_factory=dict, repr=False)
 
@@ -101,7 +109,8 @@ def certify_statistical(model, system, n: int, *, epsilon: float = 0.01, seed: i
     Parameters
     ----------
     model : ZubovModel or CompositeModel
-        ``model(x)`` gives ``V_NN``; ``model.dim`` must equal ``system.dim``.
+        ``model(x)`` gives ``V_NN``; ``model.dim`` must equal ``system.dim``;
+        ``model.in_region(x)`` (where it has one) the samples it calls at all.
     system : System
         Samples are drawn uniformly from ``system.region`` with ``seed`` (use a seed that no
         data set used).
@@ -139,8 +148,12 @@ def certify_statistical(model, system, n: int, *, epsilon: float = 0.01, seed: i
     else:
         unstable = np.asarray(labels(x), dtype=bool)
     v_nn = np.asarray(model(x), dtype=np.float64)
-    c, n_below, k, bound = largest_level(v_nn, unstable, epsilon)
-    below = v_nn <= c if c is not None else np.zeros(len(x), bool)
+    # a model without a region (a test's stand-in) is taken as covering system.region
+    inside = (np.asarray(model.in_region(x), dtype=bool) if hasattr(model, "in_region")
+              else np.ones(len(x), dtype=bool))
+    # the level's set is {x in region: V_NN(x) <= c}: outside states are never in it
+    c, n_below, k, bound = largest_level(v_nn[inside], unstable[inside], epsilon)
+    below = (v_nn <= c) & inside if c is not None else np.zeros(len(x), bool)
     stable = ~unstable
     return StatisticalCertificate(
         level=c, epsilon=float(epsilon), confidence=CONFIDENCE, n=int(n), n_below=n_below,
@@ -148,5 +161,7 @@ def certify_statistical(model, system, n: int, *, epsilon: float = 0.01, seed: i
         fraction_of_stable=float((below & stable).sum() / max(stable.sum(), 1)),
         n_stable=int(stable.sum()), seed=int(seed), M=M, alpha=alpha,
         seconds=time.perf_counter() - t0,
-        verdict=verdict_confusion(v_nn, unstable.astype(np.float64), DEFAULT_LEVEL),
-        samples={"v_nn": v_nn, "unstable": unstable})
+        verdict=verdict_confusion(v_nn, unstable.astype(np.float64), DEFAULT_LEVEL,
+                                  in_region=inside),
+        n_outside_region=int((~inside).sum()),
+        samples={"v_nn": v_nn, "unstable": unstable, "in_region": inside})

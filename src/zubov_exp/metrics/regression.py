@@ -68,12 +68,13 @@ def error_stats(pred, true) -> dict:
     }
 
 
-def verdict_confusion(pred_V, true_V, level: float) -> dict:
+def verdict_confusion(pred_V, true_V, level: float, in_region=None) -> dict:
     """Confusion counts of the verdict "inside the DOA" (stable = the positive class).
 
     A point is truly stable when ``true_V < 1`` (Algorithm 1 labels every point outside
     the DOA, or not settled within ``M``, with ``V = 1`` exactly) and predicted stable when
-    ``pred_V < level``.
+    ``pred_V < level`` and, given ``in_region``, the point lies in the model's region (the
+    rule of ``ZubovModel.predict_doa``: a state outside it is called unstable).
 
     Parameters
     ----------
@@ -81,12 +82,15 @@ def verdict_confusion(pred_V, true_V, level: float) -> dict:
         ``V_NN(x)`` and ``V(x)``.
     level : float
         Threshold of the predicted verdict, in (0, 1] (see ``ZubovModel.predict_doa``).
+    in_region : (N,) array_like of bool, optional
+        ``model.in_region(x)``; then the result also holds ``n_outside_region``.
 
     Returns
     -------
     dict
         ``tp`` (stable, predicted stable), ``fp`` (unstable, predicted stable), ``fn``
-        (stable, predicted unstable), ``tn``, ``n``, ``level``; rates
+        (stable, predicted unstable), ``tn``, ``n``, ``level`` (and ``n_outside_region``,
+        the points outside the region, all predicted unstable, given ``in_region``); rates
         ``false_stable_rate = fp / (fp + tn)`` (share of the truly unstable points called
         stable, the dangerous error), ``false_unstable_rate = fn / (tp + fn)`` and
         ``accuracy``; a rate with an empty denominator is NaN.
@@ -95,6 +99,14 @@ def verdict_confusion(pred_V, true_V, level: float) -> dict:
         raise ValueError(f"level must lie in (0, 1], got {level!r}")
     p, t = _pair(pred_V, true_V, ("pred_V", "true_V"))
     stable, called = t < 1.0, p < level
+    extra = {}
+    if in_region is not None:
+        inside = np.asarray(in_region)
+        if inside.shape != p.shape or inside.dtype != bool:
+            raise ValueError(f"in_region must be a bool array of shape {p.shape} like pred_V, "
+                             f"got {inside.dtype} of shape {inside.shape}")
+        called = called & inside
+        extra = {"n_outside_region": int(np.sum(~inside))}
     tp = int(np.sum(stable & called))
     fp = int(np.sum(~stable & called))
     fn = int(np.sum(stable & ~called))
@@ -104,7 +116,7 @@ def verdict_confusion(pred_V, true_V, level: float) -> dict:
         return a / b if b else float("nan")
 
     return {
-        "tp": tp, "fp": fp, "fn": fn, "tn": tn, "n": int(p.size), "level": float(level),
+        "tp": tp, "fp": fp, "fn": fn, "tn": tn, "n": int(p.size), "level": float(level), **extra,
         "false_stable_rate": rate(fp, fp + tn),
         "false_unstable_rate": rate(fn, tp + fn),
         "accuracy": rate(tp + tn, p.size),

@@ -13,6 +13,11 @@ both where they share it); in float64 the values are bit for bit those of
 ``np.where(classifier(x) > theta, 1, np.clip(regressor(x), 0, 1))``.
 ``load_model(folder, dtype="float32")`` or ``model.astype("float32")`` casts both networks'
 weights (see :meth:`ZubovModel.astype <zubov_exp.models.io.ZubovModel.astype>`).
+
+The composite's region is the box both networks were trained on (the intersection of the
+two, which the training stage makes equal); ``in_region`` and ``predict_doa`` (no state
+outside it called stable, the certified level by default) follow
+:class:`~zubov_exp.models.io.ZubovModel`.
 """
 
 from __future__ import annotations
@@ -23,8 +28,9 @@ from typing import Any, Optional
 
 import numpy as np
 
-from zubov_exp.models.io import (DEFAULT_BATCH, DEFAULT_LEVEL, ZubovModel, check_dtype,
-                                 evaluate_nets, feature_sharing, load_zubov_model, save_model)
+from zubov_exp.models.io import (DEFAULT_BATCH, ZubovModel, certified_level, check_dtype,
+                                 evaluate_nets, feature_sharing, load_certificate,
+                                 load_zubov_model, region_mask, region_verdict, save_model)
 
 COMPOSITE_FILE = "composite.json"
 
@@ -43,6 +49,12 @@ class CompositeModel:
         self.dim = regressor.dim
         self.alpha, self.M = regressor.alpha, regressor.M
         self.system = regressor.system
+        self.state_names = list(regressor.state_names)
+        #: the box both networks were trained on: the intersection of their regions
+        self.region_low = np.maximum(classifier.region_low, regressor.region_low)
+        self.region_high = np.minimum(classifier.region_high, regressor.region_high)
+        #: the attached certificate (:func:`~zubov_exp.models.io.load_certificate`), or None
+        self.certificate: Optional[dict] = None
         self._share = None  # feature_sharing of the two nets (both fixed once built)
 
     @property
@@ -60,8 +72,14 @@ class CompositeModel:
         ``"float32"``), as :meth:`ZubovModel.astype <zubov_exp.models.io.ZubovModel.astype>`;
         ``theta`` and the float64 feature map unchanged, outputs float64."""
         check_dtype(dtype)
-        return CompositeModel(self.classifier.astype(dtype), self.regressor.astype(dtype),
-                              self.theta, self.info)
+        out = CompositeModel(self.classifier.astype(dtype), self.regressor.astype(dtype),
+                             self.theta, self.info)
+        out.certificate = None if self.certificate is None else dict(self.certificate)
+        return out
+
+    def check_states(self, x: Any) -> np.ndarray:
+        """``x`` as a checked float64 ``(N, dim)`` array (the regressor's check)."""
+        return self.regressor.check_states(x)
 
     def unstable_score(self, x: Any) -> np.ndarray:
         return self.classifier(x)
@@ -83,10 +101,22 @@ class CompositeModel:
         p, r = self.parts(x, batch_size)
         return np.where(p > self.theta, 1.0, np.clip(r, 0.0, 1.0))
 
-    def predict_doa(self, x: Any, level: float = DEFAULT_LEVEL) -> np.ndarray:
-        if not 0 < level <= 1:
-            raise ValueError(f"level must lie in (0, 1], got {level}")
-        return self(x) < level
+    def in_region(self, x: Any) -> np.ndarray:
+        """``True`` for each state of ``x`` inside the closed region box (see
+        :meth:`ZubovModel.in_region <zubov_exp.models.io.ZubovModel.in_region>`)."""
+        return region_mask(self.check_states(x), self.region_low, self.region_high)
+
+    def verdict_level(self, level: Optional[float] = None) -> tuple[float, str]:
+        """``(level, why)``: as :meth:`ZubovModel.verdict_level
+        <zubov_exp.models.io.ZubovModel.verdict_level>`."""
+        return certified_level(self.certificate, level)
+
+    def predict_doa(self, x: Any, level: Optional[float] = None,
+                    outside: str = "unstable") -> np.ndarray:
+        """``True`` where ``V_NN(x) < level`` and ``x`` lies in the region; ``level`` and
+        ``outside`` as :meth:`ZubovModel.predict_doa
+        <zubov_exp.models.io.ZubovModel.predict_doa>`."""
+        return region_verdict(self, x, level, outside)
 
     def __repr__(self) -> str:
         return (f"CompositeModel(system={self.system!r}, dim={self.dim}, theta={self.theta:.4g}, "
@@ -131,8 +161,10 @@ def load_composite(folder: str | Path, device: str = "cpu",
     folder = Path(folder)
     meta = json.loads((folder / COMPOSITE_FILE).read_text())
     theta = meta.pop("theta")
-    return CompositeModel(load_zubov_model(folder / "classifier", device, dtype),
-                          load_zubov_model(folder / "regressor", device, dtype), theta, meta)
+    model = CompositeModel(load_zubov_model(folder / "classifier", device, dtype),
+                           load_zubov_model(folder / "regressor", device, dtype), theta, meta)
+    model.certificate = load_certificate(folder)
+    return model
 
 
 def load_model(folder: str | Path, device: str = "cpu",
@@ -144,7 +176,10 @@ def load_model(folder: str | Path, device: str = "cpu",
     and normalisation stay float64, outputs are float64; error against float64 in
     benchmarks/README.md); ``None`` (default) keeps the saved float64 weights, whose results
     are bit for bit those of the stages. Anything but ``None``, ``"float64"`` and
-    ``"float32"`` raises ``ValueError``."""
+    ``"float32"`` raises ``ValueError``. A certificate attached beside the folder
+    (``<folder>.certificate.json`` whose fingerprint matches,
+    :func:`~zubov_exp.models.io.load_certificate`) becomes ``model.certificate``, and
+    ``predict_doa`` uses its level by default."""
     if (Path(folder) / COMPOSITE_FILE).is_file():
         return load_composite(folder, device, dtype)
     return load_zubov_model(folder, device, dtype)

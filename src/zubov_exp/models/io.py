@@ -14,12 +14,30 @@ path gives the bits of one ``net(x)`` per batch. ``load_model(folder, dtype="flo
 ``model.astype("float32")`` casts the weights to float32 (the feature map and normalisation stay
 float64, the outputs are float64 arrays): less time per state, max ``|dV|`` 4.7e-7 on the NE39
 validation set (benchmarks/README.md).
+
+Region and verdicts. A model knows the box it was trained on (``region_low``/``region_high``);
+:meth:`ZubovModel.in_region` says which states lie in it (closed box, with a tolerance of
+:data:`REGION_RTOL` of each side so a state computed on the boundary counts as inside), and
+:meth:`ZubovModel.predict_doa` calls no state outside it stable: there the network
+extrapolates, and "unstable" is the safe answer (``outside="raise"`` refuses such states,
+``outside="extrapolate"`` keeps the bare ``V_NN < level``); ``model(x)`` returns the
+extrapolated value everywhere.
+
+Certificates. A certificate (``python -m zubov_exp.certify ... --attach``) is written beside
+the model folder, as ``<folder>.certificate.json`` (:func:`certificate_path`), not inside it: the
+folder is a DVC stage's output (``models/vdp`` of stage ``vdp_nn``), which another stage may not
+write into. It records the level and a fingerprint of the model's files
+(:func:`model_fingerprint`); :func:`load_certificate` (called by ``load_model``) attaches it to
+the model only when the fingerprint matches, so a retrained model never inherits an old level.
+``predict_doa`` with no ``level`` then uses the certified level (:meth:`ZubovModel.verdict_level`).
 """
 
 from __future__ import annotations
 
 import copy
+import hashlib
 import json
+import warnings
 from dataclasses import fields, replace
 from pathlib import Path
 from typing import Any, Optional, Sequence
@@ -46,6 +64,130 @@ DEFAULT_BATCH = 65536
 #: (benchmarks/README.md), so there the layers run on whole batches (see evaluate_nets).
 DEFAULT_BLOCK = 8192
 _TORCH_DTYPES = {"float64": torch.float64, "float32": torch.float32}
+#: ``in_region`` tolerance, relative to the larger of a box side's width and its bounds'
+#: magnitudes: a state within a few hundred float64 ulps of a face (as ``center + halfwidth``
+#: or a grid's last point) counts as inside; one outside by 1e-9 of the side does not.
+REGION_RTOL = 1e-12
+#: What :meth:`ZubovModel.predict_doa` does with a state outside the model's region.
+OUTSIDE_POLICIES = ("unstable", "raise", "extrapolate")
+#: Suffix of the certificate file beside a model folder (:func:`certificate_path`).
+CERTIFICATE_SUFFIX = ".certificate.json"
+#: The files whose bytes define a saved model's values (:func:`model_fingerprint`).
+_MODEL_FILES = (WEIGHTS_FILE, META_FILE, "composite.json")
+
+
+def region_mask(arr: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """``True`` for each row of the float64 ``(N, dim)`` states ``arr`` inside the closed box
+    ``[low, high]``, each side widened by :data:`REGION_RTOL` of its scale (see there)."""
+    tol = REGION_RTOL * np.maximum(high - low, np.maximum(np.abs(low), np.abs(high)))
+    return np.all((arr >= low - tol) & (arr <= high + tol), axis=1)
+
+
+def check_outside(outside: Any) -> str:
+    """``outside`` if it is one of :data:`OUTSIDE_POLICIES`, else ``ValueError``."""
+    if not isinstance(outside, str) or outside not in OUTSIDE_POLICIES:
+        raise ValueError(f"outside must be one of {list(OUTSIDE_POLICIES)}, got {outside!r}")
+    return outside
+
+
+def outside_error(arr: np.ndarray, inside: np.ndarray, low: np.ndarray, high: np.ndarray,
+                  names: Sequence[str]) -> ValueError:
+    """The one-line error for ``outside="raise"``: how many rows lie outside, and the first
+    one's first state outside its bounds."""
+    bad = np.nonzero(~inside)[0]
+    i = int(bad[0])
+    tol = REGION_RTOL * np.maximum(high - low, np.maximum(np.abs(low), np.abs(high)))
+    j = int(np.nonzero((arr[i] < low - tol) | (arr[i] > high + tol))[0][0])
+    return ValueError(
+        f"{bad.size} of {len(arr)} states lie outside the model's region (the box it was "
+        f"trained on); first: row {i}, {names[j]} = {float(arr[i, j])!r} not in "
+        f"[{float(low[j])!r}, {float(high[j])!r}] (outside='unstable' calls them unstable, "
+        "outside='extrapolate' keeps V_NN < level)")
+
+
+def check_level(level: Any) -> float:
+    if isinstance(level, bool) or not isinstance(level, (int, float, np.floating)) \
+            or not 0.0 < level <= 1.0:
+        raise ValueError(f"level must lie in (0, 1], got {level!r}")
+    return float(level)
+
+
+def region_verdict(model, x: Any, level: Optional[float], outside: str) -> np.ndarray:
+    """:meth:`ZubovModel.predict_doa` for any model with ``check_states``, ``region_low``,
+    ``region_high``, ``state_names``, ``verdict_level`` and ``__call__`` (also a composite)."""
+    check_outside(outside)
+    level, _ = model.verdict_level(level)
+    arr = model.check_states(x)
+    called = model(arr) < level
+    if outside == "extrapolate":
+        return called
+    low, high = model.region_low, model.region_high
+    inside = region_mask(arr, low, high)
+    if outside == "raise" and not inside.all():
+        raise outside_error(arr, inside, low, high, model.state_names)
+    return called & inside
+
+
+def certified_level(certificate: Optional[dict], level: Optional[float]) -> tuple[float, str]:
+    """``(level, why)`` for a verdict: the given ``level`` (``why = "given"``), else the
+    certificate's (``"certified"``), else :data:`DEFAULT_LEVEL` (``"default"``)."""
+    if level is not None:
+        return check_level(level), "given"
+    if certificate is not None and certificate.get("level") is not None:
+        return float(certificate["level"]), "certified"
+    return DEFAULT_LEVEL, "default"
+
+
+def certificate_path(folder: str | Path) -> Path:
+    """Where a model folder's certificate lives: ``models/vdp`` -> ``models/vdp.certificate.json``
+    (beside the folder, see the module docstring)."""
+    folder = Path(folder)
+    if folder.name in ("", ".", ".."):  # "." or "..": name the folder itself
+        folder = folder.resolve()
+    return folder.parent / (folder.name + CERTIFICATE_SUFFIX)
+
+
+def model_fingerprint(folder: str | Path) -> str:
+    """SHA-256 over the saved model's files in ``folder`` (``model.pt``, ``model.json`` and
+    ``composite.json`` at any depth; their paths relative to ``folder`` and their bytes): it
+    changes whenever the model's values can."""
+    folder = Path(folder)
+    files = sorted(p for p in folder.rglob("*") if p.is_file() and p.name in _MODEL_FILES)
+    if not files:
+        raise FileNotFoundError(f"{folder} holds no saved model (no {' or '.join(_MODEL_FILES)})")
+    h = hashlib.sha256()
+    for p in files:
+        h.update(p.relative_to(folder).as_posix().encode() + b"\0")
+        h.update(p.read_bytes())
+    return h.hexdigest()
+
+
+def attach_certificate(folder: str | Path, certificate: dict) -> Path:
+    """Write ``certificate`` (a dict with ``kind`` and ``level``) with the model's fingerprint
+    to :func:`certificate_path` ``(folder)``; returns that path. A certificate without a
+    level (a statistical one that found none) raises ``ValueError``."""
+    if certificate.get("level") is None:
+        raise ValueError(f"the {certificate.get('kind', '')} certificate has no level to attach "
+                         f"to {folder}")
+    out = {**certificate, "model_sha256": model_fingerprint(folder)}
+    path = certificate_path(folder)
+    path.write_text(json.dumps(out, indent=2, default=_plain) + "\n")
+    return path
+
+
+def load_certificate(folder: str | Path) -> Optional[dict]:
+    """The certificate attached to the model in ``folder`` (:func:`attach_certificate`), with
+    ``path`` added, or ``None`` when there is none; one whose fingerprint does not match the
+    folder's files (the model was retrained or edited since) is ignored with a warning."""
+    path = certificate_path(folder)
+    if not path.is_file():
+        return None
+    cert = json.loads(path.read_text())
+    if cert.get("model_sha256") != model_fingerprint(folder):
+        warnings.warn(f"{path} certifies other weights than those in {folder} (model_sha256 "
+                      "differs): ignored; rerun the certificate", stacklevel=3)
+        return None
+    return {**cert, "path": str(path)}
 
 
 def check_dtype(dtype: Any) -> str:
@@ -182,6 +324,8 @@ class ZubovModel:
         self.alpha = None if alpha is None else float(alpha)
         self.M = None if M is None else float(M)
         self.extra = dict(extra or {})
+        #: the attached certificate (:func:`load_certificate`), or ``None``
+        self.certificate: Optional[dict] = None
 
     @property
     def network(self) -> NetworkConfig:
@@ -200,9 +344,11 @@ class ZubovModel:
         no verdict changed) and bounded in tests/test_inference.py.
         A bad ``dtype`` raises ``ValueError`` naming it and the choices."""
         net = cast_net(self.net, check_dtype(dtype))
-        return ZubovModel(net, self.region_low, self.region_high, state_names=self.state_names,
-                          trainer=copy.deepcopy(self.trainer), system=self.system,
-                          alpha=self.alpha, M=self.M, extra=copy.deepcopy(self.extra))
+        out = ZubovModel(net, self.region_low, self.region_high, state_names=self.state_names,
+                         trainer=copy.deepcopy(self.trainer), system=self.system,
+                         alpha=self.alpha, M=self.M, extra=copy.deepcopy(self.extra))
+        out.certificate = copy.deepcopy(self.certificate)  # proven for the saved weights
+        return out
 
     @property
     def n_parameters(self) -> int:
@@ -226,19 +372,40 @@ class ZubovModel:
         """
         return evaluate_nets([self.net], self.check_states(x), batch_size)[0]
 
-    def predict_doa(self, x: Any, level: float = DEFAULT_LEVEL) -> np.ndarray:
-        """``True`` where ``x`` is predicted inside the DOA, i.e. ``V_NN(x) < level``.
+    def in_region(self, x: Any) -> np.ndarray:
+        """``True`` for each state of ``x`` (``(N, dim)`` or ``(dim,)``) inside the box the
+        model was trained on, ``[region_low, region_high]``, closed: a state on a face or
+        corner (within :data:`REGION_RTOL` of the side) is inside."""
+        return region_mask(self.check_states(x), self.region_low, self.region_high)
+
+    def verdict_level(self, level: Optional[float] = None) -> tuple[float, str]:
+        """``(level, why)`` that :meth:`predict_doa` uses: ``level`` if given (``"given"``),
+        else the attached certificate's (``"certified"``), else :data:`DEFAULT_LEVEL`
+        (``"default"``)."""
+        return certified_level(self.certificate, level)
+
+    def predict_doa(self, x: Any, level: Optional[float] = None,
+                    outside: str = "unstable") -> np.ndarray:
+        """``True`` where ``x`` is predicted inside the DOA: ``V_NN(x) < level`` and ``x``
+        in the model's region (:meth:`in_region`).
 
         The exact criterion is ``V(x) < 1``, but a network cannot separate ``V = 1 - 1e-9``
-        from ``V = 1``. The default ``level = 0.99`` is the paper's outermost level curve:
-        ``{V < 0.99}`` is an inner (conservative) estimate of the DOA, and a point with
-        true ``V = 1`` is called stable only if the network errs by more than 0.01 there,
-        about 5 times the paper's validation RMSE (2e-3). Raise ``level`` towards 1 to
-        recover more of the DOA at the price of more false "stable" verdicts.
+        from ``V = 1``. ``level=None`` takes the level of the model's certificate where one
+        is attached (a formal one proves ``{V_NN <= c}`` inside the DOA; a statistical one
+        bounds its unstable fraction), else :data:`DEFAULT_LEVEL` ``= 0.99``, the paper's
+        outermost level curve: ``{V < 0.99}`` is an inner (conservative) estimate of the DOA,
+        and a point with true ``V = 1`` is called stable only if the network errs by more
+        than 0.01 there, about 5 times the paper's validation RMSE (2e-3). A given level
+        wins; raise it towards 1 to recover more of the DOA at the price of more false
+        "stable" verdicts.
+
+        ``outside``: what a state outside the region gets, where the network only
+        extrapolates: ``"unstable"`` (default, the safe answer), ``"raise"`` (``ValueError``
+        naming how many rows and the first one), ``"extrapolate"`` (``V_NN < level`` as
+        inside). Another policy (NaN, a fallback model) is
+        ``np.where(model.in_region(x), ..., ...)`` over ``model(x)``.
         """
-        if not 0.0 < level <= 1.0:
-            raise ValueError(f"level must lie in (0, 1], got {level!r}")
-        return self(x) < level
+        return region_verdict(self, x, level, outside)
 
     def metadata(self) -> dict:
         """Everything :func:`load_model` needs besides the weights (plain JSON types)."""
@@ -287,7 +454,8 @@ def load_zubov_model(folder: str | Path, device: str = "cpu",
     """Rebuild a :class:`ZubovModel` saved by :func:`save_model` from ``folder`` alone.
 
     ``dtype`` (``"float64"`` or ``"float32"``) casts the weights after loading, as
-    :meth:`ZubovModel.astype`; ``None`` keeps the saved ones (``network.dtype``).
+    :meth:`ZubovModel.astype`; ``None`` keeps the saved ones (``network.dtype``). A matching
+    certificate beside the folder (:func:`load_certificate`) becomes ``model.certificate``.
     :func:`zubov_exp.models.load_model` reads this kind and the classifier + regressor pair
     (:mod:`zubov_exp.models.composite`).
     """
@@ -319,4 +487,5 @@ def load_zubov_model(folder: str | Path, device: str = "cpu",
                        state_names=meta.get("state_names"), trainer=meta.get("trainer"),
                        system=meta.get("system"), alpha=meta.get("alpha"), M=meta.get("M"),
                        extra=meta.get("extra"))
+    model.certificate = load_certificate(folder)
     return model if dtype is None or dtype == model.dtype else model.astype(dtype)
