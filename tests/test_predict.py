@@ -26,7 +26,7 @@ def model():
 
 def _out(capsys):
     text = capsys.readouterr().out.splitlines()
-    assert text[0] == "V_nn,inside_doa"
+    assert text[0] == "V_nn,inside_doa,in_region"
     return np.array([[float(v) for v in ln.split(",")] for ln in text[1:]])
 
 
@@ -154,7 +154,82 @@ def test_closed_pipe_is_one_line_no_traceback(tmp_path):
     cmd = f"{sys.executable} -m zubov_exp.predict {MODEL} {tmp_path / 'many.csv'} | head -1"
     p = subprocess.run(["bash", "-c", "set -o pipefail; " + cmd], capture_output=True, text=True,
                        cwd=REPO_ROOT, timeout=120)
-    assert p.stdout == "V_nn,inside_doa\n"
+    assert p.stdout == "V_nn,inside_doa,in_region\n"
     assert p.returncode == 1
-    assert p.stderr.strip().splitlines() == [
-        "python -m zubov_exp.predict: output closed early (broken pipe): not all of the 20000 rows were written"]
+    err = p.stderr.strip().splitlines()
+    assert len(err) == 3, err  # the level line, the region line, the pipe line
+    assert err[0].startswith("python -m zubov_exp.predict: level ")
+    assert err[1] == "python -m zubov_exp.predict: 0 of 20000 rows outside the model's region (in_region = 0)"
+    assert err[2] == ("python -m zubov_exp.predict: output closed early (broken pipe): not all of "
+                      "the 20000 rows were written")
+
+
+# ---- the region column, the outside count and the level used (issue 26) ------------------
+
+X_OUT = np.array([[0.0, 0.1], [3.5, 0.0], [-0.5, 0.5], [0.0, -3.0 - 1e-6], [3.0, 3.0]])
+
+
+def _err_lines(capsys):
+    return capsys.readouterr().err.strip().splitlines()
+
+
+def test_in_region_column_and_the_outside_count(tmp_path, model, capsys):
+    np.savetxt(tmp_path / "x.csv", X_OUT, delimiter=",", fmt="%.17g")
+    assert main([str(MODEL), str(tmp_path / "x.csv"), "--level", "0.99"]) == 0
+    captured = capsys.readouterr()
+    text = captured.out.splitlines()
+    assert text[0] == "V_nn,inside_doa,in_region"
+    out = np.array([[float(v) for v in ln.split(",")] for ln in text[1:]])
+    inside = np.array([True, False, True, False, True])  # (3, 3) is a corner: inside
+    np.testing.assert_array_equal(out[:, 2], inside.astype(int))
+    np.testing.assert_array_equal(model.in_region(X_OUT), inside)
+    np.testing.assert_allclose(out[:, 0], model(X_OUT), rtol=1e-7)  # V_NN extrapolated
+    np.testing.assert_array_equal(out[:, 1], ((model(X_OUT) < 0.99) & inside).astype(int))
+    err = captured.err.strip().splitlines()
+    assert err == ["python -m zubov_exp.predict: level 0.99 (given: --level)",
+                   "python -m zubov_exp.predict: 2 of 5 rows outside the model's region "
+                   "(in_region = 0): called unstable (inside_doa = 0)"]
+
+
+def test_outside_policies_on_the_command_line(tmp_path, model, capsys):
+    np.save(tmp_path / "x.npy", X_OUT)
+    assert main([str(MODEL), str(tmp_path / "x.npy"), "--outside", "extrapolate"]) == 0
+    out = _out(capsys)
+    level, _ = model.verdict_level()
+    np.testing.assert_array_equal(out[:, 1], (model(X_OUT) < level).astype(int))
+    assert main([str(MODEL), str(tmp_path / "x.npy"), "--outside", "raise"]) == 2
+    _one_error_line(capsys, "2 of 5 states lie outside the model's region", "row 1, x1 = 3.5")
+
+
+def test_the_level_line_says_where_the_level_came_from(tmp_path, model, capsys):
+    np.save(tmp_path / "x.npy", X)
+    assert main([str(MODEL), str(tmp_path / "x.npy")]) == 0
+    err = _err_lines(capsys)
+    level, why = model.verdict_level()
+    if why == "certified":  # models/vdp carries its formal certificate
+        assert err[0] == (f"python -m zubov_exp.predict: level {level:.6g} (certified: formal "
+                          f"certificate {model.certificate['path']}; --level overrides)")
+    else:
+        assert err[0] == ("python -m zubov_exp.predict: level 0.99 (default: no certificate "
+                          "attached to the model; --level overrides)")
+    assert err[1] == "python -m zubov_exp.predict: 0 of 4 rows outside the model's region (in_region = 0)"
+    assert main([str(MODEL), str(tmp_path / "x.npy"), "--level", "1.5"]) == 2
+    _one_error_line(capsys, "level must lie in (0, 1], got 1.5")
+
+
+def test_default_level_is_the_certified_one(tmp_path, capsys):
+    """A model folder with a certificate beside it: the CLI's default verdicts use its level."""
+    from zubov_exp.models import load_model as load
+    from zubov_exp.models.composite import save_composite
+    from zubov_exp.models.io import attach_certificate
+
+    folder = save_composite(load(MODEL), tmp_path / "m")
+    V = load(folder)(X)
+    level = float(np.median(V))  # a level that splits X's verdicts
+    attach_certificate(folder, {"kind": "statistical", "level": level})
+    np.save(tmp_path / "x.npy", X)
+    assert main([str(folder), str(tmp_path / "x.npy")]) == 0
+    captured = capsys.readouterr()
+    out = np.array([[float(v) for v in ln.split(",")] for ln in captured.out.splitlines()[1:]])
+    np.testing.assert_array_equal(out[:, 1], (V < level).astype(int))
+    assert "(certified: statistical certificate" in captured.err

@@ -6,10 +6,16 @@ its first line; a line that separates them otherwise is an error. A CSV may star
 header row of state names (also ``# x1 x2``, as ``np.savetxt(..., header=...)`` writes it):
 it is matched against the model's ``state_names`` (the system's), and its columns are
 reordered when it names them in another order; unknown or missing names are an error.
-Prints, or writes to ``--out`` (CSV), ``V_NN`` and the verdict ``V_NN < level`` (1 = inside
-the DOA) per row. Bad input (an empty file, a non-numeric cell, a wrong column count, a
-line separated otherwise than the first, NaN or inf) ends with one line on stderr and exit
-code 2; output cut short by a closed pipe (``... | head -1``) with one line and exit code 1.
+Prints, or writes to ``--out`` (CSV), per row ``V_nn`` (the network's value, extrapolated
+outside its region), the verdict ``inside_doa`` (1 = inside the DOA: ``V_NN < level`` and the
+state in the model's region, ``model.predict_doa``) and ``in_region`` (1 = inside the box the
+model was trained on; outside it the verdict is 0 unless ``--outside extrapolate``, and
+``--outside raise`` refuses such rows). Two lines on stderr say which level was used and why
+(``given`` by ``--level``, ``certified`` by the certificate attached to the model, or the
+``default`` 0.99) and how many rows lie outside the region. Bad input (an empty file, a
+non-numeric cell, a wrong column count, a line separated otherwise than the first, NaN or
+inf) ends with one line on stderr and exit code 2; output cut short by a closed pipe
+(``... | head -1``) with one line more and exit code 1.
 """
 
 from __future__ import annotations
@@ -186,29 +192,57 @@ def state_names(model) -> list[str]:
     return list(names)
 
 
+HEADER = "V_nn,inside_doa,in_region"
+
+
 def _write(rows: np.ndarray, out) -> None:
-    np.savetxt(out, rows, delimiter=",", header="V_nn,inside_doa", comments="", fmt=["%.8g", "%d"])
+    np.savetxt(out, rows, delimiter=",", header=HEADER, comments="", fmt=["%.8g", "%d", "%d"])
+
+
+def level_line(model, level: float, why: str) -> str:
+    """The stderr line naming the verdict level and where it came from."""
+    if why == "given":
+        return f"{PROG}: level {level:.6g} (given: --level)"
+    if why == "certified":
+        cert = model.certificate
+        return (f"{PROG}: level {level:.6g} (certified: {cert.get('kind', '?')} certificate "
+                f"{cert.get('path', '?')}; --level overrides)")
+    return (f"{PROG}: level {level:.6g} (default: no certificate attached to the model; "
+            "--level overrides)")
 
 
 def main(argv: list[str] | None = None) -> int:
     from zubov_exp.models import load_model
-    from zubov_exp.models.io import DEFAULT_LEVEL
+    from zubov_exp.models.io import OUTSIDE_POLICIES
 
     ap = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
     ap.add_argument("model", type=Path, help="model folder (e.g. models/ne39)")
     ap.add_argument("input", type=Path, help="states, .npy or .csv, shape (N, dim)")
     ap.add_argument("--out", type=Path, default=None, help="CSV to write (default: stdout)")
-    ap.add_argument("--level", type=float, default=DEFAULT_LEVEL, help="stable if V_NN < level")
+    ap.add_argument("--level", type=float, default=None,
+                    help="stable if V_NN < level (default: the attached certificate's level, "
+                         "else 0.99)")
+    ap.add_argument("--outside", choices=OUTSIDE_POLICIES, default="unstable",
+                    help="verdict of a state outside the model's region: unstable (default), "
+                         "raise (an error), extrapolate (V_NN < level as inside)")
     args = ap.parse_args(argv)
     try:
         model = load_model(args.model)
         x = read_states(args.input, state_names(model))
+        level, why = model.verdict_level(args.level)
         V = model(x)
-        inside = model.predict_doa(x, level=args.level)
+        in_region = model.in_region(x)
+        inside = model.predict_doa(x, level=level, outside=args.outside)
     except (ValueError, OSError, csv.Error) as exc:
         print(f"{PROG}: error: {str(exc).splitlines()[0]}", file=sys.stderr)
         return USER_ERROR
-    rows = np.column_stack([V, inside.astype(int)])
+    n_out = int((~in_region).sum())
+    print(level_line(model, level, why), file=sys.stderr)
+    then = ("their verdict extrapolates V_NN" if args.outside == "extrapolate" else
+            "called unstable (inside_doa = 0)")
+    print(f"{PROG}: {n_out} of {len(x)} rows outside the model's region (in_region = 0)"
+          + (f": {then}" if n_out else ""), file=sys.stderr)
+    rows = np.column_stack([V, inside.astype(int), in_region.astype(int)])
     if args.out is not None:
         _write(rows, args.out)
         return 0
