@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -166,7 +167,9 @@ def test_two_level_grid_reaches_tol(lo, hi, tol):
 
 
 def test_nn_bracket_is_the_models_verdict(ne39):
-    model = zx.load_model("models/ne39")
+    # a model whose region holds the fault-on states (that of models/ne39, the box R, does
+    # not from t_c = 0.05 s on: every clearing would be unstable there)
+    model = zx.load_model("models/ne39_transient")
     res = zx.critical_clearing_time(ne39, 31, method="nn", model=model, tol=1e-3,
                                     t_range=(0.05, 1.0))
     assert res.status == "ok" and res.bracket[1] - res.bracket[0] <= 1e-3
@@ -343,3 +346,68 @@ def test_stage_and_command_line_defaults_are_the_apis(monkeypatch):
     assert seen["settings"]["tol"] == cfg.tol and seen["settings"]["t_range"] == list(cfg.t_range)
     assert (seen["n"], seen["points"]) == (cfg.cases, cfg.curve_points)
     assert seen["D"] == zx.load_system("ne39").D.tolist()
+
+
+# ---- nn: states outside the model's region are unstable (issue 26) -----------------------
+
+NOSLIP = Path(__file__).resolve().parents[1] / "models" / "ne39_noslip"
+CCT_CASES = Path(__file__).resolve().parents[1] / "paper_figures/metrics/ne39_cct/cct_cases.json"
+
+
+class _Extrapolating:
+    """A model that calls states outside its region by ``V_NN < level`` (the old rule)."""
+
+    def __init__(self, model):
+        self.model = model
+        self.system, self.dim = model.system, model.dim
+
+    def in_region(self, x):
+        return self.model.in_region(x)
+
+    def predict_doa(self, x, level=None, outside="unstable"):
+        return self.model.predict_doa(x, level, outside="extrapolate")
+
+
+def _time_domain_ccts() -> dict:
+    rows = json.loads(CCT_CASES.read_text())["cases"]
+    return {r["bus"]: r["time_domain"]["cct"] for r in rows if r["tripped_line"] is None}
+
+
+@pytest.mark.skipif(not NOSLIP.exists() or not CCT_CASES.exists(),
+                    reason="models/ne39_noslip or the ne39_cct table missing")
+def test_nn_cct_errs_early_where_the_trajectory_leaves_the_region(ne39):
+    """models/ne39_noslip was trained on the box R, which the fault-on trajectory of bus 31
+    leaves: the states outside count as unstable (the CCT comes before the time-domain one,
+    and the result counts them), where the old extrapolating rule came out late."""
+    from zubov_exp.transient import critical_clearing_times
+
+    model = zx.load_model(NOSLIP)
+    td = _time_domain_ccts()[31]
+    new, = critical_clearing_times(ne39, [(31, None)], method="nn", model=model)
+    old, = critical_clearing_times(ne39, [(31, None)], method="nn", model=_Extrapolating(model))
+    assert new.status == old.status == "ok"
+    assert new.cct < td < old.cct
+    assert new.details["n_outside_region"] > 0
+    assert new.details["n_outside_region"] == sum(
+        lv["outside_model_region"] for lv in new.details["levels"])
+    # the bracket's stable end lies in the region, its unstable end is the model's verdict
+    a, b = (simulate_fault(ne39, 31, t) for t in new.bracket)
+    assert model.in_region(a[None])[0] and model.predict_doa(a[None])[0]
+    assert not model.predict_doa(b[None])[0]
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not NOSLIP.exists() or not CCT_CASES.exists(),
+                    reason="models/ne39_noslip or the ne39_cct table missing")
+def test_no_nn_cct_of_the_plain_noslip_model_is_late(ne39):
+    """Issue 26: with models/ne39_noslip (region: the plain box R) no no-trip CCT comes out
+    later than the time-domain one (those of paper_figures/metrics/ne39_cct/cct_cases.json)."""
+    from zubov_exp.transient import critical_clearing_times
+
+    td = _time_domain_ccts()
+    assert sorted(td) == list(range(30, 40))
+    res = critical_clearing_times(ne39, [(b, None) for b in sorted(td)], method="nn",
+                                  model=zx.load_model(NOSLIP))
+    late = {r.fault_bus: (r.cct, td[r.fault_bus]) for r in res
+            if r.status != "ok" or not r.cct <= td[r.fault_bus]}
+    assert not late, late

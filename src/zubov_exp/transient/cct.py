@@ -25,8 +25,10 @@ once the bracket is no wider than ``tol``:
   :data:`SLIP` rad from its equilibrium angle, by when the CCT has nearly always passed),
   further only for a case still stable there. :func:`critical_clearing_times`
   searches many faults at once: one march call and one ``V_NN`` call per round for all of
-  them (three rounds, usually). ``details`` counts the states outside the model's region
-  box (its verdict there is an extrapolation).
+  them (three rounds, usually). A state outside the model's region (``model.in_region``,
+  the box it was trained on) is unstable, as ``predict_doa`` calls it: the network only
+  extrapolates there, so the CCT errs early, not late. ``details`` counts such states
+  (``n_outside_region``; per level ``outside_model_region``).
 
 Every method looks for the first stable-to-unstable switch; ``zubov`` and ``nn`` record in
 ``details`` the grid points beyond it that are stable again (``contradictions``).
@@ -223,8 +225,9 @@ def critical_clearing_times(system, cases, method: str = "time_domain", model=No
                                chunk=float(nn_chunk), rtol=float(nn_rtol))
         wall = (time.perf_counter() - start) / len(checked)
         batch = {**info, "batch_cases": len(checked), "batch_wall_time": wall * len(checked)}
-        return [_result(c, method, tol, (f[0], f[1], f[2], len(f[3]), {"levels": f[3], **batch}),
-                        wall) for c, f in zip(checked, found)]
+        return [_result(c, method, tol, (f[0], f[1], f[2], len(f[3]), {
+            "levels": f[3], "n_outside_region": sum(lv["outside_model_region"] for lv in f[3]),
+            **batch}), wall) for c, f in zip(checked, found)]
     out = []
     for case in checked:
         start = time.perf_counter()
@@ -401,16 +404,15 @@ def _nn_many(cases: list[FaultCase], model, lo, hi, tol, level, n_grid, n_refine
     from zubov_exp.transient.faults import FaultOnMarch
 
     march = FaultOnMarch(cases, rtol=rtol, atol=rtol)
-    net = getattr(model, "regressor", model)  # a classifier + regressor pair: the regressor's
-    low, high = getattr(net, "region_low", None), getattr(net, "region_high", None)
     n_calls = [0]
 
     def verdicts(points):
-        """``V_NN`` verdicts of ``[(case, times)]`` in one call; also counts outside ``R``."""
+        """``V_NN`` verdicts of ``[(case, times)]`` in one call (a state outside the model's
+        region is unstable, ``predict_doa``'s default); also flags those states."""
         x = march.states_flat(points)
         n_calls[0] += 1
-        stable = np.asarray(model.predict_doa(x, level), dtype=bool)
-        out = ~np.all((x >= low) & (x <= high), -1) if low is not None else np.zeros(len(x), bool)
+        stable = np.asarray(model.predict_doa(x, level, outside="unstable"), dtype=bool)
+        out = ~np.asarray(model.in_region(x), dtype=bool)
         edges = np.cumsum([0] + [len(t) for _, t in points]).tolist()
         parts = list(zip(edges[:-1], edges[1:]))
         return [stable[u:v] for u, v in parts], [out[u:v] for u, v in parts]
