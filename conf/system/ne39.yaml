@@ -1,7 +1,7 @@
 # New England 10-machine 39-bus system, classical model (Kang, Sun & Xu, Section 5).
 # Network and dispatch: pypower case39 (Athay, Podmore & Virmani 1979); H, x'_d: andes
 # ieee39_full.xlsx, GENROU sheet, on a 1000 MVA machine base. See src/zubov_exp/systems/ne39.py.
-_target_: zubov_exp.systems.ne39.NE39
+_target_: zubov_exp.systems.ne39.NE39   # a SwingGrid of pypower:case39 (systems/grid.py)
 # Damping D_i in pu power per pu speed, one value for all machines or a list of 10.
 # The paper gives none; its data-set sizes imply ~92 % of R stable (5,523 of 6,000).
 # Algorithm 1 (experiments/ne39/NOTES.md, M = 250): D = 100 -> 91.9 % of R stable (6,000 samples),

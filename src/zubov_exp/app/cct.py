@@ -21,11 +21,11 @@ log = logging.getLogger(__name__)
 @stage("cct")
 def run_cct(ctx: Context) -> dict:
     from zubov_exp.models import load_model
-    from zubov_exp.systems.ne39 import NE39
     from zubov_exp.transient.study import run_study, study_settings
 
-    if not isinstance(ctx.system, NE39):
-        raise ValueError(f"stage 'cct' needs the NE39 system, got {ctx.system.name!r}")
+    if not getattr(ctx.system, "is_grid", False):
+        raise ValueError(f"stage 'cct' needs a power grid (ne39 or another SwingGrid), got "
+                         f"{ctx.system.name!r}")
     c = ctx.cfg.cct
     model = load_model(c.model) if c.model else None
     settings = study_settings(c.tol, c.t_range, ctx.system.D, c.model)

@@ -1,6 +1,7 @@
 """App stage ``generate_fault_on``: the fault-on part of the Algorithm 2 data (``data.fault_on``).
 
-States along the fault-on trajectories of NE39 faults (:mod:`zubov_exp.data.fault_on`),
+States along the fault-on trajectories of a grid's faults (NE39 or any SwingGrid;
+:mod:`zubov_exp.data.fault_on`),
 labelled by Algorithm 1 like the box samples of stage ``generate`` and stored beside them
 (``outputs/datasets/<system>-<split>-fault_on-<hash>.npz``,
 :func:`~zubov_exp.app.learning.fault_on_path`); ``train`` and ``evaluate`` read both parts
@@ -32,14 +33,12 @@ log = logging.getLogger(__name__)
 @stage("generate_fault_on")
 def run_generate_fault_on(ctx: Context) -> dict:
     """The fault-on part of every split (training, validation, and calibration if set)."""
-    from zubov_exp.systems.ne39 import NE39
-
     if ctx.cfg.data.fault_on is None:
         raise ConfigError("stage 'generate_fault_on' needs data.fault_on (the faults whose "
                           "fault-on trajectories to sample), got null")
-    if not isinstance(ctx.system, NE39):
-        raise ConfigError(f"data.fault_on samples NE39 fault-on trajectories; system is "
-                          f"{ctx.system.name!r}")
+    if not getattr(ctx.system, "is_grid", False):
+        raise ConfigError(f"data.fault_on samples a power grid's fault-on trajectories; system "
+                          f"{ctx.system.name!r} is no grid (a SwingGrid such as ne39)")
     metrics = {}
     for split in ctx.cfg.data.splits():
         metrics.update({f"{split}_{k}": v for k, v in generate_fault_on_split(ctx, split).items()})

@@ -1,4 +1,6 @@
-"""Initial states along NE39 fault-on trajectories: the region a CCT study's ``V_NN`` must know.
+"""Initial states along a grid's fault-on trajectories: the region a CCT study's ``V_NN`` must know.
+
+Any grid (:class:`~zubov_exp.systems.grid.SwingGrid`; the numbers below are NE39's).
 
 A CCT by ``V_NN`` judges the states at clearing :math:`x_f(t_c)` of a fault-on trajectory.
 Near the CCT those states lie far outside the box ``R`` of the paper's data: the faulted
@@ -6,7 +8,7 @@ machine runs 6-10 rad/s fast, the others 1-6 rad/s (Pm is fixed while the fault 
 load), and after a slow fault the angles have all drifted by several radians together
 (``experiments/ne39_transient/README.md`` lists them). A network trained on ``R`` only
 extrapolates there. :func:`fault_on_states` samples that region instead: for each fault of
-``buses`` (bolted, as in :mod:`zubov_exp.systems.ne39_fault`) clearing times
+``buses`` (bolted, as in :mod:`zubov_exp.systems.grid`; bus numbers of the case file) clearing times
 ``t = t_hi u^p`` (``u`` uniform, ``p < 1`` puts more of them late, near the stability
 boundary) up to ``t_hi``, the first time any COI-relative angle has drifted ``angle_limit``
 from its equilibrium value (or ``t_max``); a fraction ``1 - clean_fraction`` of the
@@ -26,13 +28,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from zubov_exp.systems.ne39 import NE39, angle_drift
-from zubov_exp.systems.ne39_fault import fault_networks, fault_on_trajectory
+from zubov_exp.systems.grid import SwingGrid, angle_drift, fault_networks, fault_on_trajectory
 
 
 @dataclass(frozen=True)
 class FaultOnStates:
-    """Sampled states ``x`` (N, 20), the fault bus and clearing time of each, and the
+    """Sampled states ``x`` (N, 2m), the fault bus and clearing time of each, and the
     sampled range ``t_hi`` of each bus (of its first trajectory)."""
 
     x: np.ndarray
@@ -41,7 +42,7 @@ class FaultOnStates:
     t_hi: dict
 
 
-def fault_on_states(system: NE39, buses, n_per_bus: int, seed: int, *, t_max: float = 2.0,
+def fault_on_states(system: SwingGrid, buses, n_per_bus: int, seed: int, *, t_max: float = 2.0,
                     angle_limit: float = np.pi, noise_omega: float = 1.0,
                     noise_delta: float = 0.15, clean_fraction: float = 0.25,
                     time_power: float = 0.7, starts: int = 1, start_omega: float = 0.0,

@@ -1,8 +1,9 @@
-"""One-line diagram of the New England 39-bus system (the paper's Fig. ``fig:NE-39``).
+"""One-line diagram of a grid (NE39: the paper's Fig. ``fig:NE-39``).
 
-Drawn from the branch data of :class:`zubov_exp.systems.ne39.NE39Network` with networkx:
-a deterministic Kamada-Kawai layout (no random start), all 39 buses labelled, the 10
-generator buses as squares tagged ``G1``..``G10``, transformer branches dashed.
+Drawn from the branch data of the grid's network (:class:`zubov_exp.systems.grid.GridNetwork`)
+with networkx: a deterministic Kamada-Kawai layout (no random start), all buses labelled,
+the generator buses as squares tagged ``G1``..``Gm`` (machines in the case's order),
+transformer branches dashed. Node and label sizes shrink with the number of buses beyond 39.
 """
 
 from __future__ import annotations
@@ -40,13 +41,15 @@ def _layout(graph: nx.Graph, min_dist: float = 0.09, rounds: int = 200) -> dict:
     return {n: xy[i] for i, n in enumerate(nodes)}
 
 
-def plot_ne39_topology(system, path) -> Path:
-    """Draw the 39-bus network of ``system`` (an ``NE39``) and save it as a PNG.
+def plot_grid_topology(system, path) -> Path:
+    """Draw the network of ``system`` (a grid: NE39 or any SwingGrid) and save it as a PNG.
 
     Parameters
     ----------
-    system : zubov_exp.systems.ne39.NE39
-        Its ``network`` gives buses, branches and generator buses.
+    system : zubov_exp.systems.grid.SwingGrid
+        Its ``network`` gives buses, branches and generator buses; its optional
+        ``topology_labels`` (``title``, ``generators``) the title and the legend's
+        generator entry.
     path : str or Path
         Output file (PNG); parent folders are created.
 
@@ -67,43 +70,51 @@ def plot_ne39_topology(system, path) -> Path:
         (trafos if is_tr else lines).append((a, b))
     pos = _layout(graph)
 
-    gens = [int(b) for b in net.gen_buses]
+    n = len(net.bus_ids)
+    small = min(1.0, 39.0 / n)  # NE39's sizes up to 39 buses, smaller beyond
+    gens = list(dict.fromkeys(int(b) for b in net.gen_buses))  # a bus may hold two machines
     loads = [int(b) for b, s in zip(net.bus_ids, net.S_load) if abs(s) > 0 and int(b) not in gens]
     plain = [int(b) for b in net.bus_ids if int(b) not in gens and int(b) not in loads]
 
-    fig, ax = plt.subplots(figsize=(11, 9))
+    labels = dict(getattr(system, "topology_labels", None) or {})
+    title = labels.get("title") or (
+        f"{system.name}: {len(net.gen_buses)}-machine {n}-bus system ({len(net.branches)} "
+        f"branches; {getattr(system, 'network_spec', '')})")
+    gen_label = labels.get("generators") or "generator bus (Gk: machine k of the case)"
+
+    fig, ax = plt.subplots(figsize=(11, 9) if n <= 60 else (16, 13))
     nx.draw_networkx_edges(graph, pos, edgelist=lines, ax=ax, width=1.6, edge_color="0.35")
     nx.draw_networkx_edges(graph, pos, edgelist=trafos, ax=ax, width=1.6, style="dashed",
                            edge_color="tab:orange")
-    nx.draw_networkx_nodes(graph, pos, nodelist=plain, ax=ax, node_size=330,
+    nx.draw_networkx_nodes(graph, pos, nodelist=plain, ax=ax, node_size=330 * small,
                            node_color="white", edgecolors="0.2")
-    nx.draw_networkx_nodes(graph, pos, nodelist=loads, ax=ax, node_size=330,
+    nx.draw_networkx_nodes(graph, pos, nodelist=loads, ax=ax, node_size=330 * small,
                            node_color="lightskyblue", edgecolors="0.2")
-    nx.draw_networkx_nodes(graph, pos, nodelist=gens, ax=ax, node_size=520, node_shape="s",
+    nx.draw_networkx_nodes(graph, pos, nodelist=gens, ax=ax, node_size=520 * small, node_shape="s",
                            node_color="salmon", edgecolors="darkred", linewidths=1.5)
-    nx.draw_networkx_labels(graph, pos, ax=ax, font_size=8)
+    nx.draw_networkx_labels(graph, pos, ax=ax, font_size=8 if n <= 39 else 6)
 
     # "Gk" tags, pushed outward from the drawing's centre so they do not cover edges.
     cx = sum(p[0] for p in pos.values()) / len(pos)
     cy = sum(p[1] for p in pos.values()) / len(pos)
-    for k, b in enumerate(gens, start=1):
+    for k, b in enumerate((int(g) for g in net.gen_buses), start=1):
         x, y = pos[b]
         dx, dy = x - cx, y - cy
         norm = max((dx * dx + dy * dy) ** 0.5, 1e-9)
         ax.annotate(f"G{k}", (x, y), xytext=(x + 0.09 * dx / norm, y + 0.09 * dy / norm),
-                    ha="center", va="center", fontsize=10, fontweight="bold", color="darkred")
+                    ha="center", va="center", fontsize=10 if n <= 39 else 7, fontweight="bold",
+                    color="darkred")
 
     handles = [
         Line2D([], [], marker="s", ls="", ms=10, mfc="salmon", mec="darkred",
-               label="generator bus (G1-G9: buses 30-38, G10: New York equiv., bus 39)"),
+               label=gen_label),
         Line2D([], [], marker="o", ls="", ms=9, mfc="lightskyblue", mec="0.2", label="load bus"),
         Line2D([], [], marker="o", ls="", ms=9, mfc="white", mec="0.2", label="other bus"),
         Line2D([], [], color="0.35", lw=1.6, label="line"),
         Line2D([], [], color="tab:orange", lw=1.6, ls="--", label="transformer"),
     ]
     ax.legend(handles=handles, loc="lower left", fontsize=8, framealpha=0.9)
-    ax.set_title(f"New England 10-machine 39-bus system ({len(net.branches)} branches; "
-                 "pypower case39)")
+    ax.set_title(title)
     ax.set_axis_off()
     ax.margins(0.08)
     fig.tight_layout()
@@ -111,3 +122,7 @@ def plot_ne39_topology(system, path) -> Path:
     fig.savefig(path, dpi=150)
     plt.close(fig)
     return path
+
+
+#: The name from when only NE39 had a diagram.
+plot_ne39_topology = plot_grid_topology

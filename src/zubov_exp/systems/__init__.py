@@ -3,6 +3,7 @@ from its equations (:class:`ExpressionSystem`), one YAML file anywhere on disk."
 
 from zubov_exp.systems.base import Box, System
 from zubov_exp.systems.expression import ExpressionSystem
+from zubov_exp.systems.grid import SwingGrid
 from zubov_exp.systems.registry import available_systems, load_system
 
-__all__ = ["Box", "ExpressionSystem", "System", "available_systems", "load_system"]
+__all__ = ["Box", "ExpressionSystem", "SwingGrid", "System", "available_systems", "load_system"]

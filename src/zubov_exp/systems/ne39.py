@@ -36,8 +36,11 @@ Method for the Direct Analysis of Transient Stability", IEEE Trans. PAS-98 (1979
   ``x'_d = [0.031, 0.0697, 0.0531, 0.0436, 0.132, 0.05, 0.049, 0.057, 0.057, 0.006]`` pu
   (as in Pai, *Energy Function Analysis for Power System Stability*, 1989).
 
-Model reduction: loads become constant admittances :math:`y = (P - jQ)/|V|^2` at their
-buses; each generator's internal node is joined to its terminal by :math:`1/(j x'_d)`;
+The model is a :class:`~zubov_exp.systems.grid.SwingGrid` of that case (one code path for
+every grid: power flow, load admittances, internal nodes, Kron reduction); this module fixes
+the case, the machine table and the paper's equilibrium. Model reduction: loads become
+constant admittances :math:`y = (P - jQ)/|V|^2` at their buses; each generator's internal
+node is joined to its terminal by :math:`1/(j x'_d)`;
 :math:`E_i \\angle \\delta_i = V_t + j x'_d I` with :math:`I = \\overline{S/V_t}` from the
 flow; Kron reduction to the 10 internal nodes gives :math:`Y = G + jB`. ``Pm`` is the
 electrical power at the equilibrium, so ``f(x0) = 0`` to round-off.
@@ -46,13 +49,14 @@ electrical power at the equilibrium, so ``f(x0) = 0`` to round-off.
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
-from pathlib import Path
-from typing import Any
 
 import numpy as np
 
-from zubov_exp.systems.base import Box, System, xp_of
+from zubov_exp.systems import grid as _grid
+from zubov_exp.systems.grid import (GridNetwork, SwingGrid, _as_kind, _coupling,  # noqa: F401
+                                    angle_drift, coi_angle, coi_drift_matrix, coi_relative,
+                                    electrical_power, per_machine, pole_slipped, swing_params,
+                                    swing_rhs)
 
 OMEGA0 = 120.0 * np.pi
 N_MACHINES = 10
@@ -66,49 +70,20 @@ PAPER_DELTA0 = np.array(
 #: Athay's machine data are on this base, whatever the ``Sn`` column of the xlsx says.
 MACHINE_BASE_MVA = 1000.0
 EQUILIBRIUM_CHOICES = ("powerflow", "paper")
-#: Stability notions: "resync" (the paper's: any equilibrium of the line counts, 2 pi
-#: copies included) and "no_slip" (loss of synchronism at the first pole slip).
-STABILITY_CHOICES = ("resync", "no_slip")
+STABILITY_CHOICES = _grid.STABILITY_CHOICES
+#: The solved case and its machines (the name predates
+#: :class:`~zubov_exp.systems.grid.GridNetwork`).
+NE39Network = GridNetwork
+#: The network of :class:`NE39`, as :class:`~zubov_exp.systems.grid.SwingGrid` takes it.
+NETWORK = "pypower:case39"
 
 
-@dataclass(frozen=True)
-class NE39Network:
-    """Solved ``case39`` plus machine data: everything the model and the plots need.
-
-    Attributes
-    ----------
-    bus_ids : (39,) int, bus numbers 1..39 (row ``k`` of the matrices is bus ``bus_ids[k]``).
-    branches : (46, 2) int, from/to bus numbers.
-    is_transformer : (46,) bool, branches with an off-nominal tap ratio field set.
-    gen_buses : (10,) int, terminal bus of each machine (30..39).
-    base_mva : system base (100).
-    V : (39,) complex bus voltages of the solved flow (pu).
-    S_load, S_gen : (39,) and (10,) complex powers (pu).
-    Y_loaded : (39, 39) complex bus admittance matrix including the load admittances.
-    H, xd : (10,) inertia (s) and transient reactance (pu), both on the system base.
-    E_complex : (10,) complex internal EMFs :math:`E_i \\angle \\delta_i`.
-    """
-
-    bus_ids: np.ndarray
-    branches: np.ndarray
-    is_transformer: np.ndarray
-    gen_buses: np.ndarray
-    base_mva: float
-    V: np.ndarray
-    S_load: np.ndarray
-    S_gen: np.ndarray
-    Y_loaded: np.ndarray
-    H: np.ndarray
-    xd: np.ndarray
-    E_complex: np.ndarray
-
-
+@functools.lru_cache(maxsize=1)
 def _andes_machine_data() -> tuple[np.ndarray, np.ndarray]:
     """``(H, xd)`` on the 100 MVA base for buses 30..39 from ANDES' ``ieee39_full.xlsx``."""
-    import andes
     import openpyxl
 
-    path = Path(andes.get_case("ieee39/ieee39_full.xlsx"))
+    path = _grid.andes_cases_folder() / "ieee39" / "ieee39_full.xlsx"
     if not path.is_file():  # pragma: no cover - depends on the installed package
         raise FileNotFoundError(f"ANDES case file not found: {path}")
     wb = openpyxl.load_workbook(path, read_only=True, data_only=True)
@@ -127,198 +102,35 @@ def _andes_machine_data() -> tuple[np.ndarray, np.ndarray]:
     return M / 2.0 * MACHINE_BASE_MVA / 100.0, xd1 * 100.0 / MACHINE_BASE_MVA
 
 
-def _readonly(*arrays: np.ndarray) -> None:
-    for a in arrays:
-        a.flags.writeable = False
-
-
-@functools.lru_cache(maxsize=1)
-def build_network() -> NE39Network:
-    """Solve ``case39`` with pypower and attach the machine data (cached, read-only)."""
-    from pypower.api import case39, ppoption, runpf
-    from pypower.ext2int import ext2int
-    from pypower.makeYbus import makeYbus
-
-    res, ok = runpf(case39(), ppoption(VERBOSE=0, OUT_ALL=0))
-    if not ok:  # pragma: no cover
-        raise RuntimeError("pypower power flow of case39 did not converge")
-    bus, gen, branch = res["bus"], res["gen"], res["branch"]
-    bus_ids = bus[:, 0].astype(int)
-    if not np.array_equal(bus_ids, np.arange(1, 40)):  # pragma: no cover
-        raise RuntimeError(f"case39 buses are expected to be 1..39 in order, got {bus_ids}")
-    gen_buses = gen[:, 0].astype(int)
-    if not np.array_equal(gen_buses, np.array(GEN_BUSES)):  # pragma: no cover
-        raise RuntimeError(f"case39 generators expected at buses 30..39, got {gen_buses}")
-    base = float(res["baseMVA"])
-    internal = ext2int(res)
-    Ybus = makeYbus(base, internal["bus"], internal["branch"])[0].toarray()
-
-    V = bus[:, 7] * np.exp(1j * np.deg2rad(bus[:, 8]))
-    S_load = (bus[:, 2] + 1j * bus[:, 3]) / base
-    Y_loaded = Ybus.copy()
-    Y_loaded[np.diag_indices(39)] += np.conj(S_load) / np.abs(V) ** 2
-
+def machines() -> dict:
+    """NE39's machine table as :class:`~zubov_exp.systems.grid.SwingGrid` takes it."""
     H, xd = _andes_machine_data()
-    S_gen = (gen[:, 1] + 1j * gen[:, 2]) / base
-    Vt = V[gen_buses - 1]
-    E_complex = Vt + 1j * xd * np.conj(S_gen / Vt)
+    return {"H": H.tolist(), "xd": xd.tolist(), "frequency": 60.0}
 
-    net = NE39Network(
-        bus_ids=bus_ids,
-        branches=branch[:, :2].astype(int),
-        is_transformer=branch[:, 8] != 0,
-        gen_buses=gen_buses,
-        base_mva=base,
-        V=V,
-        S_load=S_load,
-        S_gen=S_gen,
-        Y_loaded=Y_loaded,
-        H=H,
-        xd=xd,
-        E_complex=E_complex,
-    )
-    _readonly(*(getattr(net, k) for k in net.__dataclass_fields__ if k != "base_mva"))
+
+def build_network() -> GridNetwork:
+    """Solve ``case39`` with pypower and attach the machine data (cached, read-only)."""
+    net = _grid.build_network(NETWORK, machines())
+    if not np.array_equal(net.bus_ids, np.arange(1, 40)):  # pragma: no cover
+        raise RuntimeError(f"case39 buses are expected to be 1..39 in order, got {net.bus_ids}")
+    if not np.array_equal(net.gen_buses, np.array(GEN_BUSES)):  # pragma: no cover
+        raise RuntimeError(f"case39 generators expected at buses 30..39, got {net.gen_buses}")
     return net
 
 
-@functools.lru_cache(maxsize=64)
 def reduced_admittance(faulted_bus: int | None = None) -> np.ndarray:
-    """Kron-reduced admittance :math:`Y = G + jB` among the 10 internal EMFs (cached).
-
-    The 39 buses plus 10 internal nodes form :math:`Y_{aug}`; eliminating the buses gives
-    :math:`Y = Y_{gg} - Y_{gb} Y_{bb}^{-1} Y_{bg}`. With ``faulted_bus`` (a bus number),
-    that bus is shorted to ground (its voltage forced to 0) by deleting its row and column
-    before the reduction: the fault-on network of a bolted three-phase fault.
-    """
-    net = build_network()
-    n, m = len(net.bus_ids), N_MACHINES
-    Y = np.zeros((n + m, n + m), dtype=complex)
-    Y[:n, :n] = net.Y_loaded
-    y = 1.0 / (1j * net.xd)
-    for k, b in enumerate(net.gen_buses - 1):
-        Y[b, b] += y[k]
-        Y[n + k, n + k] += y[k]
-        Y[b, n + k] -= y[k]
-        Y[n + k, b] -= y[k]
-    keep = np.ones(n, dtype=bool)
-    if faulted_bus is not None:
-        keep[int(faulted_bus) - 1] = False
-    Ybb = Y[:n, :n][np.ix_(keep, keep)]
-    Ybg = Y[:n, n:][keep]
-    Ygb = Y[n:, :n][:, keep]
-    Yr = Y[n:, n:] - Ygb @ np.linalg.solve(Ybb, Ybg)
-    _readonly(Yr)
-    return Yr
+    """Kron-reduced admittance among the 10 internal EMFs, ``faulted_bus`` shorted
+    (:func:`zubov_exp.systems.grid.kron_reduce` of :func:`build_network`; cached)."""
+    return _grid.kron_reduce(build_network(), faulted_bus)
 
 
-def _coupling(G: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """The (20, 20) matrix ``K`` with ``[cE, sE] @ K = [B cE + G sE, G cE - B sE]`` (rows).
-
-    Then :math:`P_{e,i} = E_i (s_i U_i + c_i V_i)` where ``[U, V] = [cE, sE] @ K``, because
-    :math:`\\sin(\\delta_i - \\delta_j) = s_i c_j - c_i s_j` and
-    :math:`\\cos(\\delta_i - \\delta_j) = c_i c_j + s_i s_j`; the ``j = i`` term gives
-    :math:`E_i^2 G_{ii}`. No ``(N, 10, 10)`` array is formed.
-    """
-    m = G.shape[0]
-    K = np.empty((2 * m, 2 * m))  # np.block([[B.T, G.T], [G.T, -B.T]]), without its overhead
-    K[:m, :m], K[:m, m:], K[m:, :m], K[m:, m:] = B.T, G.T, G.T, -B.T
-    return K
+def _check_D(D) -> np.ndarray:
+    return per_machine(D, N_MACHINES, "D", "ne39")
 
 
-def swing_params(E, Pm, H, D, G, B) -> dict[str, np.ndarray]:
-    """Precomputed numpy arrays for :func:`swing_rhs`."""
-    return {"E": np.asarray(E, float), "Pm": np.asarray(Pm, float),
-            "c": OMEGA0 / (2.0 * np.asarray(H, float)), "Dn": np.asarray(D, float) / OMEGA0,
-            "K": _coupling(np.asarray(G, float), np.asarray(B, float))}
-
-
-def swing_rhs(x, p: dict[str, Any], xp=np):
-    """Vectorised swing equations: ``(..., 2m) -> (..., 2m)``, interleaved order, for the
-    ``m`` machines of ``p`` (NE39: 10; several networks side by side: their machines, with
-    a block-diagonal ``G`` and ``B``)."""
-    m = p["E"].shape[-1]
-    w, d = x[..., 0::2], x[..., 1::2]
-    s, c = xp.sin(d), xp.cos(d)
-    cat = np.concatenate if xp is np else xp.cat
-    UV = cat([c * p["E"], s * p["E"]], -1) @ p["K"]
-    Pe = p["E"] * (s * UV[..., :m] + c * UV[..., m:])
-    dw = w - OMEGA0
-    wdot = p["c"] * (p["Pm"] - p["Dn"] * dw - Pe)
-    return xp.stack([wdot, dw], -1).reshape(x.shape)
-
-
-def electrical_power(delta: np.ndarray, E: np.ndarray, G: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """:math:`P_{e,i} = \\sum_j E_i E_j [G_{ij}\\cos(\\delta_i-\\delta_j) + B_{ij}\\sin(\\delta_i-\\delta_j)]`."""
-    Ec = E * np.exp(1j * np.asarray(delta, float))
-    return np.real(Ec * np.conj((G + 1j * B) @ Ec))
-
-
-def _as_kind(a, like):
-    """``a`` as an array of ``like``'s kind (numpy, or torch on its device and dtype)."""
-    xp = xp_of(like)
-    if xp is np:
-        return np.asarray(a, dtype=np.float64)
-    return xp.as_tensor(a, dtype=like.dtype, device=like.device)
-
-
-def coi_angle(delta, H):
-    """Inertia-weighted centre of angle :math:`\\delta_{coi} = \\sum_i H_i \\delta_i / \\sum_i H_i`.
-
-    ``delta``: ``(..., m)`` machine angles (numpy or torch), ``H``: ``(m,)`` inertias.
-    Returns ``(...)``.
-    """
-    w = _as_kind(H, delta)
-    return (delta * w).sum(-1) / w.sum()
-
-
-def coi_relative(delta, H):
-    """Angles measured from the centre of angle: ``delta - coi_angle(delta, H)``, ``(..., m)``."""
-    return delta - coi_angle(delta, H)[..., None]
-
-
-def angle_drift(x, H, delta_eq):
-    """COI-relative angles of the states ``x`` minus those of the equilibrium, ``(..., m)``.
-
-    ``x``: ``(..., 2m)`` states in the interleaved order ``[omega_1, delta_1, ...]``,
-    angles unwrapped; ``delta_eq``: ``(m,)`` equilibrium angles. Invariant under a common
-    shift of all angles (the COI removes it), so it is zero on the whole equilibrium line.
-    """
-    return coi_relative(x[..., 1::2] - _as_kind(delta_eq, x), H)
-
-
-def pole_slipped(x, H, delta_eq, limit: float = 2.0 * np.pi):
-    """The time-domain loss-of-synchronism test: some COI-relative angle has drifted more
-    than ``limit`` (default :math:`2\\pi`) from its equilibrium value. Bool ``(...)`` mask."""
-    a = abs(angle_drift(x, H, delta_eq))
-    return (a.max(-1) if xp_of(x) is np else a.amax(-1)) > limit
-
-
-def coi_drift_matrix(H) -> np.ndarray:
-    """``Q`` with ``angle_drift(x, H, d_eq) = (x[..., 1::2] - d_eq) @ Q``: ``Q = I - w 1^T``,
-    ``w = H / sum(H)`` (``(m, m)``; its null space is the common shift)."""
-    H = np.asarray(H, dtype=np.float64).reshape(-1)
-    return np.eye(H.size) - (H / H.sum())[:, None]
-
-
-def _check_D(D: Any) -> np.ndarray:
-    try:
-        arr = np.asarray(D, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError):
-        raise ValueError(f"ne39: D must be a number or a list of {N_MACHINES} numbers, got {D!r}") from None
-    if arr.size == 1:
-        arr = np.full(N_MACHINES, arr[0])
-    if arr.size != N_MACHINES:
-        raise ValueError(
-            f"ne39: D must be a scalar or a list of {N_MACHINES} values, got {arr.size} "
-            f"values: {D!r}"
-        )
-    if not np.all(np.isfinite(arr)) or np.any(arr < 0):
-        raise ValueError(f"ne39: damping D must be finite and >= 0, got D={D!r}")
-    return arr
-
-
-class NE39(System):
-    """The 10-machine 39-bus New England system, classical model, 20 states.
+class NE39(SwingGrid):
+    """The 10-machine 39-bus New England system, classical model, 20 states: the
+    :class:`~zubov_exp.systems.grid.SwingGrid` of ``pypower:case39`` with Athay's machines.
 
     Parameters
     ----------
@@ -331,7 +143,6 @@ class NE39(System):
         angles and :math:`P_m := P_e(\\delta_0)` so that they are an equilibrium.
     stability : {"resync", "no_slip"}
         What counts as stable; it decides ``W`` and the early stop.
-
         ``"resync"`` (default, the paper's): :math:`W = f^\\top f / 1000`, which vanishes
         on every equilibrium, so a trajectory that slips a pole and resynchronises
         :math:`2\\pi` away converges (V < 1).
@@ -371,6 +182,12 @@ class NE39(System):
     #: state indices of the rotor angles delta_1..delta_10 (x = [omega_1, delta_1, ...]); the
     #: angle-difference network inputs read them (NetworkConfig.for_system)
     angle_indices = tuple(range(1, 2 * N_MACHINES, 2))
+    #: data-set keys as before NE39 became a SwingGrid (no case name, no frequency)
+    _describe_case = False
+    #: the one-line diagram's title and generator legend (plotting/topology.py)
+    topology_labels = {
+        "title": "New England 10-machine 39-bus system (46 branches; pypower case39)",
+        "generators": "generator bus (G1-G9: buses 30-38, G10: New York equiv., bus 39)"}
 
     def __init__(self, D: float | list[float] = 100.0, equilibrium: str = "powerflow",
                  stability: str = "resync"):
@@ -384,126 +201,10 @@ class NE39(System):
                 f"ne39: unknown stability notion {stability!r}; expected one of "
                 f"{list(STABILITY_CHOICES)}"
             )
-        self.stability = stability
-        self.D = _check_D(D)
-        self.network = net = build_network()
-        Yr = reduced_admittance(None)
-        self.G, self.B = Yr.real.copy(), Yr.imag.copy()
-        self.H = net.H.copy()
-        self.xd = net.xd.copy()
-        self.E = np.abs(net.E_complex)
-        self.omega0 = OMEGA0
-        self.bus_ids = net.bus_ids.copy()
-        self.gen_buses = net.gen_buses.copy()
+        D = _check_D(D)
+        build_network()  # the case's shape checks
+        super().__init__(NETWORK, machines(), D=D.tolist(),
+                         equilibrium="powerflow" if equilibrium == "powerflow"
+                         else PAPER_DELTA0.tolist(),
+                         stability=stability, name="ne39")
         self.equilibrium_choice = equilibrium
-        if equilibrium == "powerflow":
-            self.delta0 = np.angle(net.E_complex)
-        else:
-            self.delta0 = PAPER_DELTA0.copy()
-        self.Pm = electrical_power(self.delta0, self.E, self.G, self.B)
-        x0 = np.empty(2 * N_MACHINES)
-        x0[0::2], x0[1::2] = OMEGA0, self.delta0
-        half = np.tile([1.5, 0.4 * np.pi], N_MACHINES)
-        names = [f"{v}_{i}" for i in range(1, N_MACHINES + 1) for v in ("omega", "delta")]
-        super().__init__(names, x0, Box(x0 - half, x0 + half))
-        self._params = {None: swing_params(self.E, self.Pm, self.H, self.D, self.G, self.B)}
-
-    def params_for(self, x) -> dict[str, Any]:
-        """The swing parameters as arrays of ``x``'s kind (torch: cached per device, dtype)."""
-        xp = xp_of(x)
-        if xp is np:
-            return self._params[None]
-        key = (x.device, x.dtype)
-        p = self._params.get(key)
-        if p is None:
-            p = {k: xp.as_tensor(v, dtype=x.dtype, device=x.device)
-                 for k, v in self._params[None].items()}
-            self._params[key] = p
-        return p
-
-    def f(self, x):
-        """Swing equations, batched ``(N, 20) -> (N, 20)`` (numpy or torch)."""
-        xp = xp_of(x)
-        return swing_rhs(x, self.params_for(x), xp)
-
-    def W(self, x):
-        """``resync``: :math:`W(x) = f(x)^\\top f(x) / 1000` (zero on every equilibrium);
-        ``no_slip``: :math:`|J (x - x_e)|^2 / 1000` (zero only on the equilibrium line)."""
-        if self.stability != "resync":
-            return self._W_no_slip(x)
-        F = self.f(x)
-        return (F * F).sum(-1) / 1000.0
-
-    def f_and_W(self, x):
-        F = self.f(x)
-        if self.stability != "resync":
-            return F, self._W_no_slip(x)
-        return F, (F * F).sum(-1) / 1000.0
-
-    def _stability_arrays(self, x) -> dict[str, Any]:
-        """``no_slip`` arrays of ``x``'s kind: ``JT`` (``J(x_e)^T``), ``xe``, and ``A``, ``b``
-        with ``angle_drift(x) = x @ A - b`` (torch: cached per device and dtype)."""
-        cache = self.__dict__.setdefault("_stab_cache", {})
-        if None not in cache:
-            m = self.dim // 2
-            Q = coi_drift_matrix(self.H)
-            A = np.zeros((self.dim, m))
-            A[1::2] = Q
-            cache[None] = {"JT": self.jacobian(self.equilibrium).T.copy(), "xe": self.equilibrium,
-                           "A": A, "b": self.equilibrium[1::2] @ Q}
-        xp = xp_of(x)
-        if xp is np:
-            return cache[None]
-        key = (x.device, x.dtype)
-        if key not in cache:
-            cache[key] = {k: xp.as_tensor(v, dtype=x.dtype, device=x.device)
-                          for k, v in cache[None].items()}
-        return cache[key]
-
-    def _W_no_slip(self, x):
-        a = self._stability_arrays(x)
-        Je = (x - a["xe"]) @ a["JT"]
-        return (Je * Je).sum(-1) / 1000.0
-
-    def _pole_slip(self, x):
-        """Bool mask: :func:`pole_slipped` as one matrix product (the solvers' hot loop)."""
-        a = self._stability_arrays(x)
-        r = abs(x @ a["A"] - a["b"])
-        return (r.max(-1) if xp_of(x) is np else r.amax(-1)) > 2.0 * np.pi
-
-    def unstable_event(self):
-        """``no_slip``: the pole-slip test (see the class docstring); ``resync``: none."""
-        return self._pole_slip if self.stability == "no_slip" else None
-
-    def jacobian(self, x: np.ndarray) -> np.ndarray:
-        """Analytic Jacobian :math:`\\partial f / \\partial x` at one state, ``(20, 20)``.
-
-        With :math:`d_{ij} = \\delta_i - \\delta_j`,
-        :math:`\\partial P_{e,i}/\\partial \\delta_j = E_i E_j (G_{ij} \\sin d_{ij}
-        - B_{ij} \\cos d_{ij})` for :math:`j \\ne i` and
-        :math:`\\partial P_{e,i}/\\partial \\delta_i = -\\sum_{j \\ne i}` of the same terms.
-        """
-        x = np.asarray(x, dtype=np.float64).reshape(-1)
-        if x.size != self.dim:
-            raise ValueError(f"ne39.jacobian: x must have {self.dim} entries, got {x.size}")
-        d = x[1::2]
-        dij = d[:, None] - d[None, :]
-        EE = self.E[:, None] * self.E[None, :]
-        dP = EE * (self.G * np.sin(dij) - self.B * np.cos(dij))
-        np.fill_diagonal(dP, 0.0)
-        dP[np.diag_indices(N_MACHINES)] = -dP.sum(axis=1)
-        c = OMEGA0 / (2.0 * self.H)
-        J = np.zeros((self.dim, self.dim))
-        iw, idl = np.arange(0, self.dim, 2), np.arange(1, self.dim, 2)
-        J[np.ix_(iw, idl)] = -c[:, None] * dP
-        J[iw, iw] = -c * self.D / OMEGA0
-        J[idl, iw] = 1.0
-        return J
-
-    def describe(self) -> dict:
-        out = super().describe()
-        out.update(D=self.D.tolist(), equilibrium_choice=self.equilibrium_choice,
-                   H=self.H.tolist(), Pm=self.Pm.tolist(), E=self.E.tolist())
-        if self.stability != "resync":  # the default keeps every existing data-set key
-            out["stability"] = self.stability
-        return out

@@ -1,4 +1,4 @@
-"""Critical clearing time (CCT) of an NE39 fault, three ways.
+"""Critical clearing time (CCT) of a fault on a grid (NE39 or any SwingGrid), three ways.
 
 The CCT is the largest clearing time ``t_c`` whose post-fault trajectory from the state at
 clearing :math:`x_f(t_c)` is stable in the no-slip sense (:mod:`.criterion`). Each method
@@ -6,7 +6,7 @@ brackets it between a stable and an unstable ``t_c`` and returns the bracket's m
 once the bracket is no wider than ``tol``:
 
 - ``"time_domain"`` (the reference): each ``t_c`` is one fault-on run
-  (:func:`~zubov_exp.systems.ne39_fault.simulate_fault`) and one post-fault run judged by
+  (:func:`~zubov_exp.systems.grid.simulate_fault`) and one post-fault run judged by
   :func:`~zubov_exp.transient.criterion.no_slip_verdict` (scipy DOP853); the ``n_grid``
   clearing times of ``t_range`` are tried upward until the first unstable one, then the
   bracket is bisected. The scan matters: stability need not be monotone in ``t_c`` (a fault
@@ -259,7 +259,7 @@ def _result(case: FaultCase, method: str, tol: float, found, wall: float) -> CCT
 
 
 def _time_domain(case: FaultCase, lo, hi, tol, n_grid, *, settle, t_max):
-    from zubov_exp.systems.ne39_fault import simulate_fault
+    from zubov_exp.systems.grid import simulate_fault
 
     post = case.post("no_slip")
     runs = []

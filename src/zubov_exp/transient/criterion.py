@@ -1,7 +1,7 @@
 """The time-domain reference: the no-slip verdict of one post-fault trajectory (scipy).
 
 Angles are measured from the inertia-weighted centre of angle (COI) and compared with the
-post-fault equilibrium in unwrapped angles (:func:`zubov_exp.systems.ne39.angle_drift`):
+post-fault equilibrium in unwrapped angles (:func:`zubov_exp.systems.grid.angle_drift`):
 
 - **unstable** as soon as some COI-relative angle has drifted more than :math:`2\\pi` from
   its equilibrium value (a pole slip; an event of the integrator, so the time is exact);
@@ -9,7 +9,7 @@ post-fault equilibrium in unwrapped angles (:func:`zubov_exp.systems.ne39.angle_
   :math:`\\delta_i - \\delta_1` within ``settle`` rad of its equilibrium value and every
   speed within ``settle`` rad/s of the equilibrium speed (inside this ball the
   linearisation, all of whose eigenvalues but the common shift's have real part below -0.4
-  at D = 100, decays);
+  at NE39's D = 100, decays);
 - **unstable** too if it settles in the same way on a :math:`2\\pi` copy of that
   equilibrium (angle differences within ``settle`` of theirs modulo :math:`2\\pi`, not in
   unwrapped angles): a group of machines slipped a pole together against the others. The
@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from zubov_exp.systems.ne39 import NE39, angle_drift, swing_rhs
+from zubov_exp.systems.grid import SwingGrid, angle_drift, swing_rhs
 
 STABLE, UNSTABLE, UNDECIDED = "stable", "unstable", "undecided"
 
@@ -44,7 +44,7 @@ class Verdict:
     reason: str
 
 
-def no_slip_verdict(system: NE39, x0, *, settle: float = 1e-3, t_chunk: float = 20.0,
+def no_slip_verdict(system: SwingGrid, x0, *, settle: float = 1e-3, t_chunk: float = 20.0,
                     t_max: float = 200.0, rtol: float = 1e-10, atol: float = 1e-10) -> Verdict:
     """Integrate ``system`` (the post-fault one) from ``x0`` with DOP853 and judge it."""
     from scipy.integrate import solve_ivp

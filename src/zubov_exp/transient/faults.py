@@ -12,16 +12,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from zubov_exp.systems.ne39 import NE39, coi_relative
-from zubov_exp.systems.ne39_fault import fault_networks, fault_on_params, fault_on_trajectory
-from zubov_exp.transient.postfault import PostFaultNE39, post_fault_system
+from zubov_exp.systems.grid import (OMEGA0_KERNEL, SwingGrid, coi_relative, fault_networks,
+                                    fault_on_trajectory)
+from zubov_exp.transient.postfault import post_fault_system
 
 
 @dataclass(frozen=True)
 class FaultCase:
     """A checked fault case (:func:`fault_case` builds it)."""
 
-    system: NE39
+    system: SwingGrid
     bus: int
     branch: int | None
     tripped_line: tuple[int, int] | None
@@ -32,7 +32,7 @@ class FaultCase:
         trip = "" if self.tripped_line is None else f", trip {self.tripped_line[0]}-{self.tripped_line[1]}"
         return f"fault at bus {self.bus}{trip}"
 
-    def post(self, stability: str | None = None) -> NE39:
+    def post(self, stability: str | None = None) -> SwingGrid:
         """The post-fault system (cached per stability notion)."""
         if stability not in self._post:
             line = None if self.tripped_line is None else self.tripped_line
@@ -40,17 +40,17 @@ class FaultCase:
         return self._post[stability]
 
     def fault_on(self, t_end: float, *, rtol: float = 1e-10, atol: float = 1e-10):
-        """The fault-on trajectory on ``[0, t_end]`` as a callable ``t (T,) -> x (T, 20)``
+        """The fault-on trajectory on ``[0, t_end]`` as a callable ``t (T,) -> x (T, 2m)``
         (DOP853 dense output, absolute frame;
-        :func:`~zubov_exp.systems.ne39_fault.fault_on_trajectory`)."""
+        :func:`~zubov_exp.systems.grid.fault_on_trajectory`)."""
         return fault_on_trajectory(self.system, self.bus, t_end, rtol=rtol, atol=atol)
 
     @staticmethod
-    def cleared(post: NE39, x, t_clear) -> np.ndarray:
-        """Absolute states at clearing (times ``t_clear``) in ``post``'s coordinates."""
-        if isinstance(post, PostFaultNE39):
-            return post.from_absolute(x, t_clear)
-        return np.array(x, dtype=np.float64)
+    def cleared(post: SwingGrid, x, t_clear) -> np.ndarray:
+        """Absolute states at clearing (times ``t_clear``) in ``post``'s coordinates
+        (:meth:`~zubov_exp.systems.grid.SwingGrid.from_absolute`: a copy, shifted into the
+        rotating frame of a post-fault system that drifts)."""
+        return post.from_absolute(x, t_clear)
 
 
 class FaultOnMarch:
@@ -81,7 +81,12 @@ class FaultOnMarch:
         tab, ctl = get_tableau("dopri5"), StepController()
         self._tab = (np.ascontiguousarray(tab.a), tab.b.copy(), tab.e.copy(), tab.dense.copy(),
                      ctl.safety, ctl.factor_min, ctl.factor_max)
-        ps = [fault_on_params(c.system, c.bus) for c in self.cases]
+        w0 = {float(c.system.omega0) for c in self.cases}
+        if w0 - {OMEGA0_KERNEL}:
+            raise ValueError(f"FaultOnMarch: the compiled fault-on kernel "
+                             f"(transient/swing_kernel.py) runs at 60 Hz (omega0 = 120 pi), got "
+                             f"a grid at {sorted(w0)[0] / (2 * np.pi):g} Hz")
+        ps = [c.system.fault_on_params(c.bus) for c in self.cases]
         # the machines' constants are the system's (shared); each case has its network's K
         self._shared = tuple(np.ascontiguousarray(ps[0][k]) for k in ("E", "Pm", "c", "Dn")
                              ) if ps else ()
@@ -138,7 +143,7 @@ class FaultOnMarch:
         self.seconds += time.perf_counter() - start
 
     def states(self, i: int, t) -> np.ndarray:
-        """``x_f(t)`` of case ``i`` at the times ``t`` (all at most its frontier), ``(T, 20)``."""
+        """``x_f(t)`` of case ``i`` at the times ``t`` (all at most its frontier), ``(T, 2m)``."""
         return self.states_many([(i, t)])[0]
 
     def states_many(self, points) -> list[np.ndarray]:
@@ -188,11 +193,10 @@ class FaultOnMarch:
         return out
 
 
-def fault_case(system: NE39, fault_bus, tripped_line=None) -> FaultCase:
-    """Check a case (one-line ``ValueError`` for an unknown bus, a missing branch, one that
-    does not touch the bus or one whose loss islands the network) and build it."""
-    if not isinstance(system, NE39):
-        raise ValueError(f"transient stability needs an NE39 system, got {type(system).__name__}")
+def fault_case(system: SwingGrid, fault_bus, tripped_line=None) -> FaultCase:
+    """Check a case (one-line ``ValueError`` for a system that is no grid, an unknown bus, a
+    missing branch, one that does not touch the bus or one whose loss islands the network)
+    and build it. Bus numbers are those of the case file."""
     bus, branch = fault_networks(system, fault_bus, tripped_line)
     line = None if branch is None else tuple(int(v) for v in system.network.branches[branch])
     return FaultCase(system, bus, branch, line)

@@ -1,21 +1,21 @@
-"""Post-fault NE39 systems: the pre-fault network, or the pre-fault network minus a branch.
+"""Post-fault grid systems: the pre-fault network, or the pre-fault network minus a branch.
 
 With ``Pm`` fixed and constant-admittance loads, removing a branch changes the network
 losses, so :math:`\\sum_i (P_{m,i} - P_{e,i}(\\delta)) \\ne 0` for every :math:`\\delta`: the
-20-state swing system has no fixed point, and a settled trajectory drifts as
+swing system has no fixed point, and a settled trajectory drifts as
 :math:`\\delta_i = \\delta^*_i + \\Delta t`, :math:`\\omega_i = \\omega_0 + \\Delta` with the
 steady frequency offset :math:`\\Delta` solving
 
-.. math:: P_{m,i} - D_i \\Delta / \\omega_0 - P_{e,i}(\\delta^*) = 0, \\quad i = 1..10
+.. math:: P_{m,i} - D_i \\Delta / \\omega_0 - P_{e,i}(\\delta^*) = 0, \\quad i = 1..m
 
-(10 equations in 9 angle differences and :math:`\\Delta`). In the frame rotating at
+(m equations in m - 1 angle differences and :math:`\\Delta`). In the frame rotating at
 :math:`\\Delta`, :math:`\\hat\\delta = \\delta - \\Delta t`, :math:`\\hat\\omega = \\omega - \\Delta`,
-the swing equations are those of :class:`~zubov_exp.systems.ne39.NE39` with
+the swing equations are those of the grid (:class:`~zubov_exp.systems.grid.SwingGrid`) with
 :math:`P_m - D \\Delta / \\omega_0` in place of :math:`P_m` (``P_e`` depends on angle
 differences only), autonomous again, and :math:`(\\omega_0, \\delta^*)` is an equilibrium
-(a line of common shifts, as before the fault). :class:`PostFaultNE39` is that system,
+(a line of common shifts, as before the fault). :class:`PostFaultGrid` is that system,
 with :math:`\\delta^*` picked on the line so that its inertia-weighted centre of angle (COI)
-equals the pre-fault one; :meth:`PostFaultNE39.from_absolute` maps a state of the
+equals the pre-fault one; :meth:`PostFaultGrid.from_absolute` maps a state of the
 non-rotating frame at time ``t`` (e.g. the state at clearing) into it.
 """
 
@@ -24,28 +24,19 @@ from __future__ import annotations
 import numpy as np
 
 from zubov_exp.systems.base import Box
-from zubov_exp.systems.ne39 import NE39, OMEGA0, electrical_power, swing_params
-from zubov_exp.systems.ne39_fault import switched_admittance
+from zubov_exp.systems.grid import (SwingGrid, check_no_island, electrical_power, find_branch,
+                                    require_grid, swing_params)
 
 
-def _ne39_kwargs(system: NE39, stability: str | None) -> dict:
-    """Constructor arguments that rebuild ``system`` (with another stability notion)."""
-    kw = {"D": system.D.tolist(), "equilibrium": system.equilibrium_choice}
-    notion = stability if stability is not None else getattr(system, "stability", None)
-    if notion is not None:
-        kw["stability"] = notion
-    return kw
-
-
-class PostFaultNE39(NE39):
-    """NE39 after a fault cleared by opening branch ``tripped_branch``, in the rotating frame.
+class PostFaultGrid(SwingGrid):
+    """A grid after a fault cleared by opening branch ``tripped_branch``, in the rotating frame.
 
     Parameters
     ----------
-    base : NE39
+    base : SwingGrid
         The pre-fault system: ``E``, ``Pm``, ``H``, ``D`` are kept.
     tripped_branch : int
-        Row of ``case39``'s branch table (see :func:`~zubov_exp.systems.ne39_fault.find_branch`).
+        Row of the case's branch table (see :func:`~zubov_exp.systems.grid.find_branch`).
     stability : str, optional
         The stability notion of the result (default: that of ``base``).
 
@@ -54,50 +45,55 @@ class PostFaultNE39(NE39):
     freq_offset : float
         :math:`\\Delta` in rad/s: the frequency of the settled post-fault system is
         :math:`\\omega_0 + \\Delta`.
-    Pm_fixed : (10,) array
+    Pm_fixed : (m,) array
         The machines' mechanical power (that of ``base``); ``Pm`` is the effective one.
     """
 
-    def __init__(self, base: NE39, tripped_branch: int, stability: str | None = None):
-        super().__init__(**_ne39_kwargs(base, stability))
+    def __init__(self, base: SwingGrid, tripped_branch: int, stability: str | None = None):
+        # the base's numbers (a copy in the asked stability notion), then the new network
+        self.__dict__.update(base.with_stability(stability or base.stability).__dict__)
+        self._describe_case = base._describe_case
         self.tripped_branch = int(tripped_branch)
         f, t = (int(v) for v in self.network.branches[self.tripped_branch])
         self.tripped_line = (f, t)
         self.name = f"{base.name}_trip_{f}_{t}"
-        Y = switched_admittance(None, self.tripped_branch)
+        Y = self.reduced_admittance(None, self.tripped_branch)
         self.G, self.B = Y.real.copy(), Y.imag.copy()
         self.Pm_fixed = base.Pm.copy()
         delta, self.freq_offset = self._steady_drift(base)
-        self.Pm = self.Pm_fixed - self.D * self.freq_offset / OMEGA0
+        self.Pm = self.Pm_fixed - self.D * self.freq_offset / self.omega0
         self.delta0 = delta
         x0 = np.empty(self.dim)
-        x0[0::2], x0[1::2] = OMEGA0, delta
+        x0[0::2], x0[1::2] = self.omega0, delta
         shift = x0 - base.equilibrium
         self.equilibrium = x0
         self.region = Box(base.region.low + shift, base.region.high + shift)
         for cache in ("_xe_cache", "_stab_cache"):  # derived from the equilibrium: rebuild
             self.__dict__.pop(cache, None)
-        self._params = {None: swing_params(self.E, self.Pm, self.H, self.D, self.G, self.B)}
+        self._params = {None: swing_params(self.E, self.Pm, self.H, self.D, self.G, self.B,
+                                           self.omega0)}
         self._check_stable()
 
-    def _steady_drift(self, base: NE39) -> tuple[np.ndarray, float]:
-        """Solve for :math:`(\\delta^*, \\Delta)` with the COI of :math:`\\delta^*` held at the base's."""
+    def _steady_drift(self, base: SwingGrid) -> tuple[np.ndarray, float]:
+        """Solve for :math:`(\\delta^*, \\Delta)` with the COI of :math:`\\delta^*` held at the
+        base's."""
         from scipy.optimize import root
 
         Hw = self.H / self.H.sum()
         coi0 = Hw @ base.delta0
         n = len(self.H)
+        w0 = self.omega0
 
         def fun(u):
             d, Delta = u[:n], u[n]
-            r = np.append(self.Pm_fixed - self.D * Delta / OMEGA0
+            r = np.append(self.Pm_fixed - self.D * Delta / w0
                           - electrical_power(d, self.E, self.G, self.B), Hw @ d - coi0)
             J = np.zeros((n + 1, n + 1))
             x = np.empty(2 * n)
-            x[0::2], x[1::2] = OMEGA0, d
+            x[0::2], x[1::2] = w0, d
             # d Pe / d delta = -J_swing[omega rows, delta cols] / (omega0 / 2H)
-            J[:n, :n] = self.jacobian(x)[0::2, 1::2] * (2.0 * self.H / OMEGA0)[:, None]
-            J[:n, n] = -self.D / OMEGA0
+            J[:n, :n] = self.jacobian(x)[0::2, 1::2] * (2.0 * self.H / w0)[:, None]
+            J[:n, n] = -self.D / w0
             J[n, :n] = Hw
             return r, J
 
@@ -105,32 +101,17 @@ class PostFaultNE39(NE39):
                    options={"xtol": 1e-13})
         resid = np.abs(fun(sol.x)[0]).max()
         if resid > 1e-10:
-            raise ValueError(f"ne39 post-fault network without branch {self.tripped_line}: no "
-                             f"steady state found (residual {resid:.3g}: {sol.message})")
+            raise ValueError(f"{base.name} post-fault network without branch {self.tripped_line}: "
+                             f"no steady state found (residual {resid:.3g}: {sol.message})")
         return sol.x[:n].copy(), float(sol.x[n])
 
     def _check_stable(self) -> None:
         ev = np.linalg.eigvals(self.jacobian(self.equilibrium))
         rest = np.sort(ev.real)[:-1]  # the largest is the zero of the common shift
         if rest.max() >= 0:
-            raise ValueError(f"ne39 post-fault network without branch {self.tripped_line}: its "
-                             f"equilibrium is not stable (eigenvalue real part {rest.max():.3g})")
-
-    def from_absolute(self, x, t) -> np.ndarray:
-        """States ``x`` (N, 20) of the non-rotating frame at times ``t`` -> this frame."""
-        x = np.array(x, dtype=np.float64, copy=True)
-        t = np.asarray(t, dtype=np.float64)
-        x[..., 0::2] -= self.freq_offset
-        x[..., 1::2] -= self.freq_offset * t[..., None] if t.ndim else self.freq_offset * t
-        return x
-
-    def to_absolute(self, x, t) -> np.ndarray:
-        """Inverse of :meth:`from_absolute`."""
-        x = np.array(x, dtype=np.float64, copy=True)
-        t = np.asarray(t, dtype=np.float64)
-        x[..., 0::2] += self.freq_offset
-        x[..., 1::2] += self.freq_offset * t[..., None] if t.ndim else self.freq_offset * t
-        return x
+            raise ValueError(f"{self.name}: the post-fault network without branch "
+                             f"{self.tripped_line}: its equilibrium is not stable (eigenvalue "
+                             f"real part {rest.max():.3g})")
 
     def describe(self) -> dict:
         out = super().describe()
@@ -139,21 +120,22 @@ class PostFaultNE39(NE39):
         return out
 
 
-def post_fault_system(system: NE39, tripped_line=None, *, stability: str | None = None) -> NE39:
+#: The name of :class:`PostFaultGrid` from when only NE39 had post-fault systems.
+PostFaultNE39 = PostFaultGrid
+
+
+def post_fault_system(system, tripped_line=None, *, stability: str | None = None) -> SwingGrid:
     """The system after clearing: ``system`` itself (no trip, same stability notion), a copy of
-    it in another ``stability`` notion, or a :class:`PostFaultNE39` without ``tripped_line``.
+    it in another ``stability`` notion, or a :class:`PostFaultGrid` without ``tripped_line``.
 
-    ``tripped_line`` is a pair of bus numbers, e.g. ``(16, 17)``; a branch that does not
-    exist or whose loss islands the network raises ``ValueError``.
+    ``tripped_line`` is a pair of bus numbers of the case, e.g. ``(16, 17)``; a branch that
+    does not exist or whose loss islands the network raises ``ValueError``.
     """
-    from zubov_exp.systems.ne39_fault import check_no_island, find_branch
-
-    if not isinstance(system, NE39):
-        raise ValueError(f"post_fault_system needs an NE39 system, got {type(system).__name__}")
+    require_grid(system, "post_fault_system")
     if tripped_line is None:
         if stability is None or stability == getattr(system, "stability", None):
             return system
-        return NE39(**_ne39_kwargs(system, stability))
+        return system.with_stability(stability)
     index = find_branch(system, tripped_line)
     check_no_island(system, index)
-    return PostFaultNE39(system, index, stability)
+    return PostFaultGrid(system, index, stability)
