@@ -287,3 +287,60 @@ def test_certify_attach_writes_the_certificate_beside_the_model(tmp_path, capsys
     assert model.verdict_level() == (written["level"], "certified")
     assert model.certificate["kind"] == "statistical"
     assert "attached to" in capsys.readouterr().err
+
+
+# --- angle inputs: the region in the network's own coordinates ------------------------------
+
+A_LOW, A_HIGH = np.array([-1.5, -1.0, -1.5, -1.0, -1.5, 0.5]), np.array([1.5, 1.0, 1.5, 1.0, 1.5, 2.5])
+A_NAMES = ["w1", "d1", "w2", "d2", "w3", "d3"]  # angles at 1, 3, 5; d3 the reference
+
+
+def _angle_model(inp: str) -> ZubovModel:
+    torch.manual_seed(0)
+    cfg = NetworkConfig(name="t", depth=1, width=4, input=inp, angle_indices=[1, 3, 5])
+    return ZubovModel(ZubovNet(6, cfg, A_LOW, A_HIGH), A_LOW, A_HIGH, state_names=A_NAMES,
+                      system="grid", alpha=0.1, M=10.0)
+
+
+@pytest.mark.parametrize("inp", ["angle_diff", "angle_trig"])
+def test_a_common_angle_shift_stays_in_the_region(inp):
+    """A power system's states that differ by a shift of every angle are one state to a net
+    on angle differences (the line of equilibria): far outside the raw box, still inside."""
+    model = _angle_model(inp)
+    x = 0.5 * (A_LOW + A_HIGH)
+    shifted = x.copy()
+    shifted[[1, 3, 5]] += 40.0
+    assert model.in_region(np.vstack([x, shifted])).tolist() == [True, True]
+    fast = x.copy()
+    fast[2] = A_HIGH[2] + 0.1  # a speed outside its range is outside, whatever the angles
+    assert model.in_region(fast).tolist() == [False]
+    with pytest.raises(ValueError, match=r"row 0, w2 = 1\.6 not in \[-1\.5, 1\.5\]"):
+        model.predict_doa(fast, outside="raise")
+
+
+def test_an_angle_difference_counts_modulo_2_pi_only_for_trig_inputs():
+    x = 0.5 * (A_LOW + A_HIGH)
+    x[1] += 2 * np.pi  # d1 - d3 moved by a full turn: sin and cos unchanged
+    assert _angle_model("angle_trig").in_region(x).tolist() == [True]
+    assert _angle_model("angle_diff").in_region(x).tolist() == [False]
+    x[1] = A_LOW[1] - A_HIGH[5] - 0.01  # just below the smallest difference R holds
+    for inp in ("angle_diff", "angle_trig"):
+        with pytest.raises(ValueError, match=r"d1 - d3 = .* not in \[-3\.5, 0\.5\]"):
+            _angle_model(inp).predict_doa(x, outside="raise")
+
+
+def test_ne39_stable_trajectories_mostly_stay_in_the_noslip_models_region():
+    """The shipped no-slip NE39 model (angle_trig inputs): states along stable trajectories
+    drift along the line of equilibria and leave the raw box R, not the model's region."""
+    from scipy.integrate import solve_ivp
+
+    from zubov_exp.samplers import sample_box
+
+    model = load_model(REPO_ROOT / "models" / "ne39_noslip")
+    system = zx.load_system("ne39")
+    starts = sample_box(system.region, 6, seed=3)
+    pts = np.vstack([solve_ivp(lambda t, y: system.f(y[None])[0], (0.0, 20.0), x0,
+                               method="DOP853", t_eval=[5.0, 10.0, 20.0], rtol=1e-8).y.T
+                     for x0 in starts])
+    raw = np.all((pts >= model.region_low) & (pts <= model.region_high), axis=1)
+    assert raw.mean() < 0.5 < model.in_region(pts).mean()

@@ -30,7 +30,8 @@ import numpy as np
 
 from zubov_exp.models.io import (DEFAULT_BATCH, ZubovModel, certified_level, check_dtype,
                                  evaluate_nets, feature_sharing, load_certificate,
-                                 load_zubov_model, region_mask, region_verdict, save_model)
+                                 load_zubov_model, nets_region_mask, region_verdict,
+                                 save_model)
 
 COMPOSITE_FILE = "composite.json"
 
@@ -101,10 +102,16 @@ class CompositeModel:
         p, r = self.parts(x, batch_size)
         return np.where(p > self.theta, 1.0, np.clip(r, 0.0, 1.0))
 
+    @property
+    def nets(self) -> list:
+        return [self.classifier.net, self.regressor.net]
+
     def in_region(self, x: Any) -> np.ndarray:
-        """``True`` for each state of ``x`` inside the closed region box (see
-        :meth:`ZubovModel.in_region <zubov_exp.models.io.ZubovModel.in_region>`)."""
-        return region_mask(self.check_states(x), self.region_low, self.region_high)
+        """``True`` for each state of ``x`` inside the closed region box of both networks,
+        each in its own coordinates (see :meth:`ZubovModel.in_region
+        <zubov_exp.models.io.ZubovModel.in_region>`)."""
+        return nets_region_mask(self.nets, self.check_states(x), self.region_low,
+                                self.region_high, self.state_names)
 
     def verdict_level(self, level: Optional[float] = None) -> tuple[float, str]:
         """``(level, why)``: as :meth:`ZubovModel.verdict_level

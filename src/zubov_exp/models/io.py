@@ -46,7 +46,7 @@ import numpy as np
 import torch
 
 from zubov_exp.models.config import DTYPES, NetworkConfig, TrainerConfig
-from zubov_exp.models.network import ZubovNet, count_parameters
+from zubov_exp.models.network import ZubovNet, count_parameters, feature_box
 
 WEIGHTS_FILE = "model.pt"
 META_FILE = "model.json"
@@ -76,11 +76,52 @@ CERTIFICATE_SUFFIX = ".certificate.json"
 _MODEL_FILES = (WEIGHTS_FILE, META_FILE, "composite.json")
 
 
+def _tolerance(low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    return REGION_RTOL * np.maximum(high - low, np.maximum(np.abs(low), np.abs(high)))
+
+
+def region_coordinates(net: ZubovNet, arr: np.ndarray, low: np.ndarray, high: np.ndarray,
+                       names: Sequence[str]) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
+    """The coordinates in which a model's region is a box, and that box: ``(z, z_low, z_high,
+    z_names)`` for the float64 ``(N, dim)`` states ``arr`` and the region ``[low, high]``.
+
+    They are the network's own inputs before the normalisation (:func:`feature_box`): the
+    states themselves for ``input: state``, and for the angle inputs each angle minus the
+    reference angle, the other states as they are. A network on angle differences cannot tell
+    two states apart that differ by a common shift of every angle (the line of equilibria of a
+    power system), so neither may its region: a trajectory that drifts along that line stays
+    where the model has learned. ``angle_trig`` sees each difference only through its sine and
+    cosine, so a difference counts modulo 2 pi (wrapped into ``[z_low, z_low + 2 pi)``).
+    """
+    angles = net.cfg.angle_indices if net.cfg.needs_angles() else None
+    keep, is_angle, z_low, z_high = feature_box(low, high, angles)
+    z = arr[:, keep]
+    z_names = [str(names[k]) for k in keep]
+    if angles is not None:
+        ref = int(angles[-1])
+        z = z - np.where(is_angle, arr[:, ref: ref + 1], 0.0)
+        z_names = [f"{n} - {names[ref]}" if a else n for n, a in zip(z_names, is_angle)]
+        if net.trig:
+            z[:, is_angle] = z_low[is_angle] + np.mod(z[:, is_angle] - z_low[is_angle], 2 * np.pi)
+    return z, z_low, z_high, z_names
+
+
 def region_mask(arr: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
-    """``True`` for each row of the float64 ``(N, dim)`` states ``arr`` inside the closed box
-    ``[low, high]``, each side widened by :data:`REGION_RTOL` of its scale (see there)."""
-    tol = REGION_RTOL * np.maximum(high - low, np.maximum(np.abs(low), np.abs(high)))
+    """``True`` for each row of ``arr`` inside the closed box ``[low, high]``, each side
+    widened by :data:`REGION_RTOL` of its scale (see there)."""
+    tol = _tolerance(low, high)
     return np.all((arr >= low - tol) & (arr <= high + tol), axis=1)
+
+
+def nets_region_mask(nets: Sequence[ZubovNet], arr: np.ndarray, low: np.ndarray,
+                     high: np.ndarray, names: Sequence[str]) -> np.ndarray:
+    """``True`` for each state inside the region of every net (each in its own coordinates,
+    :func:`region_coordinates`)."""
+    inside = np.ones(len(arr), dtype=bool)
+    for net in nets:
+        z, z_low, z_high, _ = region_coordinates(net, arr, low, high, names)
+        inside &= region_mask(z, z_low, z_high)
+    return inside
 
 
 def check_outside(outside: Any) -> str:
@@ -90,18 +131,23 @@ def check_outside(outside: Any) -> str:
     return outside
 
 
-def outside_error(arr: np.ndarray, inside: np.ndarray, low: np.ndarray, high: np.ndarray,
-                  names: Sequence[str]) -> ValueError:
+def outside_error(nets: Sequence[ZubovNet], arr: np.ndarray, inside: np.ndarray,
+                  low: np.ndarray, high: np.ndarray, names: Sequence[str]) -> ValueError:
     """The one-line error for ``outside="raise"``: how many rows lie outside, and the first
-    one's first state outside its bounds."""
+    one's first coordinate outside its bounds (:func:`region_coordinates`)."""
     bad = np.nonzero(~inside)[0]
     i = int(bad[0])
-    tol = REGION_RTOL * np.maximum(high - low, np.maximum(np.abs(low), np.abs(high)))
-    j = int(np.nonzero((arr[i] < low - tol) | (arr[i] > high + tol))[0][0])
+    for net in nets:
+        z, z_low, z_high, z_names = region_coordinates(net, arr[i: i + 1], low, high, names)
+        tol = _tolerance(z_low, z_high)
+        out = np.nonzero((z[0] < z_low - tol) | (z[0] > z_high + tol))[0]
+        if out.size:
+            j = int(out[0])
+            break
     return ValueError(
         f"{bad.size} of {len(arr)} states lie outside the model's region (the box it was "
-        f"trained on); first: row {i}, {names[j]} = {float(arr[i, j])!r} not in "
-        f"[{float(low[j])!r}, {float(high[j])!r}] (outside='unstable' calls them unstable, "
+        f"trained on); first: row {i}, {z_names[j]} = {float(z[0, j])!r} not in "
+        f"[{float(z_low[j])!r}, {float(z_high[j])!r}] (outside='unstable' calls them unstable, "
         "outside='extrapolate' keeps V_NN < level)")
 
 
@@ -121,10 +167,10 @@ def region_verdict(model, x: Any, level: Optional[float], outside: str) -> np.nd
     called = model(arr) < level
     if outside == "extrapolate":
         return called
-    low, high = model.region_low, model.region_high
-    inside = region_mask(arr, low, high)
+    inside = model.in_region(arr)
     if outside == "raise" and not inside.all():
-        raise outside_error(arr, inside, low, high, model.state_names)
+        raise outside_error(model.nets, arr, inside, model.region_low, model.region_high,
+                            model.state_names)
     return called & inside
 
 
@@ -372,11 +418,18 @@ class ZubovModel:
         """
         return evaluate_nets([self.net], self.check_states(x), batch_size)[0]
 
+    @property
+    def nets(self) -> list[ZubovNet]:
+        return [self.net]
+
     def in_region(self, x: Any) -> np.ndarray:
         """``True`` for each state of ``x`` (``(N, dim)`` or ``(dim,)``) inside the box the
-        model was trained on, ``[region_low, region_high]``, closed: a state on a face or
-        corner (within :data:`REGION_RTOL` of the side) is inside."""
-        return region_mask(self.check_states(x), self.region_low, self.region_high)
+        model was trained on, ``[region_low, region_high]``, taken in the network's own
+        coordinates (:func:`region_coordinates`: angles relative to the reference angle for
+        the angle inputs), closed: a state on a face or corner (within :data:`REGION_RTOL` of
+        the side) is inside."""
+        return nets_region_mask(self.nets, self.check_states(x), self.region_low,
+                                self.region_high, self.state_names)
 
     def verdict_level(self, level: Optional[float] = None) -> tuple[float, str]:
         """``(level, why)`` that :meth:`predict_doa` uses: ``level`` if given (``"given"``),
