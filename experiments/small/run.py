@@ -75,7 +75,10 @@ def small_app_command(argv: list[str]) -> list[str]:
 
 #: the summaries, pointed at the small profile's metrics and figures
 SUMMARIES = {"zubov_exp.studies.summarize_ablations": ["--metrics", str(FIGS / "metrics"), "--figures", str(FIGS)],
-             "zubov_exp.studies.summarize_damping": ["--figures", str(FIGS)]}
+             "zubov_exp.studies.summarize_damping": ["--figures", str(FIGS)],
+             # the scaling study at toy size: three small grids, tiny budgets, its model kept
+             # in outputs/small/scaling/shipped (models/wecc is left as dvc repro made it)
+             "zubov_exp.studies.scaling": ["--small", "--figures", str(FIGS), "--outputs", str(OUT)]}
 #: commands of the shipped models that take sizes as options: the small value of each option
 #: (the certificates, on the committed model: 400 fresh Algorithm 1 samples instead of 20,000;
 #: the formal proof with boxes no smaller than 0.02, about a minute instead of nine)
