@@ -4,12 +4,13 @@ Every sample integrates the augmented system ``x' = f(x), z' = W(x), z(0) = 0`` 
 time and adaptive step. Its trajectory is cut into chunks of length ``dT``; at each chunk end
 ``k dT`` the sample stops as *converged* if ``dz/dt = W(x(k dT)) < delta_I`` (the paper's
 ``Delta z / Delta t`` over the last step, taken in the limit of a small step so that the rule
-does not depend on the solver's step size). After every accepted step it stops as
-*unstable* if ``z > M``, as *diverged* if ``|x - x_e|_inf > x_max`` or the state is not
-finite, and at a chunk end past ``t_max`` as *capped* (V = 1: a cap never calls a sample
-stable). A system that declares an unstable event (:meth:`System.unstable_event`, e.g. NE39's
-pole slip in the ``no_slip`` notion) also stops a sample as *pole slip* (V = 1) after the
-first step at which it fires; systems without one skip that check. Samples that stop leave
+does not depend on the solver's step size). After every step it stops as *unstable* if
+``z > M``, as *diverged* if ``|x - x_e|_inf > x_max`` or the state is not finite, and at a
+chunk end past ``t_max`` as *capped* (V = 1: a cap never calls a sample stable). A system
+that declares an unstable event (:meth:`System.unstable_event`, e.g. NE39's pole slip in the
+``no_slip`` notion) also stops a sample as *pole slip* (V = 1) after the first step at which
+it fires; systems without one skip that check. The rules are
+:func:`zubov_exp.solvers.rules.decide`, shared with every other integrator. Samples that stop leave
 the active batch, so the cost follows the slowest samples only in their number, not in the
 whole batch.
 """
@@ -24,6 +25,7 @@ import torch
 from zubov_exp.solvers.choices import SOLVERS
 from zubov_exp.solvers.result import Status, ZubovParams, ZubovResult
 from zubov_exp.solvers.rk import BatchedRK
+from zubov_exp.solvers.rules import decide, step_failed
 from zubov_exp.solvers.tableau import get_tableau
 from zubov_exp.systems.base import System
 
@@ -114,33 +116,20 @@ def integrate_batched(
 
         z = y[:, d]
         dev_x = (y[:, :d] - xe).abs().amax(1)
-        failed = h < 1e-13 * torch.clamp(t.abs(), min=1.0)
-        # steps shrinking to nothing because f is not finite ahead: the state is leaving
-        diverged = ~torch.isfinite(dev_x) | (dev_x > params.x_max) | (failed & bad_eval)
-        exceeded = z > M
+        failed = step_failed(h, t)
         at_chunk = arrived & (t == chunk_end)
-        converged = at_chunk & (k1[:, d] < delta_I)
+        slipped = unstable_event(y[:, :d]) if unstable_event is not None else False
+        done, st = decide(z, k1[:, d], dev_x, t, at_chunk, failed, bad_eval, slipped,
+                          M, delta_I, params.t_max, params.x_max)
         chunk_end = torch.where(at_chunk, chunk_end + dT, chunk_end)
-        capped = at_chunk & (t >= params.t_max)
-        done = diverged | exceeded | converged | capped | failed
-        if unstable_event is not None:
-            slipped = unstable_event(y[:, :d])
-            done = done | slipped
         if not done.any():
             continue
 
-        st = torch.full_like(idx, Status.STEP_FAILED, dtype=torch.int8)
-        st = torch.where(capped, int(Status.TIME_CAP), st)
-        st = torch.where(converged, int(Status.CONVERGED), st)
-        st = torch.where(exceeded, int(Status.EXCEEDED_M), st)
-        if unstable_event is not None:
-            st = torch.where(slipped, int(Status.POLE_SLIP), st)
-        st = torch.where(diverged, int(Status.DIVERGED), st)
         rows = done.nonzero().squeeze(1)
         gi = idx[rows]
         z_out[gi] = z[rows]
         t_out[gi] = t[rows]
-        status_out[gi] = st[rows]
+        status_out[gi] = st[rows].to(torch.int8)
         steps_out[gi] = nsteps[rows]
 
         keep = (~done).nonzero().squeeze(1)

@@ -1,6 +1,7 @@
 """Algorithm 1 with a fused, optionally ``torch.compile``-d step (opt-in: ``compile=True``).
 
-Same stopping rules as :mod:`zubov_exp.solvers.batched`, but organised for few, large
+Same stopping rules as :mod:`zubov_exp.solvers.batched` (both call
+:func:`zubov_exp.solvers.rules.decide`), but organised for few, large
 kernels instead of some sixty small torch operations per step:
 
 * the step is written out per tableau, with the Butcher coefficients as Python floats (zero
@@ -30,6 +31,7 @@ import torch
 from zubov_exp.solvers.choices import SOLVERS
 from zubov_exp.solvers.result import Status, ZubovParams, ZubovResult
 from zubov_exp.solvers.rk import StepController
+from zubov_exp.solvers.rules import decide, step_failed
 from zubov_exp.solvers.tableau import Tableau, get_tableau
 from zubov_exp.systems.base import System
 
@@ -101,24 +103,14 @@ def make_fused_step(system: System, tab: Tableau, rtol: float, atol: float,
 
         z = y[:, d]
         dev_x = (y[:, :d] - xe).abs().amax(1)
-        failed = h < 1e-13 * torch.clamp(t.abs(), min=1.0)
-        diverged = ~torch.isfinite(dev_x) | (dev_x > x_max) | (failed & bad_eval)
-        exceeded = z > M
+        failed = step_failed(h, t)
         at_chunk = arrived & (t == chunk_end)
-        converged = at_chunk & (k1[:, d] < delta_I)
+        slipped = event(y[:, :d]) if event is not None else False
+        done, st = decide(z, k1[:, d], dev_x, t, at_chunk, failed, bad_eval, slipped,
+                          M, delta_I, t_max, x_max)
         chunk_end = torch.where(at_chunk, chunk_end + dT, chunk_end)
-        capped = at_chunk & (t >= t_max)
-        done = diverged | exceeded | converged | capped | failed
-        st = torch.full_like(st_r, int(Status.STEP_FAILED))
-        st = torch.where(capped, int(Status.TIME_CAP), st)
-        st = torch.where(converged, int(Status.CONVERGED), st)
-        st = torch.where(exceeded, int(Status.EXCEEDED_M), st)
-        if event is not None:
-            slipped = event(y[:, :d])
-            done = done | slipped
-            st = torch.where(slipped, int(Status.POLE_SLIP), st)
         done = done & active
-        st = torch.where(diverged, int(Status.DIVERGED), st)
+        st = st.to(st_r.dtype)
         z_r = torch.where(done, z, z_r)
         t_r = torch.where(done, t, t_r)
         st_r = torch.where(done, st, st_r)

@@ -1,10 +1,12 @@
 """Algorithm 1 with scipy's ``solve_ivp``, one sample at a time: the independent reference.
 
 Same contract and stopping rules as :mod:`zubov_exp.solvers.batched`: chunks of length
-``dT`` with the convergence test ``W(x(k dT)) < delta_I`` at chunk ends, and the unstable
-tests ``z > M`` and ``|x - x_e|_inf > x_max`` as terminal events inside each chunk, and the
-system's own unstable event (:meth:`System.unstable_event`, if it declares one) as a third
-terminal event, located by scipy's root finder on its 0/1 jump. It is the baseline for speed
+``dT``, and at each chunk end :func:`zubov_exp.solvers.rules.decide` (the rules every
+integrator shares) on the state there. Inside a chunk, the rules that need no chunk end --
+``z > M``, ``|x - x_e|_inf > x_max`` and the system's own unstable event
+(:meth:`System.unstable_event`, if it declares one) -- are scipy terminal events, so that
+their crossing is located by scipy's root finder (the event's state sits on the threshold,
+where ``decide``'s strict inequalities cannot be evaluated; the event names the status). It is the baseline for speed
 and, with DOP853 at tight tolerances, for accuracy.
 """
 
@@ -17,6 +19,7 @@ from scipy.integrate import solve_ivp
 
 from zubov_exp.solvers.choices import SOLVERS
 from zubov_exp.solvers.result import Status, ZubovParams, ZubovResult
+from zubov_exp.solvers.rules import decide
 from zubov_exp.systems.base import System
 
 
@@ -25,9 +28,14 @@ def _one(system: System, x0: np.ndarray, p: ZubovParams, method: str, rtol: floa
     d = system.dim
     xe = system.equilibrium
 
+    bad = [False]  # some evaluation in this chunk was not finite (decide's bad_eval)
+
     def rhs(_t, y):
         fx, w = system.f_and_W(y[None, :d])
-        return np.concatenate([fx[0], np.atleast_1d(w)[:1]])
+        out = np.concatenate([fx[0], np.atleast_1d(w)[:1]])
+        if not np.isfinite(out).all():
+            bad[0] = True
+        return out
 
     def above_M(_t, y):
         return y[d] - p.M
@@ -61,6 +69,7 @@ def _one(system: System, x0: np.ndarray, p: ZubovParams, method: str, rtol: floa
         ts = t_eval[inside] if inside.size else np.zeros(0)
         if not ts.size or ts[-1] != t1:
             ts = np.append(ts, t1)
+        bad[0] = False
         sol = solve_ivp(rhs, (t, t1), y, method=method, rtol=rtol, atol=atol,
                         events=events, t_eval=ts)
         steps += sol.nfev
@@ -71,18 +80,17 @@ def _one(system: System, x0: np.ndarray, p: ZubovParams, method: str, rtol: floa
             ev = next(i for i, te in enumerate(sol.t_events) if te.size)
             status = (Status.EXCEEDED_M, Status.DIVERGED, Status.POLE_SLIP)[ev]
             return sol.y_events[ev][0][d], status, sol.t_events[ev][0], steps, rec
-        if sol.status < 0:
-            return y[d], Status.STEP_FAILED, t, steps, rec
+        if sol.status < 0:  # the step size collapsed: diverged if f was not finite ahead
+            _, status = decide(y[d], np.inf, np.max(np.abs(y[:d] - xe)), t, False, True, bad[0],
+                               False, p.M, p.delta_I, p.t_max, p.x_max)
+            return y[d], Status(int(status)), t, steps, rec
         y = sol.y[:, -1]
         t, k = t1, k + 1
-        if not np.all(np.isfinite(y)) or np.max(np.abs(y[:d] - xe)) > p.x_max:
-            return y[d], Status.DIVERGED, t, steps, rec
         _, w = system.f_and_W(y[None, :d])
-        if float(np.atleast_1d(w)[0]) < p.delta_I:
-            return y[d], Status.CONVERGED, t, steps, rec
-        if t >= p.t_max:
-            return y[d], Status.TIME_CAP, t, steps, rec
-
+        done, status = decide(y[d], float(np.atleast_1d(w)[0]), np.max(np.abs(y[:d] - xe)), t,
+                              True, False, False, False, p.M, p.delta_I, p.t_max, p.x_max)
+        if done:
+            return y[d], Status(int(status)), t, steps, rec
 
 def integrate_reference(system: System, x0: np.ndarray, params: ZubovParams, *,
                         method: str = SOLVERS["scipy"].method, rtol: float = SOLVERS["scipy"].rtol,
