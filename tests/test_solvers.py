@@ -37,10 +37,12 @@ def test_trajectory_at_requested_times_is_exact(spiral):
         np.testing.assert_allclose(res.z_eval[i], z_exact, atol=1e-7)
 
 
-def test_batched_matches_dop853_reference(vdp):
-    """>= 200 random points with V < 0.99: |V_batched - V_DOP853(1e-12)| <= 1e-6."""
+def test_default_matches_dop853_reference(vdp):
+    """>= 200 random points with V < 0.99: |V_default - V_DOP853(1e-12)| <= 1e-6 (the default
+    on vdp is the compiled kernel; the torch path's check: tests/test_kernel.py, slow)."""
     x0 = sample_box(vdp.region, 1200, seed=7)
     fast = zubov_values(vdp, x0, M=200, alpha=0.1)
+    assert fast.solver.startswith("compiled")
     pick = np.nonzero(fast.V < 0.99)[0][:220]
     assert pick.size >= 200
     others = np.nonzero(fast.V >= 0.99)[0][:40]

@@ -1,4 +1,5 @@
-"""Algorithm 1 solvers: the batched torch integrator (ours) and the scipy reference."""
+"""Algorithm 1 solvers: the compiled per-sample kernel and the batched torch integrator (ours),
+and the scipy reference."""
 
 from __future__ import annotations
 
@@ -17,7 +18,7 @@ def zubov_values(
     M: float,
     alpha: float | None = None,
     delta_I: float = 1e-6,
-    solver: str = "batched",
+    solver: str = "auto",
     method: str | None = None,
     rtol: float | None = None,
     atol: float | None = None,
@@ -42,11 +43,19 @@ def zubov_values(
     M, alpha, delta_I : float
         Stopping level of z (V = 1 beyond it), scale of V (default ``20 / M``), and the
         convergence threshold on ``dz/dt``.
-    solver : {"batched", "scipy"}
-        ``batched``: all samples at once in torch float64 (``method`` "dopri5" or "tsit5",
-        default rtol 1e-8, atol 1e-10). ``scipy``: ``solve_ivp`` per sample (``method``
+    solver : {"auto", "compiled", "batched", "scipy"}
+        ``auto`` (default): ``compiled`` where the system has a numba right-hand side
+        (:meth:`System.numba_rhs`), ``device`` is "cpu", no ``t_eval`` is asked and
+        ``compile`` is off; ``batched`` otherwise (a GPU, trajectories, the fused step).
+        ``compiled``: each sample marched start to stop by the numba kernel of
+        :mod:`zubov_exp.solvers.kernel`, samples spread over numba's threads
+        (``NUMBA_NUM_THREADS``); the first call in a checkout compiles it for the system
+        (cached on disk). ``batched``: all samples at once in torch float64. Both use the
+        same pair and error control (``method`` "dopri5" or "tsit5", default rtol 1e-8,
+        atol 1e-10) and agree to round-off. ``scipy``: ``solve_ivp`` per sample (``method``
         default "DOP853", rtol = atol = 1e-12). The defaults live in
-        :data:`zubov_exp.solvers.choices.SOLVERS`.
+        :data:`zubov_exp.solvers.choices.SOLVERS`; every solver applies the stopping rules
+        of :mod:`zubov_exp.solvers.rules`.
     dT, t_max, x_max : float
         Chunk length of Algorithm 1, time cap (V = 1 when hit), divergence bound.
     device : str
@@ -95,8 +104,15 @@ def zubov_values(
 
     if compile not in (False, True, "auto"):
         raise ValueError(f"compile must be False, True or 'auto', got {compile!r}")
-    if compile and solver != "batched":
+    if compile and solver not in ("batched", "auto"):
         raise ValueError(f"compile applies to solver='batched' only, got solver={solver!r}")
+    if solver == "compiled" and (t_eval is not None or device != "cpu"):
+        raise ValueError(f"solver='compiled' runs on the CPU without t_eval, got device={device!r}"
+                         f"{'' if t_eval is None else ' and a t_eval'}; use solver='batched'")
+    if solver == "auto":
+        solver = "batched"
+        if not compile and t_eval is None and device == "cpu" and system.numba_rhs() is not None:
+            solver = "compiled"
 
     if executor is not None and executor != "serial":
         from zubov_exp.executors import SerialExecutor, make_executor
@@ -121,6 +137,12 @@ def zubov_values(
             return integrate_fused(system, xb, params, method=method,
                                    rtol=rtol, atol=atol, device=device,
                                    compile=compile, progress=cb)
+    elif solver == "compiled":
+        from zubov_exp.solvers.kernel import integrate_kernel
+
+        def run(xb, cb):
+            return integrate_kernel(system, xb, params, method=method, rtol=rtol, atol=atol,
+                                    progress=cb)
     elif solver == "batched":
         from zubov_exp.solvers.batched import integrate_batched
 

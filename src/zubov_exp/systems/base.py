@@ -31,6 +31,29 @@ def xp_of(x: Any):
 
 
 @dataclass(frozen=True)
+class NumbaRhs:
+    """A system's right-hand side for the compiled Algorithm 1 kernel (:meth:`System.numba_rhs`).
+
+    ``fn(y, params, out, work)`` is a numba ``njit`` function (``cache=True``) over **one**
+    sample: it reads the state from ``y[:dim]`` (``y`` may be longer: the kernel passes the
+    augmented state ``(x, z)``) and writes ``f(x)`` into ``out[:dim]`` and ``W(x)`` into
+    ``out[dim]`` -- the per-sample form of :meth:`System.f_and_W`. ``params`` is a tuple of
+    numpy arrays and numbers the function reads (passed at run time, so one compiled
+    function serves every parameter set of the same types); ``work`` is a float64 scratch
+    array of ``work`` entries owned by the calling thread (never allocate inside ``fn``: an
+    allocation costs as much as a small right-hand side). ``event(y, params) -> bool`` is
+    the per-sample form of :meth:`System.unstable_event` (``None`` where the system has
+    none). Both must give the batched methods' values to round-off; the kernel's cache key
+    is their code (and that of the njit functions they call), so editing them recompiles.
+    """
+
+    fn: Any
+    params: tuple
+    event: Any = None
+    work: int = 0
+
+
+@dataclass(frozen=True)
 class Box:
     """An axis-aligned box ``{x : low <= x <= high}`` in state space."""
 
@@ -124,6 +147,19 @@ class System(ABC):
         torch) to a bool mask ``(N,)``; both solvers evaluate it after every accepted step
         and stop the samples it flags with ``Status.POLE_SLIP`` (V = 1). With ``None`` they
         skip the check entirely. It must be cheap: it runs in the solver's hot loop.
+        """
+        return None
+
+    def numba_rhs(self) -> "NumbaRhs | None":
+        """The system's compiled right-hand side (:class:`NumbaRhs`), or ``None`` (default).
+
+        A system that returns one gets Algorithm 1's compiled per-sample kernel
+        (:mod:`zubov_exp.solvers.kernel`) by default on the CPU; without it
+        :func:`~zubov_exp.solvers.zubov_values` runs the torch batch path. The hook must
+        describe the same ``f``, ``W`` and unstable event as :meth:`f_and_W` and
+        :meth:`unstable_event` (tests/test_kernel.py compares the kernel with the scipy
+        reference per system). Systems generated from equations can emit ``fn`` as numba
+        source (scalar loops over ``y[i]``, results into ``out[i]``).
         """
         return None
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from zubov_exp.checks import require_positive
-from zubov_exp.systems.base import Box, System, xp_of
+from zubov_exp.systems.base import Box, NumbaRhs, System, xp_of
 
 
 class ReversedVanDerPol(System):
@@ -40,6 +40,10 @@ class ReversedVanDerPol(System):
         # |x|^2 written out: a reduction over a length-2 axis costs more than two products
         x1, x2 = x[..., 0], x[..., 1]
         return x1 * x1 + x2 * x2
+
+    def numba_rhs(self) -> NumbaRhs:
+        """``f`` and ``W`` of one state for the compiled Algorithm 1 kernel (``params = (mu,)``)."""
+        return NumbaRhs(fn=_vdp_rhs_one(), params=(self.mu,))
 
     def limit_cycle(self, n_points: int = 2000, rtol: float = 1e-12) -> np.ndarray:
         """The DOA boundary, computed independently of Algorithm 1.
@@ -68,3 +72,25 @@ class ReversedVanDerPol(System):
         period = t_ev[1] - t_ev[0]
         ts = t_ev[0] + np.linspace(0.0, period, n_points, endpoint=False)
         return per.sol(ts).T
+
+
+def _vdp_rhs_one():
+    """The njit ``rhs(y, params, out, work)`` of :class:`ReversedVanDerPol` (compiled on first
+    use, cached on disk; numba is imported only here so that loading the system stays light)."""
+    global _VDP_RHS
+    if _VDP_RHS is None:
+        from numba import njit
+
+        @njit(cache=True)
+        def vdp_rhs_one(y, params, out, work):  # pragma: no cover - compiled
+            x1 = y[0]
+            x2 = y[1]
+            out[0] = -x2
+            out[1] = x1 - params[0] * (1.0 - x1 * x1) * x2
+            out[2] = x1 * x1 + x2 * x2
+
+        _VDP_RHS = vdp_rhs_one
+    return _VDP_RHS
+
+
+_VDP_RHS = None

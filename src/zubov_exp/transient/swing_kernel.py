@@ -10,7 +10,8 @@ numbakit-ode 0.5, 2022) are unmaintained, take no per-case coupling matrices and
 dense output. So this module writes the small part that matters by hand:
 
 * :func:`swing_rhs_one` -- :func:`zubov_exp.systems.ne39.swing_rhs` for one state, the same
-  formula term by term (tests/test_fault_on.py holds them equal to round-off);
+  formula term by term (tests/test_fault_on.py holds them equal to round-off); it lives in
+  :mod:`zubov_exp.systems.swing_numba`, where Algorithm 1's compiled kernel reuses it;
 * :func:`dopri5_many` -- the Dormand--Prince 5(4) pair of
   :mod:`zubov_exp.solvers.tableau` (its coefficients passed in, not copied), elementary step
   control with :class:`zubov_exp.solvers.rk.StepController`'s constants and scipy's error
@@ -29,31 +30,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from zubov_exp.systems.ne39 import OMEGA0
-
-
-@njit(cache=True, fastmath=False)
-def swing_rhs_one(y, E, Pm, c, Dn, K, out, cs):  # pragma: no cover - compiled
-    """``out = f(y)`` for one interleaved ``(2m,)`` state; ``K`` is ``(2m, 2m)``
-    (:func:`zubov_exp.systems.ne39._coupling`), ``cs`` a ``(2m,)`` scratch array (an
-    allocation per call would cost as much as the arithmetic)."""
-    m = E.size
-    for i in range(m):
-        d = y[2 * i + 1]
-        cs[i] = np.cos(d)
-        cs[m + i] = np.sin(d)
-    for i in range(m):
-        u = 0.0
-        v = 0.0
-        for k in range(m):
-            ce = cs[k] * E[k]
-            se = cs[m + k] * E[k]
-            u += ce * K[k, i] + se * K[m + k, i]
-            v += ce * K[k, m + i] + se * K[m + k, m + i]
-        pe = E[i] * (cs[m + i] * u + cs[i] * v)
-        dw = y[2 * i] - OMEGA0
-        out[2 * i] = c[i] * (Pm[i] - Dn[i] * dw - pe)
-        out[2 * i + 1] = dw
+from zubov_exp.systems.swing_numba import swing_rhs_one  # noqa: F401 - re-exported
 
 
 @njit(cache=True, fastmath=False)

@@ -1,0 +1,248 @@
+"""Algorithm 1 as a compiled per-sample kernel (numba), for systems with a numba right-hand side.
+
+Why: the torch batch path (:mod:`zubov_exp.solvers.batched`) pays some sixty small tensor
+operations per step whatever the batch, and its threads spin against each other on a busy
+machine. Here each sample is marched on its own, start to stop, in compiled scalar loops:
+
+* the embedded pair of :mod:`zubov_exp.solvers.tableau` (its coefficients passed in, default
+  Dormand--Prince 5(4)) with the error control of :class:`zubov_exp.solvers.rk.BatchedRK`:
+  the same RMS norm over ``(x, z)``, the same first step, the same controller constants
+  (:class:`~zubov_exp.solvers.rk.StepController`), the same step cut at chunk ends, and the
+  stopping rules of :func:`zubov_exp.solvers.rules.decide` (compiled from the same source).
+  The arithmetic is the torch path's up to the order of sums (round-off, not bits);
+* the samples are spread over the threads with ``numba.prange`` in small chunks handed out
+  as threads become free (``numba.parallel_chunksize``), so a thread that shares its core
+  with another process does not hold the batch up: the other threads take its chunks;
+* the right-hand side comes from the system (:meth:`System.numba_rhs`,
+  :class:`~zubov_exp.systems.base.NumbaRhs`). numba cannot cache a function that takes
+  another compiled function as an argument (the argument's type is that function), so the
+  kernel is cloned per right-hand side with that function bound as a global, under a name
+  made of a hash of the code it runs (:func:`_fingerprint`); ``cache=True`` then keeps the
+  machine code in ``__pycache__`` and later processes load it. The first call in a fresh
+  checkout compiles (tens of seconds per system), later processes load it in about a second.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import marshal
+import time
+import types
+
+import numba
+import numpy as np
+from numba import njit, prange
+
+from zubov_exp.solvers.choices import SOLVERS
+from zubov_exp.solvers.result import ZubovParams, ZubovResult
+from zubov_exp.solvers.rk import StepController
+from zubov_exp.solvers.rules import decide_nb, step_failed_nb
+from zubov_exp.solvers.tableau import get_tableau
+from zubov_exp.systems.base import NumbaRhs, System
+
+#: samples per chunk handed to a free thread (small: a busy core holds back one chunk only)
+CHUNK = 8
+
+
+@njit(cache=True)
+def _no_event(y, p):  # pragma: no cover - compiled
+    return False
+
+
+def _march_template(P, X0, xe, A, B, E, fsal, rtol, atol, expo, inv_q1, safety, fmin, fmax,
+                    M, delta_I, dT, t_max, x_max, nwork, has_event,
+                    Z, T, S, NS):  # pragma: no cover - compiled (cloned by _kernel_for)
+    N, d = X0.shape
+    n = d + 1
+    s = B.size
+    for i in prange(N):
+        y = np.zeros(n)
+        yn = np.empty(n)
+        yt = np.empty(n)
+        K = np.empty((s, n))
+        work = np.empty(max(nwork, 1))
+        for j in range(d):
+            y[j] = X0[i, j]
+        _fn(y, P, K[0], work)
+        # first step: BatchedRK.initial_step, capped at one chunk
+        d0 = 0.0
+        d1 = 0.0
+        for j in range(n):
+            sc = atol + rtol * abs(y[j])
+            d0 += (y[j] / sc) ** 2
+            d1 += (K[0, j] / sc) ** 2
+        d0 = np.sqrt(d0 / n)
+        d1 = np.sqrt(d1 / n)
+        h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+        for j in range(n):
+            yt[j] = y[j] + h0 * K[0, j]
+        _fn(yt, P, K[1], work)
+        d2 = 0.0
+        for j in range(n):
+            sc = atol + rtol * abs(y[j])
+            d2 += ((K[1, j] - K[0, j]) / sc) ** 2
+        d2 = np.sqrt(d2 / n) / h0
+        dmax = max(d1, d2)
+        if dmax <= 1e-15:
+            h1 = max(1e-6, h0 * 1e-3)
+        else:
+            h1 = (0.01 / max(dmax, 1e-300)) ** inv_q1
+        h = min(min(100.0 * h0, h1), dT)
+
+        t = 0.0
+        chunk_end = dT
+        nsteps = 0
+        while True:
+            remaining = chunk_end - t
+            hits = h >= remaining
+            h_try = remaining if hits else h
+            for r in range(1, s):
+                for j in range(n):
+                    acc = 0.0
+                    for q in range(r):
+                        acc += A[r, q] * K[q, j]
+                    yt[j] = y[j] + h_try * acc
+                _fn(yt, P, K[r], work)
+            err = 0.0
+            for j in range(n):
+                acc = 0.0
+                ea = 0.0
+                for q in range(s):
+                    acc += B[q] * K[q, j]
+                    ea += E[q] * K[q, j]
+                yn[j] = y[j] + h_try * acc
+                sc = max(abs(y[j]), abs(yn[j])) * rtol + atol
+                e = h_try * ea / sc
+                err += e * e
+            err = np.sqrt(err / n)
+            bad_eval = not np.isfinite(err)
+            if bad_eval:
+                err = np.inf
+            accept = err <= 1.0
+            if accept:
+                for j in range(n):
+                    y[j] = yn[j]
+                if fsal:
+                    for j in range(n):
+                        K[0, j] = K[s - 1, j]
+                else:
+                    _fn(y, P, K[0], work)
+                t = chunk_end if hits else t + h_try
+                nsteps += 1
+            fac = min(max(safety * max(err, 1e-300) ** (-expo), fmin), fmax)
+            arrived = accept and hits
+            h = max(h, h_try * fac) if arrived else h_try * fac
+
+            dev = 0.0
+            for j in range(d):
+                a = abs(y[j] - xe[j])
+                if a > dev or a != a:
+                    dev = a
+                    if a != a:
+                        break
+            failed = step_failed_nb(h, t)
+            at_chunk = arrived and t == chunk_end
+            slipped = has_event and _event(y, P)
+            done, st = decide_nb(y[d], K[0, d], dev, t, at_chunk, failed, bad_eval, slipped,
+                                 M, delta_I, t_max, x_max)
+            if at_chunk:
+                chunk_end += dT
+            if done:
+                Z[i] = y[d]
+                T[i] = t
+                S[i] = st
+                NS[i] = nsteps
+                break
+
+
+def _fingerprint(fn, seen=None) -> str:
+    """A hash of the code ``fn`` (an njit dispatcher) runs: its bytecode and constants and,
+    recursively, those of the njit functions it names, plus their source files' bytes."""
+    seen = set() if seen is None else seen
+    h = hashlib.sha1()
+    py = getattr(fn, "py_func", fn)
+    if id(py) in seen:
+        return ""
+    seen.add(id(py))
+    h.update(marshal.dumps(py.__code__))
+    try:
+        with open(py.__code__.co_filename, "rb") as fh:
+            h.update(fh.read())
+    except OSError:  # generated code: its bytecode above is all there is
+        pass
+    names = set(py.__code__.co_names)
+    for c in py.__code__.co_consts:
+        if isinstance(c, types.CodeType):
+            names |= set(c.co_names)
+    for name in sorted(names):
+        g = py.__globals__.get(name)
+        if isinstance(g, numba.core.registry.CPUDispatcher):
+            h.update(_fingerprint(g, seen).encode())
+    return h.hexdigest()[:16]
+
+
+_KERNELS: dict = {}
+
+
+def _kernel_for(hook: NumbaRhs):
+    """The march compiled for ``hook.fn`` and ``hook.event`` (cloned once per process)."""
+    event = hook.event if hook.event is not None else _no_event
+    key = (hook.fn, event)
+    if key not in _KERNELS:
+        tag = hashlib.sha1((_fingerprint(hook.fn) + _fingerprint(event)
+                            + _fingerprint(_march_template)).encode()).hexdigest()[:16]
+        g = dict(_march_template.__globals__, _fn=hook.fn, _event=event)
+        py = types.FunctionType(_march_template.__code__, g, f"march_{tag}")
+        py.__qualname__ = f"march_{tag}"
+        py.__module__ = __name__
+        _KERNELS[key] = njit(cache=True, parallel=True, fastmath=False, nogil=True)(py)
+    return _KERNELS[key]
+
+
+def integrate_kernel(system: System, x0: np.ndarray, params: ZubovParams, *,
+                     method: str = SOLVERS["compiled"].method,
+                     rtol: float = SOLVERS["compiled"].rtol,
+                     atol: float = SOLVERS["compiled"].atol,
+                     progress=None, hook: NumbaRhs | None = None,
+                     chunk: int = CHUNK) -> ZubovResult:
+    """Run Algorithm 1 on the rows of ``x0`` (validated, ``(N, dim)``) with the compiled kernel.
+
+    ``hook`` defaults to ``system.numba_rhs()`` (a ``ValueError`` if the system has none).
+    ``progress``, if given, is called with the number of samples that just finished (the
+    batch then runs in about 20 parts). ``n_steps`` counts accepted steps, as in the torch
+    path.
+    """
+    start = time.perf_counter()
+    hook = system.numba_rhs() if hook is None else hook
+    if hook is None:
+        raise ValueError(f"system {system.name!r} has no numba right-hand side "
+                         "(System.numba_rhs() is None); use solver='batched'")
+    if not isinstance(chunk, int) or chunk < 1:
+        raise ValueError(f"chunk must be a positive integer, got {chunk!r}")
+    tab = get_tableau(method)
+    ctl = StepController()
+    kern = _kernel_for(hook)
+    x0 = np.ascontiguousarray(x0, dtype=np.float64)
+    N = x0.shape[0]
+    Z = np.zeros(N)
+    T = np.zeros(N)
+    S = np.full(N, -1, dtype=np.int64)
+    NS = np.zeros(N, dtype=np.int64)
+    A = np.ascontiguousarray(tab.a, dtype=np.float64)
+    B = np.ascontiguousarray(tab.b, dtype=np.float64)
+    E = np.ascontiguousarray(tab.e, dtype=np.float64)
+    expo = 1.0 / (min(tab.order, tab.error_order) + 1)
+    xe = np.ascontiguousarray(system.equilibrium, dtype=np.float64)
+    step = N if progress is None else max(chunk, -(-N // 20))
+    with numba.parallel_chunksize(chunk):
+        for i in range(0, N, step):
+            sl = slice(i, min(i + step, N))
+            kern(hook.params, x0[sl], xe, A, B, E, bool(tab.fsal), float(rtol), float(atol),
+                 expo, 1.0 / (tab.order + 1), ctl.safety, ctl.factor_min, ctl.factor_max,
+                 float(params.M), float(params.delta_I), float(params.dT), float(params.t_max),
+                 float(params.x_max), int(hook.work), hook.event is not None,
+                 Z[sl], T[sl], S[sl], NS[sl])
+            if progress is not None:
+                progress(sl.stop - sl.start)
+    return ZubovResult.from_arrays(Z, S, T, NS, params, solver=f"compiled-{method}",
+                                   wall_time=time.perf_counter() - start)

@@ -1,0 +1,191 @@
+"""The compiled per-sample kernel (zubov_exp.solvers.kernel): every status on systems with
+exact answers, the same statuses as the torch path and the scipy reference, vdp and NE39
+against scipy DOP853 at 1e-12, and which path ``zubov_values`` picks by default.
+
+The toy systems share one numba right-hand side (a selector in ``params``) and one event
+(never firing unless asked), so that the kernel compiles once for all of them (cached on
+disk after the first run of a checkout)."""
+
+import numpy as np
+import pytest
+from numba import njit
+
+from tests.conftest import BlowUp, Center, SpiralSink
+from zubov_exp import Status, load_system, zubov_values
+from zubov_exp.samplers import sample_box
+from zubov_exp.systems.base import NumbaRhs
+
+
+@njit(cache=True)
+def _toy_rhs(y, p, out, work):  # pragma: no cover - compiled
+    kind = p[0]
+    if kind == 0.0:  # spiral, w = p[1]
+        out[0] = -y[0] + p[1] * y[1]
+        out[1] = -p[1] * y[0] - y[1]
+        out[2] = y[0] * y[0] + y[1] * y[1]
+    elif kind == 1.0:  # center
+        out[0] = y[1]
+        out[1] = -y[0]
+        out[2] = y[0] * y[0] + y[1] * y[1]
+    elif kind == 4.0:  # cusp
+        out[0] = 1.0 / (1.0 - y[0])
+        out[1] = y[0] * y[0]
+    else:  # blow-up x' = x^2 - x; kind 3: NaN beyond x = 2
+        out[0] = y[0] * y[0] - y[0] + (0.0 * np.log(2.0 - y[0]) if kind == 3.0 else 0.0)
+        out[1] = y[0] * y[0]
+
+
+@njit(cache=True)
+def _toy_event(y, p):  # pragma: no cover - compiled
+    return abs(y[0]) > p[2]
+
+
+def _hooked(cls, kind, extra=0.0, slip=np.inf):
+    class Hooked(cls):
+        def numba_rhs(self):
+            return NumbaRhs(fn=_toy_rhs, params=(float(kind), float(extra), float(slip)),
+                            event=_toy_event)
+
+        def unstable_event(self):
+            if not np.isfinite(slip):
+                return None
+            return lambda x: abs(x[..., 0]) > slip
+
+    return Hooked
+
+
+class NaNBeyond(BlowUp):
+    def f(self, x):
+        out = x * x - x
+        return out + 0.0 * np.log(2.0 - x) if isinstance(x, np.ndarray) else \
+            out + 0.0 * (2.0 - x).log()
+
+
+class Cusp(BlowUp):
+    """x' = 1 / (1 - x) from 0: x = 1 - sqrt(1 - 2 t) reaches 1 at t = 1/2 with x' -> inf,
+    x and z staying bounded: the step collapses with f finite (STEP_FAILED)."""
+
+    def f(self, x):
+        return 1.0 / (1.0 - x)
+
+
+SOLVERS = ["compiled", "batched", "scipy"]
+#: (system, x0, kwargs, expected statuses): every status, on systems with exact answers
+STATUS_CASES = {
+    "converged": (_hooked(SpiralSink, 0, 2.0)(), [[1.0, 0.5]], dict(M=200), [Status.CONVERGED]),
+    "blow-up diverges": (_hooked(BlowUp, 2)(), [[0.5], [2.0], [2.5]], dict(M=1e12, x_max=1e3),
+                         [Status.CONVERGED, Status.DIVERGED, Status.DIVERGED]),
+    "blow-up exceeds M": (_hooked(BlowUp, 2)(), [[0.5], [2.0], [2.5]], dict(M=50),
+                          [Status.CONVERGED, Status.EXCEEDED_M, Status.EXCEEDED_M]),
+    "time cap": (_hooked(Center, 1)(), [[0.5, 0.0]], dict(M=1e6, t_max=20.0), [Status.TIME_CAP]),
+    "not finite": (_hooked(NaNBeyond, 3)(), [[1.5], [0.5]], dict(M=1e12),
+                   [Status.DIVERGED, Status.CONVERGED]),
+    "pole slip": (_hooked(Center, 1, 0.0, 0.8)(), [[0.5, 0.0], [1.0, 0.0]], dict(M=1e6, t_max=20.0),
+                  [Status.TIME_CAP, Status.POLE_SLIP]),
+    "step failed": (_hooked(Cusp, 4)(), [[0.0]], dict(M=1e6), [Status.STEP_FAILED]),
+}
+
+
+@pytest.mark.parametrize("case", list(STATUS_CASES))
+def test_every_status_is_reached_by_every_integrator(case):
+    system, x0, kw, want = STATUS_CASES[case]
+    for solver in SOLVERS:
+        res = zubov_values(system, np.array(x0), solver=solver, **kw)
+        assert res.status.tolist() == [int(s) for s in want], (solver, res.status)
+
+
+def test_spiral_integral_is_exact_and_equals_the_torch_path():
+    s = _hooked(SpiralSink, 0, 2.0)()
+    x0 = sample_box(s.region, 64, seed=1)
+    res = zubov_values(s, x0, M=200, solver="compiled")
+    assert res.solver.startswith("compiled") and res.converged.all()
+    tail = 0.5 * (x0 ** 2).sum(1) - res.I  # the stop leaves a tail W(T)/2 < delta_I/2
+    assert tail.min() > -1e-8 and tail.max() < 0.5e-6 + 1e-8
+    tb = zubov_values(s, x0, M=200, solver="batched")
+    np.testing.assert_allclose(res.I, tb.I, rtol=0, atol=1e-9)  # same pair, round-off apart
+    np.testing.assert_array_equal(res.n_steps, tb.n_steps)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("solver", ["auto", "batched"])
+def test_vdp_matches_the_dop853_reference(vdp, solver):
+    """vdp, the default path (the kernel) and the torch path: |dV| <= 1e-6 against DOP853 at
+    1e-12 on >= 100 points with V < 0.99, identical verdicts on those and 30 others (the
+    default path's quick version: tests/test_solvers.py)."""
+    x0 = sample_box(vdp.region, 600, seed=11)
+    fast = zubov_values(vdp, x0, M=200, alpha=0.1, solver=solver)
+    assert fast.solver.startswith("compiled" if solver == "auto" else "batched")
+    pick = np.nonzero(fast.V < 0.99)[0][:110]
+    rows = np.concatenate([pick, np.nonzero(fast.V >= 0.99)[0][:30]])
+    assert pick.size >= 100
+    ref = zubov_values(vdp, x0[rows], M=200, alpha=0.1, solver="scipy")
+    assert np.abs(fast.V[rows] - ref.V)[: pick.size].max() <= 1e-6
+    np.testing.assert_array_equal(fast.status[rows], ref.status)
+
+
+def test_default_picks_the_kernel_only_where_it_applies(vdp, spiral):
+    x0 = sample_box(vdp.region, 8, seed=2)
+    assert zubov_values(vdp, x0, M=200).solver.startswith("compiled")
+    assert zubov_values(vdp, x0, M=200, solver="auto").solver.startswith("compiled")
+    assert zubov_values(vdp, x0, M=200, t_eval=[0.0, 1.0]).solver.startswith("batched")
+    assert zubov_values(spiral, x0, M=200).solver.startswith("batched")  # no numba_rhs
+    assert zubov_values(vdp, x0, M=200, solver="batched").solver.startswith("batched")
+
+
+def test_compiled_refuses_what_it_cannot_do(vdp, spiral):
+    x0 = np.zeros((1, 2))
+    with pytest.raises(ValueError, match="t_eval"):
+        zubov_values(vdp, x0, M=200, solver="compiled", t_eval=[0.0, 1.0])
+    with pytest.raises(ValueError, match="device='cuda'"):
+        zubov_values(vdp, x0, M=200, solver="compiled", device="cuda")
+    with pytest.raises(ValueError, match="no numba right-hand side"):
+        zubov_values(spiral, x0, M=200, solver="compiled")
+
+
+def test_progress_counts_every_sample_once(vdp):
+    seen = []
+    x0 = sample_box(vdp.region, 100, seed=4)
+    res = zubov_values(vdp, x0, M=200, progress=seen.append)
+    assert sum(seen) == 100 and len(seen) > 1
+    np.testing.assert_array_equal(res.status, zubov_values(vdp, x0, M=200).status)
+
+
+def test_swing_hook_is_ne39s_f_w_and_pole_slip():
+    from zubov_exp.systems import ne39, swing_numba
+
+    assert swing_numba.OMEGA0 == ne39.OMEGA0
+    rng = np.random.default_rng(0)
+    for stab in ("resync", "no_slip"):
+        s = load_system("ne39", stability=stab)
+        hook = s.numba_rhs()
+        reach = np.where(np.arange(30) % 2, 12.0, 2.0)[:, None]  # angles: half slip, half not
+        x = s.equilibrium + rng.uniform(-1, 1, (30, s.dim)) * np.tile([1.5, 1.0], 10)
+        x[:, 1::2] = s.equilibrium[1::2] + rng.uniform(-1, 1, (30, 10)) * reach
+        F, W = s.f_and_W(x)
+        out, work = np.empty(s.dim + 1), np.empty(hook.work)
+        for k in range(len(x)):
+            hook.fn(x[k], hook.params, out, work)
+            np.testing.assert_allclose(out[:-1], F[k], rtol=1e-12, atol=1e-9)
+            np.testing.assert_allclose(out[-1], W[k], rtol=1e-11, atol=1e-12)
+        if stab == "no_slip":
+            slip = s.unstable_event()(x)
+            assert 0 < slip.sum() < len(x)
+            assert [hook.event(xk, hook.params) for xk in x] == slip.tolist()
+        else:
+            assert hook.event is None and s.unstable_event() is None
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("stability", ["resync", "no_slip"])
+def test_ne39_kernel_matches_the_dop853_reference(stability):
+    """NE39 at paper settings: |dV| <= 1e-5 against scipy DOP853 at 1e-12, identical verdicts."""
+    s = load_system("ne39", stability=stability)
+    x0 = sample_box(s.region, 40, seed=5)
+    kw = dict(M=250.0, alpha=0.08, delta_I=1e-6, t_max=2000.0)
+    fast = zubov_values(s, x0, **kw)
+    assert fast.solver.startswith("compiled")
+    ref = zubov_values(s, x0, **kw, solver="scipy")
+    m = ref.V < 0.99
+    assert m.sum() >= 5 and (~m).sum() >= 5
+    assert np.abs(fast.V - ref.V)[m].max() <= 1e-5
+    np.testing.assert_array_equal(fast.status, ref.status)
