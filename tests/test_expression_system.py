@@ -421,3 +421,81 @@ def test_builtin_vdp_keeps_its_own_field_and_region():
     shipped = json.loads((REPO_ROOT / "paper_figures/metrics/vdp/certificate.json").read_text())
     assert reg.center is None
     assert reg.r == shipped["quadratic_region"]["r"] and reg.P.tolist() == shipped["quadratic_region"]["P"]
+
+
+# ---- the compiled kernel's right-hand side, generated from the equations (issue 25) ------
+
+def test_generated_rhs_is_f_and_W_and_depends_only_on_the_form():
+    """numba_rhs from the equations: f and W of one state equal the batched f_and_W (1e-14),
+    an expression W and functions included; parameters and equilibrium are run-time values,
+    so two parameter sets share one compiled function; division by zero gives inf, not an
+    exception inside the kernel."""
+    from zubov_exp.systems.expression import numba_rhs_source
+
+    a = ExpressionSystem(**_spec(params={"mu": 1.0}))
+    b = ExpressionSystem(**_spec())
+    assert a.numba_rhs().fn is b.numba_rhs().fn and a.numba_rhs().params != b.numba_rhs().params
+    two = zx.load_system("two_machine")
+    trig = ExpressionSystem(states=["q", "p"], params={"k": 2.0},
+                            f=["p", "-k*sin(q) - p + 0.1*tanh(p)*cos(q)**2"],
+                            equilibrium=[0.0, 0.0], region={"low": [-1, -1], "high": [1, 1]},
+                            W="q**2 + 2*p**2 + abs(q*p)")
+    x = np.random.default_rng(3).uniform(-2, 2, (40, 2))
+    for s in (a, b, two, trig):
+        hook = s.numba_rhs()
+        F, W = s.f_and_W(x)
+        out, work = np.empty(3), np.empty(1)
+        for k in range(len(x)):
+            hook.fn(x[k], hook.params, out, work)
+            np.testing.assert_allclose(out[:2], F[k], rtol=1e-14, atol=1e-14)
+            np.testing.assert_allclose(out[2], W[k], rtol=1e-14, atol=1e-14)
+    assert "params" in numba_rhs_source(b)[0] and "3.0" not in numba_rhs_source(b)[0]
+    pole = ExpressionSystem(states=["u"], f=["-u + u**2/(1 - u)"], equilibrium=[0.0],
+                            region={"low": [-0.5], "high": [2.0]})
+    hook, out = pole.numba_rhs(), np.empty(2)
+    hook.fn(np.array([1.0]), hook.params, out, np.empty(1))
+    assert np.isinf(out[0]) and out[1] == 1.0
+
+
+def _two_machine_against_scipy(n: int, seed: int):
+    from zubov_exp.samplers import sample_box
+
+    s = zx.load_system("two_machine")
+    x0 = sample_box(s.region, n, seed=seed)
+    kw = dict(M=200.0, alpha=0.1)
+    fast = zx.zubov_values(s, x0, **kw)
+    ref = zx.zubov_values(s, x0, **kw, solver="scipy")  # DOP853, rtol = atol = 1e-12
+    assert fast.solver.startswith("compiled") and ref.solver.startswith("scipy")
+    m = ref.V < 0.99
+    assert m.sum() >= n // 5 and (~m).sum() >= n // 5, (m.sum(), n)  # both kinds of state
+    assert np.abs(fast.V - ref.V)[m].max() <= 1e-6
+    np.testing.assert_array_equal(fast.status, ref.status)
+
+
+def test_two_machine_kernel_matches_the_dop853_reference_quick():
+    """two_machine from conf/system: the default path (the kernel, from the equations) within
+    1e-6 of scipy DOP853 at 1e-12 where V < 0.99, identical verdicts (12 states)."""
+    _two_machine_against_scipy(12, seed=7)
+
+
+@pytest.mark.slow
+def test_two_machine_kernel_matches_the_dop853_reference():
+    """The same bar on 300 uniform states of the region."""
+    _two_machine_against_scipy(300, seed=3)
+
+
+def test_expression_vdp_on_the_kernel_equals_the_builtin_vdp():
+    """vdp (mu = 1) from equations and systems/vdp.py both on the kernel (the default path),
+    and the expression system on the torch path: V to 1e-9 on states of both kinds."""
+    builtin = zx.load_system("vdp")
+    mine = ExpressionSystem(**_spec(params={"mu": 1.0}, region={"low": [-3, -3], "high": [3, 3]}))
+    x0 = np.random.default_rng(5).uniform(-3, 3, (200, 2))
+    a = zx.zubov_values(builtin, x0, M=200.0, alpha=0.1)
+    b = zx.zubov_values(mine, x0, M=200.0, alpha=0.1)
+    c = zx.zubov_values(mine, x0[:40], M=200.0, alpha=0.1, solver="batched")
+    assert a.solver.startswith("compiled") and b.solver.startswith("compiled")
+    assert c.solver.startswith("batched")
+    assert 20 < a.converged.sum() < len(x0) - 20
+    assert np.abs(a.V - b.V).max() <= 1e-9
+    assert np.abs(b.V[:40] - c.V).max() <= 1e-9
+    np.testing.assert_array_equal(a.status, b.status)

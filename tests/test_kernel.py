@@ -189,3 +189,18 @@ def test_ne39_kernel_matches_the_dop853_reference(stability):
     assert m.sum() >= 5 and (~m).sum() >= 5
     assert np.abs(fast.V - ref.V)[m].max() <= 1e-5
     np.testing.assert_array_equal(fast.status, ref.status)
+
+
+def test_default_picks_the_kernel_for_a_system_from_equations(tmp_path):
+    """An ExpressionSystem has numba_rhs (generated from its equations), so the default path
+    is the kernel; t_eval and solver='batched' still take the torch path."""
+    from zubov_exp.systems import ExpressionSystem
+
+    s = ExpressionSystem(states=["a", "b"], params={"mu": 1.0},
+                         f=["-b", "a - mu*(1 - a**2)*b"], equilibrium=[0.0, 0.0],
+                         region={"low": [-3, -3], "high": [3, 3]})
+    assert s.numba_rhs() is not None
+    x0 = sample_box(s.region, 8, seed=2)
+    assert zubov_values(s, x0, M=200).solver.startswith("compiled")
+    assert zubov_values(s, x0, M=200, t_eval=[0.0, 1.0]).solver.startswith("batched")
+    assert zubov_values(s, x0, M=200, solver="batched").solver.startswith("batched")

@@ -26,7 +26,9 @@ From the sympy expressions the system compiles, once: the batched ``f`` and ``W`
 arrays and torch tensors (a closure per node over the operations both have, subtrees without
 states folded to one float), the Jacobian (sympy) and :attr:`ExpressionSystem.symbolic`, the
 exact data from which :mod:`zubov_exp.certify` builds the interval extension and the
-quadratic Lyapunov region of the formal certificate (2-D).
+quadratic Lyapunov region of the formal certificate (2-D). On first use by the compiled
+Algorithm 1 kernel (:mod:`zubov_exp.solvers.kernel`, the default path on the CPU) it also
+emits ``f`` and ``W`` of one state as numba source (:meth:`ExpressionSystem.numba_rhs`).
 """
 
 from __future__ import annotations
@@ -40,7 +42,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from zubov_exp.systems.base import Box, System, xp_of
+from zubov_exp.systems.base import Box, NumbaRhs, System, xp_of
 
 #: largest accepted magnitude of a numeric exponent (``x**2000`` is refused: no such model
 #: needs it, and ``9**9**9`` must not make sympy build a huge integer)
@@ -441,6 +443,7 @@ class ExpressionSystem(System):
         pmap = {psyms[k]: v for k, v in pvals.items()}
         self._f = [compile_numeric(e, sym_list, pmap) for e in exprs]
         self._w = None if w_expr is None else compile_numeric(w_expr, sym_list, pmap)
+        self._numba: NumbaRhs | None = None
         jac = sp.Matrix(exprs).jacobian(sym_list)
         self._jac = [[compile_numeric(jac[i, j], sym_list, pmap) for j in range(self.dim)]
                      for i in range(self.dim)]
@@ -504,6 +507,22 @@ class ExpressionSystem(System):
         """The Jacobian at the equilibrium, ``(dim, dim)`` float64."""
         return np.asarray(self.jacobian(self.equilibrium[None, :]))[0]
 
+    def numba_rhs(self) -> NumbaRhs:
+        """``f`` and ``W`` of one state for the compiled Algorithm 1 kernel, from the equations.
+
+        The sympy expressions are printed (common subexpressions shared) as the source of one
+        njit function ``rhs(y, params, out, work)`` over scalars ``y[i]``; the parameters'
+        values and the equilibrium are read from ``params`` at run time, so the source, and
+        the compiled code, depend only on the form of the equations. The source goes to a file
+        named by its hash (:func:`numba_rhs_source`, :func:`_rhs_module`) so that numba can
+        cache it and the kernel's fingerprint (its code and file) is stable across processes;
+        a second system with the same equations reuses the same function.
+        """
+        if self._numba is None:
+            src, params = numba_rhs_source(self)
+            self._numba = NumbaRhs(fn=_rhs_module(src).rhs, params=params)
+        return self._numba
+
     def describe(self) -> dict:
         out = super().describe()
         out.update({"f": [str(e) for e in self.expressions], "params": dict(self.params),
@@ -512,6 +531,108 @@ class ExpressionSystem(System):
 
     def __reduce__(self):  # the compiled closures do not pickle; rebuild from the equations
         return (_rebuild, (dict(self._spec),))
+
+
+# ---- the compiled kernel's right-hand side: generated numba source ------------------------
+
+#: where the generated right-hand sides are written (one file per distinct source);
+#: ``ZUBOV_EXP_CACHE`` overrides the folder above ``expression_rhs``
+RHS_DIR_ENV = "ZUBOV_EXP_CACHE"
+
+
+def numba_rhs_source(system: "ExpressionSystem") -> tuple[str, tuple]:
+    """``(source, params)`` of the njit right-hand side of ``system`` (see
+    :meth:`ExpressionSystem.numba_rhs`).
+
+    States become ``y_i = y[i]``, parameters ``p_k = params[k]`` (in the order of
+    ``system.params``) and the equilibrium ``e_i = params[n_params + i]`` (the quadratic
+    ``W``); ``sympy.cse`` shares the subexpressions of ``f`` and ``W``, and sympy's Python
+    printer writes each with the ``math`` module (``abs`` for ``Abs``). Division by zero gives
+    inf/nan as in numpy (``error_model="numpy"``) instead of raising inside the kernel.
+    """
+    import sympy as sp
+    from sympy.printing.pycode import PythonCodePrinter
+
+    sym = system.symbolic
+    d = system.dim
+    ys = [sp.Symbol(f"y_{i}", real=True) for i in range(d)]
+    names = list(system.params)
+    ps = [sp.Symbol(f"p_{k}", real=True) for k in range(len(names))]
+    es = [sp.Symbol(f"e_{i}", real=True) for i in range(d)]
+    sub = dict(zip(sym.states, ys))
+    sub.update({sp.Symbol(k, real=True): ps[j] for j, k in enumerate(names)})
+    exprs = [sp.sympify(e).xreplace(sub) for e in system.expressions]
+    if system.W_expression is None:
+        w = sp.Add(*[(ys[i] - es[i]) ** 2 for i in range(d)])
+    else:
+        w = sp.sympify(system.W_expression).xreplace(sub)
+    repl, reduced = sp.cse(exprs + [w], symbols=sp.numbered_symbols("t_"), order="none")
+    pr = PythonCodePrinter({"standard": "python3", "fully_qualified_modules": True})
+    lines = ["import math", "", "", "def rhs(y, params, out, work):"]
+    lines += [f"    p_{k} = params[{k}]" for k in range(len(names))]
+    if system.W_expression is None:
+        lines += [f"    e_{i} = params[{len(names) + i}]" for i in range(d)]
+    lines += [f"    y_{i} = y[{i}]" for i in range(d)]
+    lines += [f"    {pr.doprint(t)} = {pr.doprint(e)}" for t, e in repl]
+    lines += [f"    out[{i}] = {pr.doprint(e)}" for i, e in enumerate(reduced)]
+    src = "\n".join(lines) + "\n"
+    if "math." not in src:
+        src = src.replace("import math\n", "", 1)
+    params = tuple(float(system.params[k]) for k in names)
+    if system.W_expression is None:
+        params += tuple(float(v) for v in system.equilibrium)
+    return src, params or (0.0,)
+
+
+_RHS_MODULES: dict = {}
+
+
+def _rhs_dir():
+    import os
+    import tempfile
+    from pathlib import Path
+
+    base = os.environ.get(RHS_DIR_ENV)
+    if base is None:
+        base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "zubov_exp"
+    for d in (Path(base) / "expression_rhs", Path(tempfile.gettempdir()) / "zubov_exp_rhs"):
+        try:
+            d.mkdir(parents=True, exist_ok=True)
+            if os.access(d, os.W_OK):
+                return d
+        except OSError:
+            continue
+    raise OSError(f"no writable folder for the generated right-hand sides (tried {base!s} and "
+                  f"{tempfile.gettempdir()}); set {RHS_DIR_ENV} to one")
+
+
+def _rhs_module(src: str):
+    """The module of ``src`` written to ``<cache>/expression_rhs/rhs_<sha1>.py`` (left as it is
+    when there already: numba's cache keys on the file's time stamp) and imported, its
+    ``rhs`` wrapped in ``njit(cache=True, error_model="numpy")``; once per process. The module
+    is registered in ``sys.modules`` under ``zubov_exp_rhs_<sha1>``: numba's cache stores the
+    module's name and imports it when it loads the machine code."""
+    import hashlib
+    import importlib.util
+    import os
+    import sys
+
+    from numba import njit
+
+    tag = hashlib.sha1(src.encode()).hexdigest()[:20]
+    if tag not in _RHS_MODULES:
+        path = _rhs_dir() / f"rhs_{tag}.py"
+        if not path.exists() or path.read_text() != src:
+            tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+            tmp.write_text(src)
+            os.replace(tmp, path)
+        spec = importlib.util.spec_from_file_location(f"zubov_exp_rhs_{tag}", path)
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[spec.name] = mod  # numba's cache records the module by name
+        spec.loader.exec_module(mod)
+        mod.rhs = njit(cache=True, error_model="numpy")(mod.rhs)
+        _RHS_MODULES[tag] = mod
+    return _RHS_MODULES[tag]
 
 
 def _names(states: Any, what: str, who: str) -> list[str]:
