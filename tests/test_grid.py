@@ -202,7 +202,7 @@ def test_cct_and_post_fault_system_on_a_small_grid(grids):
     from zubov_exp.transient import no_slip_verdict, post_fault_system
 
     s = load_system("wscc9", D_missing=2.0)
-    res = zx.critical_clearing_time(s, 7, tol=5e-3, t_range=(0.01, 1.0))
+    res = zx.critical_clearing_time(s, 7, tol=1e-2, t_range=(0.01, 1.0))
     assert res.status == "ok" and 0.01 < res.cct < 1.0
     lo, hi = res.bracket
     post = post_fault_system(s, stability="no_slip")

@@ -18,7 +18,8 @@ three-phase fault at a bus, cleared without tripping a branch):
   * after clearing, Newton starts from the linear network's solution for the machines'
     EMFs at that instant (:func:`_linear_restart`; ANDES's own restart, the pre-fault
     algebraic values, can converge to a false root with zero voltage at the faulted bus),
-    and every run's bus voltages after clearing are checked (``min_v_after``);
+    and every run's faulted-bus voltage at the first step after clearing is recorded
+    (``min_v_after``: the lowest over a search; a false root would show it near 0);
   * the no-slip criterion on its angles: unstable if a machine's angle from the
     inertia-weighted centre of angle drifts more than 2 pi from its pre-fault value within
     ``t_after`` s after clearing, stable otherwise.
@@ -46,10 +47,10 @@ from pathlib import Path
 import numpy as np
 
 #: Faulted buses of the shipped check (non-generator buses of wecc spread over the system).
-#: At buses 130 and 90 ANDES's Newton fails at fault-on with xf = 1e-6 (time step reduced
-#: to zero, max_iter = 50): their rows record that, and buses 14 and 50 make up the faults
-#: compared.
-DEFAULT_BUSES = (2, 31, 75, 130, 160, 90, 14, 50)
+#: For five of them (140, 130, 90, 14, 50) ANDES's Newton fails at some clearing time (time
+#: step reduced to zero, at fault-on or at clearing; xf = 1e-5 or max_iter = 100 does not
+#: help): their rows record that; the other six are compared.
+DEFAULT_BUSES = (2, 31, 75, 160, 40, 140, 170, 130, 90, 14, 50)
 CASE = "wecc/wecc_gencls.xlsx"
 T_FAULT, T_AFTER, XF, MAX_ITER = 0.5, 10.0, 1e-6, 50
 
@@ -134,10 +135,11 @@ def andes_run(grid, bus: int, t_clear: float, *, t_fault: float = T_FAULT,
     M = np.asarray(ss.GENCLS.M.v, dtype=np.float64)
     coi = delta - ((delta * M).sum(1) / M.sum())[:, None]
     drift = np.abs(coi - coi[0]).max(1)
-    after = t > t_fault + t_clear + 1e-9
-    v_after = np.asarray(ts.y)[:, ss.Bus.v.a][after]
+    after = np.flatnonzero(t > t_fault + t_clear + 1e-9)
+    # the faulted bus's voltage at the first step after clearing: a false root sits at ~0
+    v_after = np.asarray(ts.y)[after[0], ss.Bus.v.a][list(ss.Bus.idx.v).index(bus)]
     return {"t_clear": float(t_clear), "stable": bool(drift.max() <= 2.0 * np.pi),
-            "max_drift": float(drift.max()), "min_v_after": float(v_after.min()),
+            "max_drift": float(drift.max()), "min_v_after": float(v_after),
             "seconds": time.perf_counter() - start}
 
 
