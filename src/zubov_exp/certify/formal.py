@@ -7,10 +7,16 @@ The proof (a Lyapunov argument; ``R`` the model's region box):
 2. ``{V_NN <= c0} subset Omega``: every box not inside Omega has ``V_NN > c0``.
 3. ``grad V_NN . f < 0`` on ``{c0 <= V_NN <= c}``: every box is closed by one of
    ``D_hi < 0`` (``D = grad V_NN . f``), ``V_hi < c0``, or ``V_lo > c``.
-4. ``V_NN > c`` on the boundary of ``R`` (boxes touching it have ``V_lo > c``).
+4. On the boundary of ``R``, ``V_NN > c`` (boxes touching it have ``V_lo > c``), or, with
+   ``inflow`` (single networks, the default), the flow points strictly into ``R``: a box
+   touching a face of ``R`` may also close by condition 3 if the interval of ``f`` over the
+   box has ``f_i > 0`` where it touches the lower face ``x_i = low_i`` and ``f_i < 0`` where it
+   touches the upper one (a DOA that leaves the box, two_machine's, needs it: there
+   ``V_NN <= c`` reaches the boundary).
 
 Then ``S = {x in R : V_NN(x) <= c}`` is compact and forward invariant (the flow cannot cross
-``V_NN = c`` upward, nor leave ``R`` without doing so); on ``S \\ {V_NN < c0}``
+``V_NN = c`` upward, nor leave ``R`` without doing so: where ``S`` meets the boundary of
+``R`` the flow enters ``R``); on ``S \\ {V_NN < c0}``
 ``V_NN`` decreases at a rate bounded away from 0, so every trajectory enters ``{V_NN < c0}``
 within finite time, hence ``Omega``, and converges to the equilibrium.
 
@@ -56,11 +62,15 @@ class FormalCertificate:
     recheck: dict = field(default_factory=dict)
     kind: str = "formal"
     domain: dict | None = None  # composite only: the box D the regressor's proof ran on
+    boundary: str | None = None  # "inflow": condition 4 may close boundary boxes by inflow
     classifier: dict | None = None  # composite only: the proof that p > theta on R \ D
+    #: systems without a limit cycle: how the DOA's area inside the box was measured
+    #: (:func:`doa_area`), the denominator of ``certified_fraction_of_doa``
+    doa_area: dict | None = None
 
     def to_dict(self) -> dict:
         out = asdict(self)
-        for k in ("domain", "classifier"):  # single networks: the dictionary of before
+        for k in ("domain", "classifier", "doa_area", "boundary"):  # vdp: the dictionary of before
             if out[k] is None:
                 del out[k]
         return out
@@ -86,7 +96,8 @@ def certify_formal(model, system, *, level: float | None = None, c0: float | Non
                    max_seconds: float = 900.0, batch: int = 8192, area_grid: int = 1201,
                    recheck: bool = True, progress: bool = False, domain=None,
                    domain_margin: float = 0.02, domain_grid: int = 601,
-                   classifier_min_width: float | None = None) -> FormalCertificate:
+                   classifier_min_width: float | None = None, doa_grid: int = 401,
+                   doa_M: float | None = None, inflow: bool = True) -> FormalCertificate:
     """Prove ``{V_NN <= c} subset DOA`` by interval branch and bound; return the certificate.
 
     Parameters
@@ -109,13 +120,23 @@ def certify_formal(model, system, *, level: float | None = None, c0: float | Non
         steep near the limit cycle: at 2e-3 the level on the candidate vdp model stops at 0.770,
         at 5e-4 at 0.880).
     area_grid : int
-        ``certified_fraction_of_doa`` from an ``area_grid``-squared grid (0: not computed).
+        ``certified_fraction_of_doa`` from an ``area_grid``-squared grid (0: not computed): the
+        area of ``{V_NN <= c}`` over the DOA's area inside the region box, which is the area
+        inside the system's ``limit_cycle()`` where it has one (vdp), else :func:`doa_area`
+        (Algorithm 1 labels on a ``doa_grid``-squared grid, stopping level ``doa_M``, default
+        the model's own ``M``, else 200).
     recheck : bool
         Re-check every closing box in Arb (python-flint); a failure raises.
+    inflow : bool
+        Single networks: condition 4 of the module's proof also accepts, on the boundary of the
+        region box, the flow pointing strictly into it (the composite's proof keeps
+        ``r > c`` on the boundary of its box ``D``).
     max_boxes, max_seconds : int, float
         Budget; exceeded, the run raises :class:`CertificationError` saying how far it got.
     """
     dim = getattr(model, "dim", None)
+    if doa_M is None:
+        doa_M = getattr(getattr(model, "regressor", model), "M", None) or 200.0
     if dim != system.dim:
         raise ValueError(f"model dimension {dim} != system {system.name!r} dimension {system.dim}")
     if level is not None and not 0 < level < 1:
@@ -129,7 +150,8 @@ def certify_formal(model, system, *, level: float | None = None, c0: float | Non
             model, system, level=level, c0=c0, initial=initial, min_width=min_width,
             max_boxes=max_boxes, max_seconds=max_seconds, batch=batch, area_grid=area_grid,
             recheck=recheck, progress=progress, domain=domain, domain_margin=domain_margin,
-            domain_grid=domain_grid, classifier_min_width=classifier_min_width)
+            domain_grid=domain_grid, classifier_min_width=classifier_min_width,
+            doa_grid=doa_grid, doa_M=doa_M)
     if domain is not None:
         raise ValueError("domain is for a classifier + regressor composite; this model is a "
                          "single network (its proof runs on its region box)")
@@ -145,21 +167,25 @@ def certify_formal(model, system, *, level: float | None = None, c0: float | Non
                                  f"(c0 = {c0:.4g}): no inner level to start from")
     c, counts, n_boxes, closed = _lyapunov(
         net, fld, region, R_lo, R_hi, level=level, c0=c0, initial=initial, min_width=min_width,
-        max_boxes=max_boxes, max_seconds=max_seconds, batch=batch, progress=progress, t0=t0)
+        max_boxes=max_boxes, max_seconds=max_seconds, batch=batch, progress=progress, t0=t0,
+        inflow=inflow)
     rec = {}
     if recheck:
         from zubov_exp.certify.recheck import recheck_boxes
 
-        rec = recheck_boxes(net, fld, region, closed, c0, c, R_lo, R_hi)
+        rec = recheck_boxes(net, fld, region, closed, c0, c, R_lo, R_hi, inflow=inflow)
         if rec["n_failed"]:
             raise CertificationError(
                 f"Arb re-check failed on {rec['n_failed']} of {rec['n_checked']} boxes: "
                 "no certificate")
-    frac = _fraction_of_doa(net, system, c, R_lo, R_hi, area_grid)
+    doa = _doa_in_box(system, R_lo, R_hi, area_grid, doa_grid, doa_M)
+    frac = _fraction_of_doa(net, system, c, R_lo, R_hi, area_grid, doa)
     return FormalCertificate(level=c, c0=float(c0), certified_fraction_of_doa=frac,
                              n_boxes=int(n_boxes), n_closed=counts, min_width=float(min_width),
                              seconds=time.perf_counter() - t0,
-                             quadratic_region=region.proof, recheck=rec)
+                             quadratic_region=region.proof, recheck=rec,
+                             doa_area=None if doa is None else doa.get("measured"),
+                             boundary="inflow" if inflow else None)
 
 
 def _grid_boxes(B_lo, B_hi, n0: int, n1: int):
@@ -172,10 +198,21 @@ def _grid_boxes(B_lo, B_hi, n0: int, n1: int):
     return np.stack([g0[a], g1[b]], 1), np.stack([g0[a + 1], g1[b + 1]], 1)
 
 
+def inflow_boxes(fld, lo, hi, R_lo, R_hi) -> np.ndarray:
+    """Per box: whether the flow points strictly into ``[R_lo, R_hi]`` on every face of it
+    that the box touches (the interval of ``f`` over the whole box: ``f_i > 0`` at a lower
+    face ``x_i = R_lo_i``, ``f_i < 0`` at an upper one); True for a box touching none."""
+    F_lo, F_hi = fld.interval(lo, hi)
+    ok = np.where(np.isclose(lo, R_lo), F_lo > 0, True) & np.where(np.isclose(hi, R_hi),
+                                                                   F_hi < 0, True)
+    return ok.all(1)
+
+
 def _lyapunov(net: TanhMLP, fld, region, R_lo, R_hi, *, level, c0, initial, min_width,
               max_boxes, max_seconds, batch, progress, t0, name: str = "V_NN",
-              affine: bool = False, return_cap: bool = False):
-    """Conditions 2-4 of the module's proof for ``net`` on the box ``[R_lo, R_hi]``.
+              affine: bool = False, return_cap: bool = False, inflow: bool = False):
+    """Conditions 2-4 of the module's proof for ``net`` on the box ``[R_lo, R_hi]``
+    (``inflow``: condition 4 also by the flow entering the box, see :func:`inflow_boxes`).
 
     Returns ``(c, counts, n_boxes, closed)``: the level reached, the closing reasons, the boxes
     evaluated and the closed boxes (for the Arb re-check). Raises :class:`CertificationError`.
@@ -197,6 +234,8 @@ def _lyapunov(net: TanhMLP, fld, region, R_lo, R_hi, *, level, c0, initial, min_
     stuck_lo = np.inf  # min V_lo over stuck boxes: c must stay below it
     capped_by = None  # the stuck box with that V_lo
     counts = {"decreasing": 0, "inner": 0, "above_level": 0, "stuck_above_level": 0}
+    if inflow:
+        counts["boundary_inflow"] = 0  # of the decreasing / inner ones: touching R, flow enters
     n_boxes = 0
     closed = []  # (lo, hi, reason) of every closed box, for the re-check
     pool = {k: np.zeros((0, 2)) for k in ("lo", "hi")}
@@ -208,7 +247,13 @@ def _lyapunov(net: TanhMLP, fld, region, R_lo, R_hi, *, level, c0, initial, min_
             V_lo, V_hi, D_hi, bad_c0, work = _evaluate(net, fld, region, new_lo, new_hi, c0,
                                                        affine)
             touches = np.any(np.isclose(new_lo, R_lo) | np.isclose(new_hi, R_hi), axis=1)
-            work = work | touches
+            if inflow:
+                enters = np.ones(len(new_lo), bool)
+                enters[touches] = inflow_boxes(fld, new_lo[touches], new_hi[touches], R_lo, R_hi)
+                work = work | (touches & ~enters)
+                counts["boundary_inflow"] += int((touches & enters & ~work).sum())
+            else:
+                work = work | touches
             done = ~work
             counts["decreasing"] += int((done & (D_hi < 0)).sum())
             counts["inner"] += int((done & ~(D_hi < 0)).sum())
@@ -280,12 +325,96 @@ def _default_c0(net: TanhMLP, region, n: int = 4000, frac: float = 0.7) -> float
     return frac * float(net.value(pts).min())
 
 
-def _fraction_of_doa(net: TanhMLP, system, c, R_lo, R_hi, n) -> float | None:
-    """Area of ``{V_NN <= c}`` (grid count) over the area inside the limit cycle (shoelace)."""
-    if not hasattr(system, "limit_cycle") or not n:
+def _shoelace(curve: np.ndarray) -> float:
+    """Area inside a closed polygon given as an ``(n, 2)`` array (last != first)."""
+    return float(0.5 * abs(np.dot(curve[:, 0], np.roll(curve[:, 1], -1))
+                           - np.dot(curve[:, 1], np.roll(curve[:, 0], -1))))
+
+
+def doa_area(system, low, high, n: int = 401, *, M: float = 200.0, alpha: float | None = None,
+             coarse: bool = True, solver: str = "auto") -> dict:
+    """The area of the DOA's part inside the box ``[low, high]`` of a 2-D system, measured by
+    Algorithm 1 labels on a grid; for any system, without knowing its DOA's boundary.
+
+    Each of the ``n x n`` cell centres of the box is labelled by
+    :func:`zubov_exp.solvers.zubov_values` (stopping level ``M``, the default engine): stable
+    where its trajectory converged (``V < 1``). The area is the stable fraction times the box's
+    area. Its error comes from the cells the DOA's boundary crosses: ``boundary_cells`` counts
+    the cells with a 4-neighbour of the other label, and ``boundary_bound`` = half their area
+    bounds the error when each such cell is at worst half mislabelled (a boundary that is
+    smooth on the cell's scale); it is the stated ``error``. ``coarse``: the area on the
+    ``(n // 2) x (n // 2)`` grid too; ``coarse_difference``, the two areas' difference, is the
+    error actually seen (far below the bound: the cells' errors have both signs and cancel).
+
+    ``M`` must lie in the gap of the system's I values on the box (Algorithm 1's rule): then a
+    stable sample converges with ``I < M`` and an unstable one reaches ``M``. Returns a dict
+    (``area``, ``stable_fraction``, ``box_area``, ``n``, ``boundary_cells``,
+    ``boundary_bound``, ``error``, ``seconds``, ``method``, and with ``coarse``
+    ``area_coarse``, ``coarse_difference``).
+    """
+    from zubov_exp.solvers import zubov_values
+
+    low, high = np.asarray(low, float).reshape(-1), np.asarray(high, float).reshape(-1)
+    if low.shape != (2,) or high.shape != (2,) or not np.all(low < high):
+        raise ValueError(f"doa_area needs a 2-D box with low < high, got low={low.tolist()} "
+                         f"high={high.tolist()}")
+    if int(n) != n or n < 4:
+        raise ValueError(f"doa_area: n (cells per side) must be an integer >= 4, got {n!r}")
+    if getattr(system, "dim", None) != 2:
+        raise ValueError(f"doa_area measures 2-D systems; {getattr(system, 'name', system)!r} "
+                         f"has dimension {getattr(system, 'dim', None)}")
+    box_area = float(np.prod(high - low))
+
+    def one(k: int) -> tuple[float, int, float, float]:
+        t = time.perf_counter()
+        gx = low[0] + (np.arange(k) + 0.5) * (high[0] - low[0]) / k
+        gy = low[1] + (np.arange(k) + 0.5) * (high[1] - low[1]) / k
+        X, Y = np.meshgrid(gx, gy, indexing="ij")
+        res = zubov_values(system, np.stack([X.ravel(), Y.ravel()], 1), M=M, alpha=alpha,
+                           solver=solver)
+        st = (np.asarray(res.V) < 1).reshape(k, k)
+        edge = np.zeros_like(st)
+        dx, dy = st[1:] != st[:-1], st[:, 1:] != st[:, :-1]
+        edge[1:] |= dx
+        edge[:-1] |= dx
+        edge[:, 1:] |= dy
+        edge[:, :-1] |= dy
+        return float(st.mean()), int(edge.sum()), box_area / k ** 2, time.perf_counter() - t
+
+    frac, n_edge, cell, secs = one(int(n))
+    out = {"method": f"Algorithm 1 labels (zubov_values, M = {M:g}) on the {int(n)} x {int(n)} "
+                     "cell centres of the box; area = stable fraction x box area",
+           "area": frac * box_area, "stable_fraction": frac, "box_area": box_area, "n": int(n),
+           "M": float(M), "boundary_cells": n_edge, "boundary_bound": 0.5 * n_edge * cell,
+           "error": 0.5 * n_edge * cell, "seconds": secs}
+    if coarse:
+        frac_c, n_edge_c, cell_c, secs_c = one(int(n) // 2)
+        out.update(n_coarse=int(n) // 2, area_coarse=frac_c * box_area,
+                   coarse_difference=abs(frac - frac_c) * box_area,
+                   boundary_bound_coarse=0.5 * n_edge_c * cell_c, seconds_coarse=secs_c)
+    return out
+
+
+def _doa_in_box(system, R_lo, R_hi, area_grid, doa_grid, doa_M) -> dict | None:
+    """The denominator of ``certified_fraction_of_doa``: ``{"area": ...}`` from the limit
+    cycle (shoelace; vdp, whose DOA lies inside the box), else ``{"area", "measured"}`` from
+    :func:`doa_area`; ``None`` when no fraction is asked (``area_grid`` 0)."""
+    if not area_grid:
         return None
-    lc = system.limit_cycle()
-    area_lc = 0.5 * abs(np.dot(lc[:, 0], np.roll(lc[:, 1], -1)) - np.dot(lc[:, 1], np.roll(lc[:, 0], -1)))
+    if hasattr(system, "limit_cycle"):
+        return {"area": _shoelace(system.limit_cycle())}
+    if system.dim != 2 or not doa_grid:
+        return None
+    measured = doa_area(system, R_lo, R_hi, doa_grid, M=doa_M)
+    return {"area": measured["area"], "measured": measured}
+
+
+def _fraction_of_doa(net: TanhMLP, system, c, R_lo, R_hi, n, doa) -> float | None:
+    """Area of ``{V_NN <= c}`` (grid count) over the DOA's area inside the box (``doa``, from
+    :func:`_doa_in_box`: inside the limit cycle, or measured by :func:`doa_area`)."""
+    if doa is None or not n:
+        return None
+    area_lc = doa["area"]
     gx = R_lo[0] + (np.arange(n) + 0.5) * (R_hi[0] - R_lo[0]) / n
     gy = R_lo[1] + (np.arange(n) + 0.5) * (R_hi[1] - R_lo[1]) / n
     X, Y = np.meshgrid(gx, gy)
@@ -314,7 +443,8 @@ def logit_upper(theta: float) -> float:
 def certify_composite(model, system, *, level=None, c0=None, initial=32, min_width=5e-4,
                       max_boxes=3_000_000, max_seconds=900.0, batch=8192, area_grid=1201,
                       recheck=True, progress=False, domain=None, domain_margin=0.02,
-                      domain_grid=601, classifier_min_width=None) -> FormalCertificate:
+                      domain_grid=601, classifier_min_width=None, doa_grid=401,
+                      doa_M=200.0) -> FormalCertificate:
     """Formal certificate of a composite ``V_NN = 1 if p > theta else clip(r, 0, 1)``.
 
     The proof (``R`` the regressor's region box, ``D = [D_lo, D_hi]`` a box inside ``R``):
@@ -339,7 +469,7 @@ def certify_composite(model, system, *, level=None, c0=None, initial=32, min_wid
 
     ``n_boxes`` / ``n_closed`` / ``c0`` / ``level`` are those of the regressor's proof (B),
     ``classifier`` holds part A's, ``domain`` the box ``D``; ``certified_fraction_of_doa`` is
-    the area of the composite's ``{V_NN <= c}`` over the area inside the limit cycle.
+    the area of the composite's ``{V_NN <= c}`` over the DOA's area inside the box.
     """
     t0 = time.perf_counter()
     reg = model.regressor
@@ -389,7 +519,9 @@ def certify_composite(model, system, *, level=None, c0=None, initial=32, min_wid
             sum(len(b[0]) for b in closed))}
     cls.pop("closed", None)
     cls = {"theta": theta, **cls, "recheck": cls_rec}
-    frac, frac_D = _composite_fraction(model, net, system, c, R_lo, R_hi, D_lo, D_hi, area_grid)
+    doa = _doa_in_box(system, R_lo, R_hi, area_grid, doa_grid, doa_M)
+    frac, frac_D = _composite_fraction(model, net, system, c, R_lo, R_hi, D_lo, D_hi, area_grid,
+                                       doa)
     dom["fraction_of_doa_regressor_set"] = frac_D
     # what stops c from going higher: the smallest box (lowest r) left unresolved at
     # min_width; touches_boundary: r > c on the boundary of D not proven, else grad r . f < 0
@@ -398,7 +530,8 @@ def certify_composite(model, system, *, level=None, c0=None, initial=32, min_wid
                              n_boxes=int(n_boxes), n_closed=counts, min_width=float(min_width),
                              seconds=time.perf_counter() - t0,
                              quadratic_region=region.proof, recheck=rec, domain=dom,
-                             classifier=cls)
+                             classifier=cls,
+                             doa_area=None if doa is None else doa.get("measured"))
 
 
 _NO_RECHECK = (
@@ -507,13 +640,13 @@ def _classifier_unstable(cls_net, L, R_lo, R_hi, D_lo, D_hi, *, initial, min_wid
             "seconds": time.perf_counter() - ts, "closed": (closed_lo, closed_hi)}
 
 
-def _composite_fraction(model, net, system, c, R_lo, R_hi, D_lo, D_hi, n):
-    """Areas over the area inside the limit cycle: the composite's ``{V_NN <= c}`` (the model's
-    own evaluation) and the regressor's proven set ``{x in D : r <= c}``."""
-    if not hasattr(system, "limit_cycle") or not n:
+def _composite_fraction(model, net, system, c, R_lo, R_hi, D_lo, D_hi, n, doa):
+    """Areas over the DOA's area inside the box (``doa``, from :func:`_doa_in_box`): the
+    composite's ``{V_NN <= c}`` (the model's own evaluation) and the regressor's proven set
+    ``{x in D : r <= c}``."""
+    if doa is None or not n:
         return None, None
-    lc = system.limit_cycle()
-    area_lc = 0.5 * abs(np.dot(lc[:, 0], np.roll(lc[:, 1], -1)) - np.dot(lc[:, 1], np.roll(lc[:, 0], -1)))
+    area_lc = doa["area"]
     gx = R_lo[0] + (np.arange(n) + 0.5) * (R_hi[0] - R_lo[0]) / n
     gy = R_lo[1] + (np.arange(n) + 0.5) * (R_hi[1] - R_lo[1]) / n
     X, Y = np.meshgrid(gx, gy)

@@ -109,7 +109,7 @@ def _enclosures(net, lo, hi):
     return X, V_nat, G, V_mv
 
 
-def _check_batch(net, fld, region, lo, hi, c0, c, touches):
+def _check_batch(net, fld, region, lo, hi, c0, c, touches, faces=None):
     import flint
 
     arb = flint.arb
@@ -136,7 +136,12 @@ def _check_batch(net, fld, region, lo, hi, c0, c, touches):
                 in_omega &= bool(q.upper() <= r.lower())
         c0_ok = in_omega or V_lo > c0
         above = V_lo > c
-        if touches[j]:
+        if touches[j] and faces is not None:  # V > c, or closed and the flow enters R
+            f = (f1, f2)
+            enters = all(bool(f[d] > 0) for d in range(2) if faces[0][j, d]) and all(
+                bool(f[d] < 0) for d in range(2) if faces[1][j, d])
+            ok[j] = c0_ok and (above or (enters and (D_hi < 0 or (V_hi < c0 and in_omega))))
+        elif touches[j]:
             ok[j] = c0_ok and above
         else:
             ok[j] = c0_ok and (above or D_hi < 0 or (V_hi < c0 and in_omega))
@@ -144,10 +149,12 @@ def _check_batch(net, fld, region, lo, hi, c0, c, touches):
 
 
 def recheck_boxes(net, fld, region, closed, c0: float, c: float, R_lo, R_hi,
-                  chunk: int = 2000, max_split: int = 3) -> dict:
+                  chunk: int = 2000, max_split: int = 3, inflow: bool = False) -> dict:
     """Arb re-check of all closed boxes: ``{'n_checked', 'n_failed', 'n_split', ...}``.
 
-    ``R_lo, R_hi``: the region box; boxes touching its boundary must have ``V_NN > c``.
+    ``R_lo, R_hi``: the region box; boxes touching its boundary must have ``V_NN > c``, or with
+    ``inflow`` close like the others and have Arb's ``f`` point strictly into the box on each
+    face they touch (``f_i > 0`` at ``x_i = R_lo_i``, ``f_i < 0`` at ``x_i = R_hi_i``).
 
     Arb's balls can be wider than the float intervals (``1 - t^2`` on a ball around 0, say);
     a box that fails is quartered and its children checked, up to ``max_split`` times (the
@@ -157,8 +164,10 @@ def recheck_boxes(net, fld, region, closed, c0: float, c: float, R_lo, R_hi,
     hi = np.concatenate([b[1] for b in closed])
 
     def check(lo, hi):
-        touches = np.any(np.isclose(lo, R_lo) | np.isclose(hi, R_hi), axis=1)
-        return _check_batch(net, fld, region, lo, hi, c0, c, touches)
+        at_lo, at_hi = np.isclose(lo, R_lo), np.isclose(hi, R_hi)
+        touches = np.any(at_lo | at_hi, axis=1)
+        faces = (at_lo, at_hi) if inflow else None
+        return _check_batch(net, fld, region, lo, hi, c0, c, touches, faces)
 
     return _split_and_check(check, lo, hi, chunk, max_split)
 

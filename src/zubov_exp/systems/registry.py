@@ -109,7 +109,7 @@ def _hydra_system_choice() -> str | None:
     return None if choice is None else Path(str(choice)).stem
 
 
-def load_system(name: str | os.PathLike, **overrides: Any) -> System:
+def load_system(name: str | os.PathLike, /, **overrides: Any) -> System:
     """Build the system ``conf/system/<name>.yaml`` (or the YAML file ``name``, see
     :func:`system_config`), with keyword overrides of its parameters.
 
