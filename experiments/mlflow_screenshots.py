@@ -216,7 +216,8 @@ def close_assistant(tools: DevTools) -> None:
 
 def _select_items(tools: DevTools, index: int) -> list[str]:
     return tools.evaluate(f"[...document.querySelectorAll('.du-bois-light-select')[{index}]"
-                          ".querySelectorAll('.du-bois-light-select-selection-item')].map(e => e.innerText.trim())") or []
+                          ".querySelectorAll('.du-bois-light-select-selection-item')]"
+                          ".map(e => e.innerText.trim())") or []
 
 
 def choose(tools: DevTools, index: int, wanted: list[str]) -> list[str]:
@@ -290,9 +291,10 @@ def mlflow_server(uri: str, timeout: float = 180.0) -> Iterator[str]:
             try:
                 urllib.request.urlopen(f"{base}/health", timeout=2)
                 break
-            except OSError:
+            except OSError as exc:
                 if server.poll() is not None or time.monotonic() > deadline:
-                    raise SystemExit(f"mlflow_screenshots: mlflow server did not answer within {timeout:.0f} s")
+                    raise SystemExit(f"mlflow_screenshots: mlflow server did not answer within "
+                                     f"{timeout:.0f} s") from exc
                 time.sleep(1)
         yield base
     finally:

@@ -12,7 +12,8 @@ import pytest
 from hydra import compose, initialize_config_dir
 
 from zubov_exp.config import validate
-from zubov_exp.paths import CONF_DIR, REPO_ROOT
+from zubov_exp.paths import CONF_DIR
+
 
 @pytest.fixture(scope="module")
 def summarize():

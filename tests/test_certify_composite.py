@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
+from test_certify import assert_certified_set_holds_on_grid, assert_encloses_dense_grid, fitted_quadratic, random_boxes
 
 import zubov_exp as zx
 from zubov_exp.certify.bounds import TanhMLP, lie_derivative
@@ -14,9 +15,6 @@ from zubov_exp.models.composite import CompositeModel
 from zubov_exp.models.config import NetworkConfig
 from zubov_exp.models.io import ZubovModel
 from zubov_exp.models.network import ZubovNet
-
-from test_certify import (assert_certified_set_holds_on_grid, assert_encloses_dense_grid,
-                          fitted_quadratic, random_boxes)
 
 flint = pytest.importorskip("flint")
 

@@ -9,8 +9,15 @@ import numpy as np
 import pytest
 
 from zubov_exp import load_system
-from zubov_exp.plotting.dag import (augmented_dag, augmented_system_dag, compositional_features,
-                                    dag_coefficients, evaluate, swing_dag, write_dag_figures)
+from zubov_exp.plotting.dag import (
+    augmented_dag,
+    augmented_system_dag,
+    compositional_features,
+    dag_coefficients,
+    evaluate,
+    swing_dag,
+    write_dag_figures,
+)
 
 
 @pytest.fixture(scope="module")

@@ -7,8 +7,7 @@ import pytest
 
 from zubov_exp.systems import load_system
 from zubov_exp.systems.ne39 import electrical_power, reduced_admittance
-from zubov_exp.systems.ne39_fault import (check_no_island, fault_networks, find_branch,
-                                          switched_admittance)
+from zubov_exp.systems.ne39_fault import check_no_island, fault_networks, find_branch, switched_admittance
 
 
 @pytest.fixture(scope="module")

@@ -8,11 +8,11 @@ import pytest
 
 import zubov_exp as zx
 from zubov_exp.config import ConfigError, FaultOnConfig
+from zubov_exp.data.fault_on import fault_on_states
 from zubov_exp.systems.ne39 import angle_drift
 from zubov_exp.systems.ne39_fault import simulate_fault
 from zubov_exp.transient.cct import _grid_search, _grid_search_many, critical_clearing_times
 from zubov_exp.transient.faults import FaultOnMarch, fault_case
-from zubov_exp.data.fault_on import fault_on_states
 
 
 @pytest.fixture(scope="module")
@@ -135,7 +135,7 @@ def test_lockstep_grid_search_is_the_single_one_per_case():
     judges = [_fake_judge(*s) for s in specs]
     many = _grid_search_many(lambda ts, ids: [judges[i](t) for i, t in zip(ids, ts)],
                              len(specs), 0.01, 2.0, 1e-3, 45)
-    for judge, got, (switch, _) in zip(judges, many, specs):
+    for judge, got in zip(judges, many):
         assert got == _grid_search(judge, 0.01, 2.0, 1e-3, 45)
     assert [g[1] for g in many] == ["ok", "stable_at_end", "unstable_at_start", "ok", "ok"]
     assert many[0][0][0] < 0.3137 <= many[0][0][1] and many[0][0][1] - many[0][0][0] <= 1e-3
@@ -239,7 +239,7 @@ def test_fault_on_states_lie_on_or_near_the_trajectories(ne39):
     assert (dev[~clean] < 5.0).all()
     # t_hi: the first time some COI-relative angle has drifted pi (on a 1 ms grid)
     for bus, hi in a.t_hi.items():
-        drift = lambda t: np.abs(angle_drift(simulate_fault(ne39, bus, t), ne39.H,  # noqa: E731
+        drift = lambda t, bus=bus: np.abs(angle_drift(simulate_fault(ne39, bus, t), ne39.H,  # noqa: E731
                                              ne39.equilibrium[1::2])).max()
         assert hi == 2.0 or (drift(hi) > np.pi >= drift(hi - 1e-3))
 

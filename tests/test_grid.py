@@ -8,8 +8,14 @@ import pytest
 
 import zubov_exp as zx
 from zubov_exp.systems import SwingGrid, load_system
-from zubov_exp.systems.grid import (andes_case_path, electrical_power, fault_networks,
-                                    find_branch, kron_reduce, simulate_fault)
+from zubov_exp.systems.grid import (
+    andes_case_path,
+    electrical_power,
+    fault_networks,
+    find_branch,
+    kron_reduce,
+    simulate_fault,
+)
 
 GRIDS = {"kundur": 4, "ieee14": 5, "wscc9": 3, "wecc": 29, "npcc": 48, "ne39": 10}
 

@@ -10,7 +10,6 @@ from __future__ import annotations
 import textwrap
 
 import pytest
-
 from import_graph import PACKAGE, closure, find_cycles, import_graph, module_files
 
 P = PACKAGE + "."

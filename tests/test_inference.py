@@ -19,13 +19,12 @@ import numpy as np
 import pytest
 import torch
 
+from tests.numerics import VNN_ULPS, assert_close_ulps, assert_same_verdicts, near
 from zubov_exp import load_system
 from zubov_exp.models import load_model
 from zubov_exp.models.io import DEFAULT_BATCH, DEFAULT_BLOCK, evaluate_nets
 from zubov_exp.paths import REPO_ROOT
 from zubov_exp.samplers import sample_box
-
-from tests.numerics import VNN_ULPS, assert_close_ulps, assert_same_verdicts, near
 
 MODELS = REPO_ROOT / "models"
 OLD_BATCH = 65536  # the batch size of the old path

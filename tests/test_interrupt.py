@@ -17,10 +17,10 @@ import time
 import numpy as np
 import pytest
 
+from zubov_exp.interrupts import StageInterrupted, interrupt_message
 from zubov_exp.models import NetworkConfig, TrainerConfig, train_model
 from zubov_exp.models.train import HistoryCallback
 from zubov_exp.paths import REPO_ROOT
-from zubov_exp.interrupts import StageInterrupted, interrupt_message
 
 LIGHTNING_SAYS = "Detected KeyboardInterrupt"
 

@@ -13,7 +13,8 @@ from zubov_exp.paths import REPO_ROOT
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location("mlflow_screenshots", REPO_ROOT / "experiments" / "mlflow_screenshots.py")
+    spec = importlib.util.spec_from_file_location("mlflow_screenshots",
+                                                  REPO_ROOT / "experiments" / "mlflow_screenshots.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod

@@ -16,12 +16,24 @@ import yaml
 
 from zubov_exp.config import ConfigError
 from zubov_exp.metrics import error_stats, split_rmse, verdict_confusion
-from zubov_exp.models import (NetworkConfig, TrainerConfig, ZubovModel, ZubovNet,
-                              count_parameters, load_model, save_model, train_model)
+from zubov_exp.models import (
+    NetworkConfig,
+    TrainerConfig,
+    ZubovModel,
+    ZubovNet,
+    count_parameters,
+    load_model,
+    save_model,
+    train_model,
+)
 from zubov_exp.models.lightning import ZubovRegressor, zubov_residual
 from zubov_exp.paths import CONF_DIR
-from zubov_exp.plotting.training import (plot_error_hist_box, plot_learning_curves,
-                                         plot_network_diagram, plot_V_histogram)
+from zubov_exp.plotting.training import (
+    plot_error_hist_box,
+    plot_learning_curves,
+    plot_network_diagram,
+    plot_V_histogram,
+)
 
 LOW, HIGH = np.array([-1.5, -1.5]), np.array([1.5, 1.5])
 FAST = dict(num_threads=1, early_stopping_patience=None)

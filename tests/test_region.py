@@ -16,8 +16,7 @@ import zubov_exp as zx
 from zubov_exp.metrics.regression import verdict_confusion
 from zubov_exp.models import NetworkConfig, ZubovModel, ZubovNet, load_model, save_model
 from zubov_exp.models.composite import CompositeModel, save_composite
-from zubov_exp.models.io import (CERTIFICATE_SUFFIX, DEFAULT_LEVEL, attach_certificate,
-                                 certificate_path)
+from zubov_exp.models.io import CERTIFICATE_SUFFIX, DEFAULT_LEVEL, attach_certificate, certificate_path
 from zubov_exp.paths import REPO_ROOT
 
 LOW, HIGH = np.array([-3.0, 0.5]), np.array([1.0, 2.5])  # an off-centre 2-D box

@@ -17,8 +17,16 @@ from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf, open_dict
 
 from zubov_exp.tracking import (
-    OBJECTIVE, PARENT_ENV, SWEEP_TAG, app_config, experiment_id, experiment_name, make_store_folder,
-    parse_objective, run_name, store_uri,
+    OBJECTIVE,
+    PARENT_ENV,
+    SWEEP_TAG,
+    app_config,
+    experiment_id,
+    experiment_name,
+    make_store_folder,
+    parse_objective,
+    run_name,
+    store_uri,
 )
 
 log = logging.getLogger(__name__)

@@ -28,7 +28,7 @@ import yaml
 from omegaconf import OmegaConf
 
 from zubov_exp.paths import CONF_DIR, REPO_ROOT
-from zubov_exp.tracking import SWEEP_TAG, make_store_folder, default_uri, experiment_id, flatten, run_name
+from zubov_exp.tracking import SWEEP_TAG, default_uri, experiment_id, flatten, make_store_folder, run_name
 
 DEFAULT_STORE = REPO_ROOT / "outputs" / "committed"
 IMPORTED = "zubov.imported_from"

@@ -19,8 +19,16 @@ import time
 import numpy as np
 
 from zubov_exp.app.context import Context
-from zubov_exp.app.learning import (ROW_KEYS, _add_boundary_points, _algorithm1_options, _save_npz,
-                                    dataset_hash, fault_on_options, fault_on_path, finished_file)
+from zubov_exp.app.learning import (
+    ROW_KEYS,
+    _add_boundary_points,
+    _algorithm1_options,
+    _save_npz,
+    dataset_hash,
+    fault_on_options,
+    fault_on_path,
+    finished_file,
+)
 from zubov_exp.app.registry import stage
 from zubov_exp.config import ConfigError
 from zubov_exp.data.shards import config_key
@@ -50,8 +58,8 @@ def generate_fault_on_split(ctx: Context, split: str) -> dict:
     """The split's fault-on part (``data.fault_on``): states along the fault-on trajectories,
     Algorithm 1's labels and trajectory points, and (training) bisection points; resumable
     like the box part. Returns its metrics."""
-    from zubov_exp.data.generate import label_states
     from zubov_exp.data.fault_on import fault_on_states
+    from zubov_exp.data.generate import label_states
 
     cfg, opts = ctx.cfg, fault_on_options(ctx, split)
     path = fault_on_path(ctx, split)

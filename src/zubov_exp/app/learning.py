@@ -27,7 +27,6 @@ from zubov_exp.data.shards import config_key
 from zubov_exp.models.config import NetworkConfig
 from zubov_exp.point_kinds import PointKind
 
-
 log = logging.getLogger(__name__)
 
 
@@ -267,8 +266,7 @@ def run_train(ctx: Context) -> dict:
                                      out_dir=out, f_and_W=f_and_W, **common)
         n_params = count_parameters(model.net)
     else:
-        from zubov_exp.models.composite import (CompositeModel, calibrate_false_unstable,
-                                                calibrate_threshold)
+        from zubov_exp.models.composite import CompositeModel, calibrate_false_unstable, calibrate_threshold
 
         stable_tr, stable_va = train["V"] < 1, val["V"] < 1
         reg, history = train_model(_subset(train, stable_tr), _subset(val, stable_va),

@@ -25,6 +25,7 @@ from zubov_exp.samplers import sample_box
 from zubov_exp.solvers import Status, zubov_values
 from zubov_exp.systems.base import Box, System
 
+
 def record_times(t_end: float, n: int) -> np.ndarray:
     """Recording grid ``[0, t_end]``, denser early where ``z`` grows fastest (sqrt spacing)."""
     return t_end * np.linspace(0.0, 1.0, n) ** 2

@@ -11,8 +11,8 @@
 a saved model does not import Lightning.
 """
 
-from zubov_exp.models.config import NetworkConfig, TrainerConfig
 from zubov_exp.models.composite import load_model
+from zubov_exp.models.config import NetworkConfig, TrainerConfig
 from zubov_exp.models.io import ZubovModel, save_model
 from zubov_exp.models.network import ZubovNet, count_parameters
 

@@ -28,10 +28,19 @@ from typing import Any, Optional
 
 import numpy as np
 
-from zubov_exp.models.io import (DEFAULT_BATCH, ZubovModel, certified_level, check_dtype,
-                                 evaluate_nets, feature_sharing, load_certificate,
-                                 load_zubov_model, nets_region_mask, region_verdict,
-                                 save_model)
+from zubov_exp.models.io import (
+    DEFAULT_BATCH,
+    ZubovModel,
+    certified_level,
+    check_dtype,
+    evaluate_nets,
+    feature_sharing,
+    load_certificate,
+    load_zubov_model,
+    nets_region_mask,
+    region_verdict,
+    save_model,
+)
 
 COMPOSITE_FILE = "composite.json"
 

@@ -16,8 +16,7 @@ from typing import Callable, Optional
 import lightning.pytorch as pl
 import numpy as np
 import torch
-from torch.utils.data import (BatchSampler, DataLoader, RandomSampler, SequentialSampler,
-                              TensorDataset)
+from torch.utils.data import BatchSampler, DataLoader, RandomSampler, SequentialSampler, TensorDataset
 
 from zubov_exp.models.config import TrainerConfig
 from zubov_exp.models.network import ZubovNet

@@ -144,7 +144,8 @@ def _accelerator(cfg: TrainerConfig) -> str:
     if torch.cuda.is_available():
         return "gpu"
     if cfg.accelerator == "gpu":
-        warnings.warn("trainer.accelerator='gpu' but CUDA is not available; training on the CPU")
+        warnings.warn("trainer.accelerator='gpu' but CUDA is not available; training on the CPU",
+                      stacklevel=2)
     return "cpu"
 
 

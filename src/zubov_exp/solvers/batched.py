@@ -23,7 +23,7 @@ import numpy as np
 import torch
 
 from zubov_exp.solvers.choices import SOLVERS
-from zubov_exp.solvers.result import Status, ZubovParams, ZubovResult
+from zubov_exp.solvers.result import ZubovParams, ZubovResult
 from zubov_exp.solvers.rk import BatchedRK
 from zubov_exp.solvers.rules import decide, step_failed
 from zubov_exp.solvers.tableau import get_tableau

@@ -29,7 +29,7 @@ import numpy as np
 import torch
 
 from zubov_exp.solvers.choices import SOLVERS
-from zubov_exp.solvers.result import Status, ZubovParams, ZubovResult
+from zubov_exp.solvers.result import ZubovParams, ZubovResult
 from zubov_exp.solvers.rk import StepController
 from zubov_exp.solvers.rules import decide, step_failed
 from zubov_exp.solvers.tableau import Tableau, get_tableau
@@ -131,12 +131,13 @@ def _compiled(fn, mode):
     try:
         return torch.compile(fn, dynamic=True, fullgraph=True, mode=mode)
     except Exception as exc:  # pragma: no cover - depends on the platform
-        warnings.warn(f"torch.compile unavailable ({exc}); running the fused step eagerly")
+        warnings.warn(f"torch.compile unavailable ({exc}); running the fused step eagerly", stacklevel=2)
         return None
 
 
-def integrate_fused(system: System, x0: np.ndarray, params: ZubovParams, *, method=SOLVERS["batched"].method,
-                    rtol=SOLVERS["batched"].rtol, atol=SOLVERS["batched"].atol, device="cpu", compile: bool | str = "auto",
+def integrate_fused(system: System, x0: np.ndarray, params: ZubovParams, *,
+                    method=SOLVERS["batched"].method, rtol=SOLVERS["batched"].rtol,
+                    atol=SOLVERS["batched"].atol, device="cpu", compile: bool | str = "auto",
                     unroll=4, check_every=2, compact_fraction=0.25, progress=None) -> ZubovResult:
     """Run Algorithm 1 on the rows of ``x0`` with the fused step (see the module docstring)."""
     if compile not in (True, False, "auto"):
@@ -198,7 +199,7 @@ def integrate_fused(system: System, x0: np.ndarray, params: ZubovParams, *, meth
             if step is fused or compile is True:
                 raise
             warnings.warn(f"torch.compile failed ({type(exc).__name__}: {exc}); "
-                          "running the fused step eagerly")
+                          "running the fused step eagerly", stacklevel=2)
             step = fused
             _CACHE[key] = (step, fused, rhs, system)
             continue

@@ -2,7 +2,8 @@
 
 ``python -m zubov_exp.studies.classifier_scaling [--fraction 0.25 --fraction 0.5 ...]
 [--experiment ne39_noslip]``
-(stage ``study_classifier_scaling``; ~8 min for the default fractions 0.25 and 0.5) trains the shipped classifier (``models/ne39/classifier``: same network, trainer ``large``)
+(stage ``study_classifier_scaling``; default fractions 0.25 and 0.5) trains the shipped
+classifier (``models/ne39/classifier``: same network, trainer ``large``)
 on a random fraction of the ``ne39`` training set (rows drawn without replacement, the same
 number of optimiser steps as the full run: ``max_epochs / fraction``), and scores it with
 the shipped one on the uniform samples of the paper-like validation set: ROC AUC, false
@@ -23,8 +24,17 @@ import time
 import numpy as np
 
 from zubov_exp.models import TrainerConfig, load_model, train_model
-from zubov_exp.studies.common import (EXPERIMENT, experiment_of, experiment_option, load_sets,
-                                      model_path, operating_point, parser, scores, write_result)
+from zubov_exp.studies.common import (
+    EXPERIMENT,
+    experiment_of,
+    experiment_option,
+    load_sets,
+    model_path,
+    operating_point,
+    parser,
+    scores,
+    write_result,
+)
 
 FRACTIONS = (0.25, 0.5)
 

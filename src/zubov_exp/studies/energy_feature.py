@@ -1,6 +1,7 @@
 """Does the classical transient energy separate stable from unstable samples of R?
 
-``python -m zubov_exp.studies.energy_feature`` (stage ``study_energy_feature``, a few seconds) computes, on the validation set's
+``python -m zubov_exp.studies.energy_feature`` (stage ``study_energy_feature``) computes, on
+the validation set's
 6,000 uniform samples, the energy function of the swing equations
 
     E = sum_i M_i w_i^2 / 2 - sum_i P_i (d_i - d_i^s) - sum_{i<j} C_ij (cos d_ij - cos d_ij^s)

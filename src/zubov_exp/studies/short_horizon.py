@@ -1,6 +1,7 @@
 """Is a short integration a cheaper verdict than Algorithm 1? (It is, but not by much.)
 
-``python -m zubov_exp.studies.short_horizon`` (stage ``study_short_horizon``, ~10 s) integrates the validation set's 6,000
+``python -m zubov_exp.studies.short_horizon`` (stage ``study_short_horizon``) integrates the
+validation set's 6,000
 uniform samples for 8 s, records z(t) at t = 0.25 ... 8 s, and prints how well z(t) alone
 separates the V = 1 samples (ROC AUC), with the cost per state of that integration. Compare
 Algorithm 1 (``benchmarks/bench_inference.py``: 4.4e-3 s per state) and V_NN (4.4e-6 s per

@@ -63,11 +63,9 @@ def read_rows(metrics_dir: Path) -> tuple[dict[str, list[dict]], list[str]]:
     for folder in sorted(Path(metrics_dir).glob("abl_*")):
         if not folder.is_dir():
             continue
-        for sweep, pat in PATTERNS.items():
-            match = pat.match(folder.name)
-            if match:
-                break
-        else:
+        sweep, match = next(((s, m) for s, pat in PATTERNS.items() if (m := pat.match(folder.name))),
+                            (None, None))
+        if match is None:
             incomplete.append(folder.name)
             continue
         files = {stage: folder / f"{stage}.json" for stage in KEEP}

@@ -812,8 +812,8 @@ class SwingGrid(System):
 
     def numba_rhs(self):
         """Algorithm 1's compiled right-hand side
-        (:func:`zubov_exp.systems.swing_numba.swing_hook`), built for 60 Hz (its rated speed is a compile-time constant); ``None`` (the torch
-        path) for a grid of another frequency."""
+        (:func:`zubov_exp.systems.swing_numba.swing_hook`), built for 60 Hz (its rated speed is
+        a compile-time constant); ``None`` (the torch path) for a grid of another frequency."""
         if self.omega0 != OMEGA0_KERNEL:
             return None
         from zubov_exp.systems.swing_numba import swing_hook

@@ -53,10 +53,21 @@ import functools
 import numpy as np
 
 from zubov_exp.systems import grid as _grid
-from zubov_exp.systems.grid import (GridNetwork, SwingGrid, _as_kind, _coupling,  # noqa: F401
-                                    angle_drift, coi_angle, coi_drift_matrix, coi_relative,
-                                    electrical_power, per_machine, pole_slipped, swing_params,
-                                    swing_rhs)
+from zubov_exp.systems.grid import (  # noqa: F401
+    GridNetwork,
+    SwingGrid,
+    _as_kind,
+    _coupling,
+    angle_drift,
+    coi_angle,
+    coi_drift_matrix,
+    coi_relative,
+    electrical_power,
+    per_machine,
+    pole_slipped,
+    swing_params,
+    swing_rhs,
+)
 
 OMEGA0 = 120.0 * np.pi
 N_MACHINES = 10

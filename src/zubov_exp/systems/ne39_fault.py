@@ -11,9 +11,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from zubov_exp.systems.grid import (branch_stamp, check_bus, check_no_island,  # noqa: F401
-                                    fault_networks, fault_on_trajectory, find_branch, kron_reduce,
-                                    simulate_fault)
+from zubov_exp.systems.grid import (  # noqa: F401
+    branch_stamp,
+    check_bus,
+    check_no_island,
+    fault_networks,
+    fault_on_trajectory,
+    find_branch,
+    kron_reduce,
+    simulate_fault,
+)
 from zubov_exp.systems.ne39 import build_network
 
 _check_bus = check_bus

@@ -12,8 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from zubov_exp.systems.grid import (OMEGA0_KERNEL, SwingGrid, coi_relative, fault_networks,
-                                    fault_on_trajectory)
+from zubov_exp.systems.grid import OMEGA0_KERNEL, SwingGrid, coi_relative, fault_networks, fault_on_trajectory
 from zubov_exp.transient.postfault import post_fault_system
 
 

@@ -24,8 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from zubov_exp.systems.base import Box
-from zubov_exp.systems.grid import (SwingGrid, check_no_island, electrical_power, find_branch,
-                                    require_grid, swing_params)
+from zubov_exp.systems.grid import SwingGrid, check_no_island, electrical_power, find_branch, require_grid, swing_params
 
 
 class PostFaultGrid(SwingGrid):

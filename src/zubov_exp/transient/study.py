@@ -29,8 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from zubov_exp.transient.cct import (DEFAULT_ALPHA, DEFAULT_M, OK, STABLE_AT_END,
-                                     UNDECIDED_RUN, UNSTABLE_AT_START)
+from zubov_exp.transient.cct import DEFAULT_ALPHA, DEFAULT_M, OK, STABLE_AT_END, UNDECIDED_RUN, UNSTABLE_AT_START
 
 CASES = [(b, None) for b in range(30, 40)] + [
     (16, (16, 17)), (4, (4, 14)), (21, (21, 22)), (26, (26, 29)), (15, (15, 16)), (2, (2, 3))]
@@ -293,8 +292,9 @@ def run_study(system, model, settings: dict, out: Path, figures: Path | None = N
               prefix: str = "ne39_cct") -> dict:
     """The table for ``CASES[:n_cases]`` (all by default) into ``out`` (JSON, rewritten after
     every case; a rerun with the same ``settings`` skips the cases it holds), and the two
-    figures ``<prefix>_V.png`` and ``<prefix>_bars.png`` into ``figures``. ``settings``: ``tol``, ``t_range`` and what else identifies the
-    run (``D``, the model's folder). Returns the table (``settings``, ``cases``, ``summary``)."""
+    figures ``<prefix>_V.png`` and ``<prefix>_bars.png`` into ``figures``. ``settings``:
+    ``tol``, ``t_range`` and what else identifies the run (``D``, the model's folder).
+    Returns the table (``settings``, ``cases``, ``summary``)."""
     out = Path(out)
     table = json.loads(out.read_text()) if out.is_file() else {}
     if table.get("settings") != settings:

@@ -5,9 +5,9 @@ arithmetic (issue 12's profile: a right-hand side of ~50 us and a step loop in P
 170 evaluations per fault-on run; a ``V_NN`` CCT search spent 45 % of its time there). Why
 not Algorithm 1's batched integrator (:mod:`zubov_exp.solvers.rk`, torch): it is made for
 thousands of states of one system, and for ten 20-state cases its ~60 small torch operations
-per step cost more than scipy's loop. And why not a compiled ODE library: those on the registries here (numbalsoda 0.3, 2022;
-numbakit-ode 0.5, 2022) are unmaintained, take no per-case coupling matrices and give no
-dense output. So this module writes the small part that matters by hand:
+per step cost more than scipy's loop. And why not a compiled ODE library: those on the
+registries here (numbalsoda 0.3, 2022; numbakit-ode 0.5, 2022) are unmaintained, take no
+per-case coupling matrices and give no dense output. So this module writes the small part that matters by hand:
 
 * :func:`swing_rhs_one` -- :func:`zubov_exp.systems.ne39.swing_rhs` for one state, the same
   formula term by term (tests/test_fault_on.py holds them equal to round-off); it lives in
