@@ -1898,6 +1898,124 @@ stages:
       - paper_figures/metrics/headline/ablation_data_slope_ci_high.json:
           cache: false
 
+  # Theorem 3 put to the test (issue 27): V_NN's validation error against the number of
+  # machines m (wscc9, kundur, ieee14, ne39, wecc, npcc in the no-slip notion; ne39 resync as
+  # the reference) and neurons n (depth 2, widths 8-128), two training budgets, fits with 95 %
+  # intervals; ships models/wecc. Resumes from outputs/scaling/members/. ~30 min on 2 cores.
+  scaling:
+    cmd: .venv/bin/python -m zubov_exp.studies.scaling
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
+      - src/zubov_exp/metrics/__init__.py
+      - src/zubov_exp/metrics/regression.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting/__init__.py
+      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/kernel.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/rules.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/studies/__init__.py
+      - src/zubov_exp/studies/common.py
+      - src/zubov_exp/studies/scaling.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/expression.py
+      - src/zubov_exp/systems/grid.py
+      - src/zubov_exp/systems/ne39.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems/swing_numba.py
+    params:
+      - conf/system/wscc9.yaml:
+      - conf/system/kundur.yaml:
+      - conf/system/ieee14.yaml:
+      - conf/system/ne39.yaml:
+      - conf/system/wecc.yaml:
+      - conf/system/npcc.yaml:
+    outs:
+      - paper_figures/metrics/scaling/scaling.json:
+          cache: false
+      - paper_figures/scaling_vs_m.png:
+          cache: false
+      - paper_figures/scaling_vs_neurons.png:
+          cache: false
+      - models/wecc:
+          cache: false
+
+  # The 29-machine model's statistical certificate (issue 27): fresh uniform samples of R
+  # labelled by Algorithm 1 in the no-slip notion (models/wecc/config.yaml), with the
+  # confusion matrix of V_NN's verdict at its level.
+  certify_wecc:
+    cmd: .venv/bin/python -m zubov_exp.certify --model models/wecc --system wecc --kind statistical --n 5000 --out paper_figures/metrics/wecc/certificate.json
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/certify/__init__.py
+      - src/zubov_exp/certify/bounds.py
+      - src/zubov_exp/certify/fields.py
+      - src/zubov_exp/certify/formal.py
+      - src/zubov_exp/certify/interval.py
+      - src/zubov_exp/certify/recheck.py
+      - src/zubov_exp/certify/statistical.py
+      - src/zubov_exp/certify/symbolic.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
+      - src/zubov_exp/metrics/__init__.py
+      - src/zubov_exp/metrics/regression.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/kernel.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/rules.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/expression.py
+      - src/zubov_exp/systems/grid.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems/swing_numba.py
+      - models/wecc
+    params:
+      - conf/system/wecc.yaml:
+    outs:
+      - paper_figures/metrics/wecc/certificate.json:
+          cache: false
+
 # `dvc metrics show`: the headline numbers, one row per result (columns value and what); every
 # other metrics file is a plain stage out above (cache: false), `dvc metrics show <file>`
 # shows any of them.

@@ -97,12 +97,20 @@ def test_finished_members_are_read_not_recomputed(tmp_path, monkeypatch):
                 p.parent.mkdir(parents=True, exist_ok=True)
                 p.write_text(json.dumps({"grid": grid, "n_train": n, "width": w, "settings_key": key}))
 
-    def no_system(*a, **k):
+    def no_training(*a, **k):
         raise AssertionError("a finished member was recomputed")
 
-    monkeypatch.setattr(zx, "load_system", no_system)
+    # the labels: 4 samples, 3 of them stable (one of those above the level), 1 unstable
+    fake = {"V": np.array([0.2, 0.5, 0.995, 1.0]), "kind": np.zeros(4, np.int8),
+            "wall_time": np.full(4, 0.5), "traj": np.arange(4)}
+    monkeypatch.setattr(zx, "load_system", lambda *a, **k: Namespace(dim=6))
+    monkeypatch.setattr(scaling, "label_sets", lambda *a, **k: (fake, fake))
+    monkeypatch.setattr(scaling, "train_member", no_training)
     points = scaling.run_members(args, budget, widths)
     assert len(points) == len(scaling._systems(True)) * len(budget.n_train) * len(widths)
+    assert points[0]["val_stable_fraction"] == pytest.approx(0.75, abs=1e-12)
+    assert points[0]["val_stable_V_above_level"] == pytest.approx(1 / 3, abs=1e-12)
+    assert points[0]["val_stable_median_V"] == pytest.approx(0.5, abs=1e-12)
     # other settings (another budget) make the same files stale: then the work is redone
     with pytest.raises(AssertionError, match="recomputed"):
         scaling.run_members(args, scaling.Budget(n_train=(40, 100), n_val=61, epochs=3), widths)

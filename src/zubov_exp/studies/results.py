@@ -206,6 +206,47 @@ def _studies_table(metrics: Metrics) -> list[str]:
     return out
 
 
+def _scaling_table(metrics: Metrics) -> list[str]:
+    """The scaling study's fits (in m at each n, in n at each grid) and its points."""
+    file = "scaling/scaling.json"
+    data = metrics.load(file)
+    if not isinstance(data, dict):
+        metrics.missing.append(file)
+        return []
+    fits = data.get("fits", {})
+    ci = lambda c: fmt_value(c, ".2f")  # noqa: E731
+    out = [f"`{file}` `fits.m.by_n_neurons` (log RMSE against log m, large budget; grids "
+           f"left out as V is constant on R: "
+           + (", ".join(f"{g['grid']} (m = {g['m']})" for g in fits.get("m", {}).get("excluded_grids", []))
+              or "none") + "):", "",
+           "| neurons n | grids | slope | 95 % interval | exponential rate | AIC(exp) - AIC(power) "
+           "| log-log curvature c (95 %) | verdict |", "|---" * 8 + "|"]
+    for f in fits.get("m", {}).get("by_n_neurons", []):
+        curv = f.get("curvature", {})
+        out.append(f"| {f['n_neurons']} | {', '.join(f['grids'])} | {fmt_value(f['power_law']['slope'], '.2f')} "
+                   f"| {ci(f['power_law']['ci95'])} | {fmt_value(f['exponential']['rate'], '.3f')} "
+                   f"| {fmt_value(f['delta_aic'], '.2f')} | "
+                   + (f"{fmt_value(curv['c'], '.2f')} {ci(curv['ci95'])}" if curv else "-")
+                   + f" | {f['verdict']} |")
+    out += ["", f"`{file}` `fits.n_neurons.by_grid` (log RMSE against log n; Theorem 3: -1/2):", "",
+            "| grid | m | notion | training trajectories | slope | 95 % interval |",
+            "|---" * 6 + "|"]
+    for f in fits.get("n_neurons", {}).get("by_grid", []):
+        out.append(f"| {f['grid']} | {f['m']} | {f['stability']} | {fmt_value(f['n_train'])} "
+                   f"| {fmt_value(f['slope'], '.2f')} | {ci(f['ci95'])} |")
+    out.append("")
+    out += list_table(metrics, file, (
+        ("grid", "grid", ""), ("notion", "stability", ""), ("m", "m", ""),
+        ("trajectories", "n_train", ""), ("neurons", "n_neurons", ""), ("RMSE", "rmse", ".4f"),
+        ("p99 abs error", "p99_abs_error", ".3f"), ("max abs error", "max_abs_error", ".3f"),
+        ("false stable", "false_stable", ".1%"), ("false unstable", "false_unstable", ".1%"),
+        ("stable share of R", "val_stable_fraction", ".1%"),
+        ("stable with V > 0.99", "val_stable_V_above_level", ".1%"),
+        ("labels per s", "labels_per_second", ".3g"), ("training s", "training_seconds", ".3g"),
+        ("shipped", "shipped", "")), key="points")
+    return out
+
+
 #: the paper's figures (labels of its LaTeX source) and ours: file and stage
 PAPER_FIGURES = (
     ("`fig_tanh`", "tanh(z), why alpha M ~ 20 suffices", "tanh.png", "vdp"),
@@ -362,6 +403,28 @@ SECTIONS: tuple[Section, ...] = (
     ),
     Section("Studies of NE39's Algorithm 2", "Questions the paper leaves open (stages `study_*`).",
             table=_studies_table),
+    Section(
+        "Theorem 3 put to the test: V_NN's error against machines and neurons",
+        "Stage `scaling` (`python -m zubov_exp.studies.scaling`): six grids (m = 3 to 48) in the "
+        "no-slip notion and NE39 in resync, R per machine as NE39's, Algorithm 1 labels, one "
+        "recipe (depth 2, widths 8 to 128, a fixed number of epochs) on two nested training "
+        "budgets, scored on fresh validation trajectories (false stable / unstable at V_NN "
+        "level 0.99 on its uniform samples). Theorem 3 bounds the best network's error by "
+        "(C1 m^2 + C2) m / sqrt(n): slope at most 3 in log m, -1/2 in log n. The shipped "
+        "29-machine model `models/wecc` and its statistical certificate (`certify_wecc`). "
+        "What the data support: `experiments/scaling/README.md`.",
+        (
+            Row("log-log slope in m at the widest network / 95 % interval", "scaling/scaling.json",
+                "fits.m.slope|fits.m.ci95", ".2f", "<= 3 (Theorem 3)"),
+            Row("power law against exponential: AIC(exp) - AIC(power) / verdict",
+                "scaling/scaling.json", "fits.m.delta_aic|fits.m.verdict", ".2f"),
+            Row("log-log slope in n (shipped grid) / 95 % interval", "scaling/scaling.json",
+                "fits.n_neurons.slope|fits.n_neurons.ci95", ".2f", "-1/2 (Theorem 3)"),
+            *_cert_rows("wecc/certificate.json", "models/wecc"),
+        ),
+        ("scaling_vs_m.png", "scaling_vs_neurons.png"),
+        table=_scaling_table,
+    ),
 )
 
 

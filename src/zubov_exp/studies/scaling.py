@@ -203,6 +203,19 @@ def label_cost(data: dict) -> dict:
             "labels_per_second": n / seconds if seconds > 0 else float("nan")}
 
 
+def label_stats(val: dict) -> dict:
+    """How the validation samples' labels spread: the stable share of R and, of the stable
+    samples, the share with ``V`` above the verdict level (where no ``V_NN`` can call them
+    stable at that level) and their median ``V``."""
+    from zubov_exp.point_kinds import PointKind
+
+    V = val["V"][val["kind"] == PointKind.SAMPLE]
+    stable = V[V < 1]
+    return {"val_stable_fraction": float(np.mean(V < 1)),
+            "val_stable_V_above_level": float(np.mean(stable > LEVEL)) if stable.size else float("nan"),
+            "val_stable_median_V": float(np.median(stable)) if stable.size else float("nan")}
+
+
 def score(model, val: dict) -> dict:
     """Errors of ``model`` on the validation rows and its verdicts on the uniform samples."""
     from zubov_exp.metrics.regression import error_stats, verdict_confusion
@@ -278,21 +291,21 @@ def run_members(args, budget: Budget, widths, executor=None) -> list[dict]:
             return None
 
         have = {nw: done(p) for nw, p in files.items()}
+        system = zx.load_system(grid, stability=stability)
+        # finished shards are read, not recomputed: the label statistics cost a load
+        train, val = label_sets(system, budget, root / "data" / f"{grid}_{stability}",
+                                executor=executor, progress=not all(have.values()))
+        cost, labels = label_cost(train), label_stats(val)
         if all(have.values()):
-            points += list(have.values())
+            points += [{**rec, **labels} for rec in have.values()]
             bar.update(len(have))
             continue
-        system = zx.load_system(grid, stability=stability)
-        train, val = label_sets(system, budget, root / "data" / f"{grid}_{stability}",
-                                executor=executor)
-        cost = label_cost(train)
         for (n, w), p in files.items():
             rec = have[(n, w)]
             if rec is None:
                 bar.set_postfix_str(f"{grid} {stability} n={n} w={w}")
                 rec = {"grid": grid, "stability": stability, "m": system.dim // 2,
-                       "dim": system.dim, **cost,
-                       "val_stable_fraction": float(np.mean(val["V"][val["kind"] == 0] < 1)),
+                       "dim": system.dim, **cost, **labels,
                        **train_member(system, train, val, n, w, budget,
                                       root / "models" / member_name(grid, stability, n, w)),
                        "settings_key": key}
