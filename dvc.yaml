@@ -1825,6 +1825,308 @@ stages:
       - models/vdp.certificate.json:
           cache: false
 
+  # LyZNet's two-machine power system from its equations (issue 24; conf/system/two_machine.yaml,
+  # conf/experiment/two_machine.yaml), Algorithm 1: I-value plot and level curves. ~1 min.
+  two_machine:
+    cmd: .venv/bin/python -m zubov_exp +experiment=two_machine stages=[ivalues,levelcurves] paths.publish=true
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/__main__.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/app/__init__.py
+      - src/zubov_exp/app/algorithm1.py
+      - src/zubov_exp/app/context.py
+      - src/zubov_exp/app/main.py
+      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/app/stages.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/config.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting/__init__.py
+      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/sweeps.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/expression.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/tracking.py
+    params:
+      - conf/config.yaml:
+      - conf/experiment/two_machine.yaml:
+      - conf/experiment/vdp_nn.yaml:
+      - conf/experiment/vdp.yaml:
+      - conf/system/two_machine.yaml:
+      - conf/sampler/uniform.yaml:
+      - conf/solver/batched.yaml:
+      - conf/network/vdp_4x64.yaml:
+      - conf/trainer/large.yaml:
+    outs:
+      - paper_figures/two_machine_ivalues.png:
+          cache: false
+      - paper_figures/two_machine_levelcurves.png:
+          cache: false
+      - paper_figures/metrics/two_machine/ivalues.json:
+          cache: false
+      - paper_figures/metrics/two_machine/levelcurves.json:
+          cache: false
+
+  # two_machine, Algorithm 2: one 3 x 48 regressor (models/two_machine). ~10 min. Its formal
+  # certificate does not close yet (conf/experiment/two_machine.yaml), so no stage for it.
+  two_machine_nn:
+    cmd: .venv/bin/python -m zubov_exp +experiment=two_machine paths.publish=true
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/__main__.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/app/__init__.py
+      - src/zubov_exp/app/algorithm1.py
+      - src/zubov_exp/app/context.py
+      - src/zubov_exp/app/learning.py
+      - src/zubov_exp/app/main.py
+      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/config.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/boundary.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
+      - src/zubov_exp/metrics/__init__.py
+      - src/zubov_exp/metrics/regression.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting/__init__.py
+      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/plotting/training.py
+      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/sweeps.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/expression.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/tracking.py
+    params:
+      - conf/config.yaml:
+      - conf/experiment/two_machine.yaml:
+      - conf/experiment/vdp_nn.yaml:
+      - conf/experiment/vdp.yaml:
+      - conf/system/two_machine.yaml:
+      - conf/sampler/uniform.yaml:
+      - conf/solver/batched.yaml:
+      - conf/network/vdp_4x64.yaml:
+      - conf/trainer/large.yaml:
+    outs:
+      - paper_figures/two_machine_V_histogram.png:
+          cache: false
+      - paper_figures/two_machine_learning_curves.png:
+          cache: false
+      - paper_figures/two_machine_network.png:
+          cache: false
+      - paper_figures/two_machine_error_hist_box.png:
+          cache: false
+      - paper_figures/two_machine_levelcurves_nn.png:
+          cache: false
+      - models/two_machine:
+          cache: false
+      - paper_figures/metrics/two_machine/generate.json:
+          cache: false
+      - paper_figures/metrics/two_machine/train.json:
+          cache: false
+      - paper_figures/metrics/two_machine/evaluate.json:
+          cache: false
+
+  # LyZNet's reversed van der Pol with mu = 3 from its equations (issue 24; conf/system/vdp_mu3.yaml,
+  # conf/experiment/vdp_mu3.yaml), Algorithm 1: I-value plot and level curves. ~1.5 min.
+  vdp_mu3:
+    cmd: .venv/bin/python -m zubov_exp +experiment=vdp_mu3 stages=[ivalues,levelcurves] paths.publish=true
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/__main__.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/app/__init__.py
+      - src/zubov_exp/app/algorithm1.py
+      - src/zubov_exp/app/context.py
+      - src/zubov_exp/app/main.py
+      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/app/stages.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/config.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting/__init__.py
+      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/sweeps.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/expression.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/tracking.py
+    params:
+      - conf/config.yaml:
+      - conf/experiment/vdp_mu3.yaml:
+      - conf/experiment/vdp_nn.yaml:
+      - conf/experiment/vdp.yaml:
+      - conf/system/vdp_mu3.yaml:
+      - conf/sampler/uniform.yaml:
+      - conf/solver/batched.yaml:
+      - conf/network/vdp_4x64.yaml:
+      - conf/trainer/large.yaml:
+    outs:
+      - paper_figures/vdp_mu3_ivalues.png:
+          cache: false
+      - paper_figures/vdp_mu3_levelcurves.png:
+          cache: false
+      - paper_figures/metrics/vdp_mu3/ivalues.json:
+          cache: false
+      - paper_figures/metrics/vdp_mu3/levelcurves.json:
+          cache: false
+
+  # vdp_mu3, Algorithm 2: vdp's classifier + regressor recipe (models/vdp_mu3). ~12 min. Its
+  # formal certificate does not close yet (conf/experiment/vdp_mu3.yaml), so no stage for it.
+  vdp_mu3_nn:
+    cmd: .venv/bin/python -m zubov_exp +experiment=vdp_mu3 paths.publish=true
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/__main__.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/app/__init__.py
+      - src/zubov_exp/app/algorithm1.py
+      - src/zubov_exp/app/context.py
+      - src/zubov_exp/app/learning.py
+      - src/zubov_exp/app/main.py
+      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/config.py
+      - src/zubov_exp/data/__init__.py
+      - src/zubov_exp/data/boundary.py
+      - src/zubov_exp/data/generate.py
+      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
+      - src/zubov_exp/metrics/__init__.py
+      - src/zubov_exp/metrics/regression.py
+      - src/zubov_exp/models/__init__.py
+      - src/zubov_exp/models/composite.py
+      - src/zubov_exp/models/config.py
+      - src/zubov_exp/models/io.py
+      - src/zubov_exp/models/lightning.py
+      - src/zubov_exp/models/network.py
+      - src/zubov_exp/models/train.py
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting/__init__.py
+      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/plotting/training.py
+      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers/__init__.py
+      - src/zubov_exp/solvers/batched.py
+      - src/zubov_exp/solvers/choices.py
+      - src/zubov_exp/solvers/compiled.py
+      - src/zubov_exp/solvers/reference.py
+      - src/zubov_exp/solvers/result.py
+      - src/zubov_exp/solvers/rk.py
+      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/sweeps.py
+      - src/zubov_exp/systems/__init__.py
+      - src/zubov_exp/systems/base.py
+      - src/zubov_exp/systems/expression.py
+      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/tracking.py
+    params:
+      - conf/config.yaml:
+      - conf/experiment/vdp_mu3.yaml:
+      - conf/experiment/vdp_nn.yaml:
+      - conf/experiment/vdp.yaml:
+      - conf/system/vdp_mu3.yaml:
+      - conf/sampler/uniform.yaml:
+      - conf/solver/batched.yaml:
+      - conf/network/vdp_4x64.yaml:
+      - conf/trainer/large.yaml:
+    outs:
+      - paper_figures/vdp_mu3_V_histogram.png:
+          cache: false
+      - paper_figures/vdp_mu3_learning_curves.png:
+          cache: false
+      - paper_figures/vdp_mu3_learning_curves_classifier.png:
+          cache: false
+      - paper_figures/vdp_mu3_network.png:
+          cache: false
+      - paper_figures/vdp_mu3_error_hist_box.png:
+          cache: false
+      - paper_figures/vdp_mu3_levelcurves_nn.png:
+          cache: false
+      - models/vdp_mu3:
+          cache: false
+      - paper_figures/metrics/vdp_mu3/generate.json:
+          cache: false
+      - paper_figures/metrics/vdp_mu3/train.json:
+          cache: false
+      - paper_figures/metrics/vdp_mu3/evaluate.json:
+          cache: false
+
   # The headline numbers, one small file per result with shared keys, for `dvc metrics show`.
   # < 1 s.
   headline:
@@ -2045,3 +2347,4 @@ plots:
   - paper_figures/ablation_M.png
   - paper_figures/ablation_size.png
   - paper_figures/ablation_data.png
+
