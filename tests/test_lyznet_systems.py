@@ -1,20 +1,15 @@
-"""LyZNet's two systems from equations (issue 24): the DOA's area inside a box, and the shipped
-certificates of ``models/two_machine`` and ``models/vdp_mu3`` against LyZNet's numbers."""
+"""LyZNet's two systems from equations (issue 24): the DOA's area inside a box that
+``certified_fraction_of_doa`` divides by, the inflow boundary condition of the formal proof, and
+the certify command line on a system from equations."""
 
 from __future__ import annotations
-
-import json
 
 import numpy as np
 import pytest
 
 import zubov_exp as zx
 from zubov_exp.certify.formal import _doa_in_box, _shoelace, doa_area
-from zubov_exp.paths import REPO_ROOT
 from zubov_exp.systems import ExpressionSystem
-
-#: LyZNet's dReal-verified share of the DOA inside the same domains (issue 24)
-LYZNET = {"two_machine": 0.8234, "vdp_mu3": 0.8521}
 
 
 def _disc():
@@ -22,11 +17,6 @@ def _disc():
     return ExpressionSystem(states=["x1", "x2"], name="disc",
                             f=["-x1*(1 - x1**2 - x2**2)", "-x2*(1 - x1**2 - x2**2)"],
                             equilibrium=[0, 0], region={"low": [-1.5, -1.5], "high": [1.5, 1.5]})
-
-
-def _certificate(name: str) -> dict:
-    return json.loads((REPO_ROOT / "paper_figures" / "metrics" / name / "certificate.json")
-                      .read_text())
 
 
 def test_doa_area_of_the_unit_disc_lies_within_its_stated_error():
@@ -151,3 +141,16 @@ def test_certify_rebuilds_a_system_from_equations_with_its_trained_parameters(tm
     assert system.name == "two_machine"
     # the trained damping, not the config's 0.5: f2(0, 1) = -damping * x2
     assert system.f(np.array([[0.0, 1.0]]))[0, 1] == pytest.approx(-0.25, abs=1e-12)
+
+
+@pytest.mark.slow  # ~20 s on the 2 cores: make test-slow
+def test_vdp_mu3_doa_area_on_a_grid_matches_its_limit_cycle():
+    """The grid method on vdp_mu3 (an expression system, no limit cycle known to it) against the
+    area inside the built-in vdp's limit cycle at mu = 3, the exact DOA, inside the box."""
+    from zubov_exp.systems.vdp import ReversedVanDerPol
+
+    system = zx.load_system("vdp_mu3")
+    d = doa_area(system, system.region.low, system.region.high, 134, M=200.0, coarse=False)
+    lc = ReversedVanDerPol(mu=3.0).limit_cycle()
+    assert np.all(np.abs(lc) < [3.0, 6.0])  # the whole DOA lies inside the box
+    assert abs(_shoelace(lc) - d["area"]) <= d["error"], (_shoelace(lc), d)

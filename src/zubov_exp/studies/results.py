@@ -346,6 +346,36 @@ SECTIONS: tuple[Section, ...] = (
         ("vdp_ivalues.png", "vdp_levelcurves.png", "vdp_levelcurves_nn.png",
          "vdp_certificate.png"),
     ),
+    *(Section(
+        f"LyZNet's {title}: a system from its equations",
+        f"`conf/system/{name}.yaml` (`ExpressionSystem`) on LyZNet's own domain {box}: "
+        f"Algorithm 1 (stage `{name}`), V_NN (`{name}_nn`, shipped as `models/{name}`) and its "
+        f"formal certificate (a stage `certify_{name}_formal` once the proof closes; "
+        f"`conf/experiment/{name}.yaml` says where it stops). The DOA's area inside the box is "
+        "measured by Algorithm 1 labels on a 401 x 401 grid (`certify.formal.doa_area`; error: "
+        "half the area of the cells the boundary crosses, and the 200 x 200 grid's difference); "
+        "LyZNet's number is the fraction of the same DOA inside the same box.",
+        (
+            Row("samples", f"{name}/ivalues.json", "n_samples"),
+            Row("stable fraction", f"{name}/ivalues.json", "stable_fraction", ".1%"),
+            Row("largest converged I (the cluster's end)", f"{name}/ivalues.json",
+                "max_I_converged", ".4g"),
+            Row("M used / suggested from the gap", f"{name}/ivalues.json", "M|suggested_M", "g"),
+            *_eval_rows(name, f"{name}_nn"),
+            Row("DOA area inside the box (401 x 401 grid)", f"{name}/certificate.json",
+                "doa_area.area", ".4f"),
+            Row("... stated error / 200 x 200 grid's difference", f"{name}/certificate.json",
+                "doa_area.error|doa_area.coarse_difference", ".2g"),
+            Row("formally certified level c", f"{name}/certificate.json", "level", ".4f"),
+            Row("{V_NN <= c}: fraction of the DOA's area inside the box",
+                f"{name}/certificate.json", "certified_fraction_of_doa", ".2%",
+                f"LyZNet (dReal): {lyznet}"),
+        ),
+        (f"{name}_ivalues.png", f"{name}_levelcurves.png", f"{name}_certificate.png"),
+    ) for name, title, box, lyznet in (
+        ("two_machine", "two-machine power system", "[-2, 3] x [-3, 1.5]", "82.34 %"),
+        ("vdp_mu3", "reversed van der Pol, mu = 3", "[-3, 3] x [-6, 6]", "85.21 %"),
+    )),
     Section(
         "New England 39-bus system: Algorithm 1",
         "Uniform samples of R at the configured damping (stage `ne39_ivalues`), and the "
