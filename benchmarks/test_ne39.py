@@ -47,9 +47,10 @@ def ref(system, points, sizes):
     return sub, res, sec / sub.size
 
 
-@pytest.mark.parametrize("variant", ["batched", "compiled"])
+@pytest.mark.parametrize("variant", ["default", "batched", "compiled"])
 def test_ne39(benchmark, system, points, ref, variant):
-    kw = dict(KW, compile=True) if variant == "compiled" else dict(KW)
+    kw = dict(KW, **{"default": {}, "batched": dict(solver="batched"),
+                     "compiled": dict(compile=True)}[variant])
     info = {}
     if variant == "compiled":
         info["first_call_s"] = compile_or_skip(lambda: zubov_values(system, points[:64], **kw))

@@ -61,7 +61,8 @@ def rk45(system, points, sizes, ref):
 
 
 VARIANTS = {
-    "batched": dict(),
+    "default": dict(),  # solver="auto": the compiled per-sample kernel (issue 25)
+    "batched": dict(solver="batched"),
     "compiled": dict(compile=True),
 }
 
