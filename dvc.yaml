@@ -27,45 +27,21 @@ stages:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
       - src/zubov_exp/analysis.py
-      - src/zubov_exp/app/__init__.py
-      - src/zubov_exp/app/algorithm1.py
-      - src/zubov_exp/app/context.py
-      - src/zubov_exp/app/main.py
-      - src/zubov_exp/app/registry.py
-      - src/zubov_exp/app/stages.py
+      - src/zubov_exp/app
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/data
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/interrupts.py
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/style.py
-      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/registry.py
-      - src/zubov_exp/systems/vdp.py
+      - src/zubov_exp/systems
       - src/zubov_exp/tracking.py
     params:
       - conf/config.yaml:
@@ -95,49 +71,22 @@ stages:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
       - src/zubov_exp/analysis.py
-      - src/zubov_exp/app/__init__.py
-      - src/zubov_exp/app/algorithm1.py
-      - src/zubov_exp/app/context.py
-      - src/zubov_exp/app/learning.py
-      - src/zubov_exp/app/main.py
-      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/app
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/boundary.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/data
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/metrics/__init__.py
-      - src/zubov_exp/metrics/regression.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/interrupts.py
+      - src/zubov_exp/metrics
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/style.py
-      - src/zubov_exp/plotting/training.py
-      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/registry.py
-      - src/zubov_exp/systems/vdp.py
+      - src/zubov_exp/systems
       - src/zubov_exp/tracking.py
     params:
       - conf/config.yaml:
@@ -178,47 +127,21 @@ stages:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
       - src/zubov_exp/analysis.py
-      - src/zubov_exp/app/__init__.py
-      - src/zubov_exp/app/algorithm1.py
-      - src/zubov_exp/app/context.py
-      - src/zubov_exp/app/main.py
-      - src/zubov_exp/app/registry.py
-      - src/zubov_exp/app/stages.py
-      - src/zubov_exp/app/topology.py
+      - src/zubov_exp/app
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/data
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/interrupts.py
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/style.py
-      - src/zubov_exp/plotting/topology.py
-      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems
       - src/zubov_exp/tracking.py
     params:
       - conf/config.yaml:
@@ -247,47 +170,22 @@ stages:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
       - src/zubov_exp/analysis.py
-      - src/zubov_exp/app/__init__.py
-      - src/zubov_exp/app/algorithm1.py
-      - src/zubov_exp/app/context.py
-      - src/zubov_exp/app/main.py
-      - src/zubov_exp/app/registry.py
-      - src/zubov_exp/app/stages.py
+      - src/zubov_exp/app
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/data
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/interrupts.py
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/style.py
-      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
-      - src/zubov_exp/studies/__init__.py
-      - src/zubov_exp/studies/summarize_damping.py
+      - src/zubov_exp/solvers
+      - src/zubov_exp/studies
       - src/zubov_exp/sweeps.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems
       - src/zubov_exp/tracking.py
     params:
       - conf/config.yaml:
@@ -338,49 +236,22 @@ stages:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
       - src/zubov_exp/analysis.py
-      - src/zubov_exp/app/__init__.py
-      - src/zubov_exp/app/algorithm1.py
-      - src/zubov_exp/app/context.py
-      - src/zubov_exp/app/learning.py
-      - src/zubov_exp/app/main.py
-      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/app
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/boundary.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/data
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/metrics/__init__.py
-      - src/zubov_exp/metrics/regression.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/interrupts.py
+      - src/zubov_exp/metrics
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/style.py
-      - src/zubov_exp/plotting/training.py
-      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems
       - src/zubov_exp/tracking.py
     params:
       - conf/config.yaml:
@@ -418,49 +289,22 @@ stages:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
       - src/zubov_exp/analysis.py
-      - src/zubov_exp/app/__init__.py
-      - src/zubov_exp/app/algorithm1.py
-      - src/zubov_exp/app/context.py
-      - src/zubov_exp/app/learning.py
-      - src/zubov_exp/app/main.py
-      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/app
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/boundary.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/data
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/metrics/__init__.py
-      - src/zubov_exp/metrics/regression.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/interrupts.py
+      - src/zubov_exp/metrics
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/style.py
-      - src/zubov_exp/plotting/training.py
-      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems
       - src/zubov_exp/tracking.py
     params:
       - conf/config.yaml:
@@ -502,49 +346,22 @@ stages:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
       - src/zubov_exp/analysis.py
-      - src/zubov_exp/app/__init__.py
-      - src/zubov_exp/app/algorithm1.py
-      - src/zubov_exp/app/context.py
-      - src/zubov_exp/app/learning.py
-      - src/zubov_exp/app/main.py
-      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/app
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/boundary.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/data
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/metrics/__init__.py
-      - src/zubov_exp/metrics/regression.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/interrupts.py
+      - src/zubov_exp/metrics
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/style.py
-      - src/zubov_exp/plotting/training.py
-      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems
       - src/zubov_exp/tracking.py
     params:
       - conf/config.yaml:
@@ -586,52 +403,22 @@ stages:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
       - src/zubov_exp/analysis.py
-      - src/zubov_exp/app/__init__.py
-      - src/zubov_exp/app/algorithm1.py
-      - src/zubov_exp/app/context.py
-      - src/zubov_exp/app/fault_on.py
-      - src/zubov_exp/app/learning.py
-      - src/zubov_exp/app/main.py
-      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/app
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/boundary.py
-      - src/zubov_exp/data/fault_on.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/data
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/metrics/__init__.py
-      - src/zubov_exp/metrics/regression.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/interrupts.py
+      - src/zubov_exp/metrics
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/style.py
-      - src/zubov_exp/plotting/training.py
-      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/ne39_fault.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems
       - src/zubov_exp/tracking.py
     params:
       - conf/config.yaml:
@@ -675,52 +462,22 @@ stages:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
       - src/zubov_exp/analysis.py
-      - src/zubov_exp/app/__init__.py
-      - src/zubov_exp/app/algorithm1.py
-      - src/zubov_exp/app/context.py
-      - src/zubov_exp/app/fault_on.py
-      - src/zubov_exp/app/learning.py
-      - src/zubov_exp/app/main.py
-      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/app
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/boundary.py
-      - src/zubov_exp/data/fault_on.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/data
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/metrics/__init__.py
-      - src/zubov_exp/metrics/regression.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/interrupts.py
+      - src/zubov_exp/metrics
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/style.py
-      - src/zubov_exp/plotting/training.py
-      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/ne39_fault.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems
       - src/zubov_exp/tracking.py
     params:
       - conf/config.yaml:
@@ -764,40 +521,20 @@ stages:
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
-      - src/zubov_exp/app/__init__.py
-      - src/zubov_exp/app/context.py
-      - src/zubov_exp/app/dags.py
-      - src/zubov_exp/app/main.py
-      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/app
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/interrupts.py
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/dag.py
-      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/plotting
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems
       - src/zubov_exp/tracking.py
     params:
       - conf/config.yaml:
@@ -823,49 +560,22 @@ stages:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
       - src/zubov_exp/analysis.py
-      - src/zubov_exp/app/__init__.py
-      - src/zubov_exp/app/algorithm1.py
-      - src/zubov_exp/app/context.py
-      - src/zubov_exp/app/learning.py
-      - src/zubov_exp/app/main.py
-      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/app
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/boundary.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/data
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/metrics/__init__.py
-      - src/zubov_exp/metrics/regression.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/interrupts.py
+      - src/zubov_exp/metrics
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/style.py
-      - src/zubov_exp/plotting/training.py
-      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems
       - src/zubov_exp/tracking.py
     params:
       - conf/config.yaml:
@@ -902,49 +612,22 @@ stages:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
       - src/zubov_exp/analysis.py
-      - src/zubov_exp/app/__init__.py
-      - src/zubov_exp/app/algorithm1.py
-      - src/zubov_exp/app/context.py
-      - src/zubov_exp/app/learning.py
-      - src/zubov_exp/app/main.py
-      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/app
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/boundary.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/data
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/metrics/__init__.py
-      - src/zubov_exp/metrics/regression.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/interrupts.py
+      - src/zubov_exp/metrics
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/style.py
-      - src/zubov_exp/plotting/training.py
-      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems
       - src/zubov_exp/tracking.py
     params:
       - conf/config.yaml:
@@ -991,49 +674,22 @@ stages:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
       - src/zubov_exp/analysis.py
-      - src/zubov_exp/app/__init__.py
-      - src/zubov_exp/app/algorithm1.py
-      - src/zubov_exp/app/context.py
-      - src/zubov_exp/app/learning.py
-      - src/zubov_exp/app/main.py
-      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/app
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/boundary.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/data
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/metrics/__init__.py
-      - src/zubov_exp/metrics/regression.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/interrupts.py
+      - src/zubov_exp/metrics
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/style.py
-      - src/zubov_exp/plotting/training.py
-      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems
       - src/zubov_exp/tracking.py
     params:
       - conf/config.yaml:
@@ -1092,49 +748,22 @@ stages:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
       - src/zubov_exp/analysis.py
-      - src/zubov_exp/app/__init__.py
-      - src/zubov_exp/app/algorithm1.py
-      - src/zubov_exp/app/context.py
-      - src/zubov_exp/app/learning.py
-      - src/zubov_exp/app/main.py
-      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/app
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/boundary.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/data
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/metrics/__init__.py
-      - src/zubov_exp/metrics/regression.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/interrupts.py
+      - src/zubov_exp/metrics
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/style.py
-      - src/zubov_exp/plotting/training.py
-      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems
       - src/zubov_exp/tracking.py
     params:
       - conf/config.yaml:
@@ -1164,32 +793,16 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.summarize_ablations
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/analysis.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/style.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
-      - src/zubov_exp/studies/__init__.py
-      - src/zubov_exp/studies/summarize_ablations.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/plotting
+      - src/zubov_exp/solvers
+      - src/zubov_exp/studies
+      - src/zubov_exp/systems
       - paper_figures/metrics/abl_alpha_0.02
       - paper_figures/metrics/abl_alpha_0.04
       - paper_figures/metrics/abl_alpha_0.08
@@ -1248,35 +861,14 @@ stages:
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/checks.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
-      - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
-      - src/zubov_exp/studies/__init__.py
-      - src/zubov_exp/studies/common.py
-      - src/zubov_exp/studies/threshold.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/solvers
+      - src/zubov_exp/studies
+      - src/zubov_exp/systems
       - models/ne39
       - paper_figures/metrics/ne39/generate.json
     outs:
@@ -1289,36 +881,14 @@ stages:
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/checks.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
-      - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
-      - src/zubov_exp/studies/__init__.py
-      - src/zubov_exp/studies/common.py
-      - src/zubov_exp/studies/label_check.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/solvers
+      - src/zubov_exp/studies
+      - src/zubov_exp/systems
       - paper_figures/metrics/ne39/generate.json
     params:
       - conf/system/ne39.yaml:
@@ -1332,36 +902,14 @@ stages:
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/checks.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
-      - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
-      - src/zubov_exp/studies/__init__.py
-      - src/zubov_exp/studies/common.py
-      - src/zubov_exp/studies/short_horizon.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/solvers
+      - src/zubov_exp/studies
+      - src/zubov_exp/systems
       - paper_figures/metrics/ne39/generate.json
     params:
       - conf/system/ne39.yaml:
@@ -1375,36 +923,14 @@ stages:
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/checks.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
-      - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
-      - src/zubov_exp/studies/__init__.py
-      - src/zubov_exp/studies/common.py
-      - src/zubov_exp/studies/energy_feature.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/solvers
+      - src/zubov_exp/studies
+      - src/zubov_exp/systems
       - paper_figures/metrics/ne39/generate.json
     params:
       - conf/system/ne39.yaml:
@@ -1419,35 +945,14 @@ stages:
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/checks.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
-      - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
-      - src/zubov_exp/studies/__init__.py
-      - src/zubov_exp/studies/classifier_scaling.py
-      - src/zubov_exp/studies/common.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/solvers
+      - src/zubov_exp/studies
+      - src/zubov_exp/systems
       - models/ne39
       - paper_figures/metrics/ne39/generate.json
     outs:
@@ -1462,35 +967,14 @@ stages:
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/checks.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
-      - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
-      - src/zubov_exp/studies/__init__.py
-      - src/zubov_exp/studies/classifier_scaling.py
-      - src/zubov_exp/studies/common.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/solvers
+      - src/zubov_exp/studies
+      - src/zubov_exp/systems
       - models/ne39_noslip
       - paper_figures/metrics/ne39_noslip/generate.json
     outs:
@@ -1505,48 +989,22 @@ stages:
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
-      - src/zubov_exp/app/__init__.py
-      - src/zubov_exp/app/cct.py
-      - src/zubov_exp/app/context.py
-      - src/zubov_exp/app/main.py
-      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/app
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/interrupts.py
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/plotting
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/ne39_fault.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems
       - src/zubov_exp/tracking.py
-      - src/zubov_exp/transient/__init__.py
-      - src/zubov_exp/transient/cct.py
-      - src/zubov_exp/transient/criterion.py
-      - src/zubov_exp/transient/faults.py
-      - src/zubov_exp/transient/postfault.py
-      - src/zubov_exp/transient/study.py
-      - src/zubov_exp/transient/swing_kernel.py
+      - src/zubov_exp/transient
       - models/ne39_transient
     params:
       - conf/config.yaml:
@@ -1568,48 +1026,22 @@ stages:
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
-      - src/zubov_exp/app/__init__.py
-      - src/zubov_exp/app/cct.py
-      - src/zubov_exp/app/context.py
-      - src/zubov_exp/app/main.py
-      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/app
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/interrupts.py
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/plotting
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/ne39_fault.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems
       - src/zubov_exp/tracking.py
-      - src/zubov_exp/transient/__init__.py
-      - src/zubov_exp/transient/cct.py
-      - src/zubov_exp/transient/criterion.py
-      - src/zubov_exp/transient/faults.py
-      - src/zubov_exp/transient/postfault.py
-      - src/zubov_exp/transient/study.py
-      - src/zubov_exp/transient/swing_kernel.py
+      - src/zubov_exp/transient
       - models/ne39_transient_holdout
     params:
       - conf/config.yaml:
@@ -1633,40 +1065,17 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.certify --model models/ne39 --system ne39 --kind statistical --n 20000 --out paper_figures/metrics/ne39/certificate.json --figure paper_figures/ne39_certificate.png
     deps:
       - src/zubov_exp/__init__.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
+      - src/zubov_exp/certify
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/metrics/__init__.py
-      - src/zubov_exp/metrics/regression.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/metrics
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/solvers
+      - src/zubov_exp/systems
       - models/ne39
     params:
       - conf/system/ne39.yaml:
@@ -1682,40 +1091,17 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.certify --model models/ne39_noslip --system ne39 --kind statistical --n 20000 --out paper_figures/metrics/ne39_noslip/certificate.json --figure paper_figures/ne39_noslip_certificate.png
     deps:
       - src/zubov_exp/__init__.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
+      - src/zubov_exp/certify
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/metrics/__init__.py
-      - src/zubov_exp/metrics/regression.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/metrics
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/solvers
+      - src/zubov_exp/systems
       - models/ne39_noslip
     params:
       - conf/system/ne39.yaml:
@@ -1729,40 +1115,17 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.certify --model models/vdp --system vdp --kind statistical --n 20000 --out paper_figures/metrics/vdp/certificate_statistical.json --figure paper_figures/vdp_certificate_statistical.png
     deps:
       - src/zubov_exp/__init__.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
+      - src/zubov_exp/certify
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/metrics/__init__.py
-      - src/zubov_exp/metrics/regression.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/metrics
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/registry.py
-      - src/zubov_exp/systems/vdp.py
+      - src/zubov_exp/solvers
+      - src/zubov_exp/systems
       - models/vdp
     params:
       - conf/system/vdp.yaml:
@@ -1780,40 +1143,17 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.certify --model models/vdp --system vdp --kind formal --max-seconds 1800 --out paper_figures/metrics/vdp/certificate.json --figure paper_figures/vdp_certificate.png --attach
     deps:
       - src/zubov_exp/__init__.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
+      - src/zubov_exp/certify
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/metrics/__init__.py
-      - src/zubov_exp/metrics/regression.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/metrics
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/registry.py
-      - src/zubov_exp/systems/vdp.py
+      - src/zubov_exp/solvers
+      - src/zubov_exp/systems
       - models/vdp
     params:
       - conf/system/vdp.yaml:
@@ -1833,45 +1173,21 @@ stages:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
       - src/zubov_exp/analysis.py
-      - src/zubov_exp/app/__init__.py
-      - src/zubov_exp/app/algorithm1.py
-      - src/zubov_exp/app/context.py
-      - src/zubov_exp/app/main.py
-      - src/zubov_exp/app/registry.py
-      - src/zubov_exp/app/stages.py
+      - src/zubov_exp/app
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/data
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/interrupts.py
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/style.py
-      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/expression.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems
       - src/zubov_exp/tracking.py
     params:
       - conf/config.yaml:
@@ -1901,49 +1217,22 @@ stages:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
       - src/zubov_exp/analysis.py
-      - src/zubov_exp/app/__init__.py
-      - src/zubov_exp/app/algorithm1.py
-      - src/zubov_exp/app/context.py
-      - src/zubov_exp/app/learning.py
-      - src/zubov_exp/app/main.py
-      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/app
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/boundary.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/data
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/metrics/__init__.py
-      - src/zubov_exp/metrics/regression.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/interrupts.py
+      - src/zubov_exp/metrics
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/style.py
-      - src/zubov_exp/plotting/training.py
-      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/expression.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems
       - src/zubov_exp/tracking.py
     params:
       - conf/config.yaml:
@@ -1983,45 +1272,21 @@ stages:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
       - src/zubov_exp/analysis.py
-      - src/zubov_exp/app/__init__.py
-      - src/zubov_exp/app/algorithm1.py
-      - src/zubov_exp/app/context.py
-      - src/zubov_exp/app/main.py
-      - src/zubov_exp/app/registry.py
-      - src/zubov_exp/app/stages.py
+      - src/zubov_exp/app
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/data
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/interrupts.py
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/style.py
-      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/expression.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems
       - src/zubov_exp/tracking.py
     params:
       - conf/config.yaml:
@@ -2051,49 +1316,22 @@ stages:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
       - src/zubov_exp/analysis.py
-      - src/zubov_exp/app/__init__.py
-      - src/zubov_exp/app/algorithm1.py
-      - src/zubov_exp/app/context.py
-      - src/zubov_exp/app/learning.py
-      - src/zubov_exp/app/main.py
-      - src/zubov_exp/app/registry.py
+      - src/zubov_exp/app
       - src/zubov_exp/checks.py
       - src/zubov_exp/config.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/boundary.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/data
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/metrics/__init__.py
-      - src/zubov_exp/metrics/regression.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/interrupts.py
+      - src/zubov_exp/metrics
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/style.py
-      - src/zubov_exp/plotting/training.py
-      - src/zubov_exp/plotting/zubov.py
+      - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
+      - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/expression.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/systems
       - src/zubov_exp/tracking.py
     params:
       - conf/config.yaml:
@@ -2136,27 +1374,11 @@ stages:
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/tableau.py
-      - src/zubov_exp/studies/__init__.py
-      - src/zubov_exp/studies/headline.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/registry.py
+      - src/zubov_exp/solvers
+      - src/zubov_exp/studies
+      - src/zubov_exp/systems
       - paper_figures/metrics/vdp/ivalues.json
       - paper_figures/metrics/vdp/levelcurves.json
       - paper_figures/metrics/vdp/evaluate.json
@@ -2209,45 +1431,18 @@ stages:
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/checks.py
-      - src/zubov_exp/data/__init__.py
-      - src/zubov_exp/data/generate.py
-      - src/zubov_exp/data/shards.py
+      - src/zubov_exp/data
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/metrics/__init__.py
-      - src/zubov_exp/metrics/regression.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/metrics
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
-      - src/zubov_exp/plotting/__init__.py
-      - src/zubov_exp/plotting/style.py
+      - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/kernel.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/rules.py
-      - src/zubov_exp/solvers/tableau.py
-      - src/zubov_exp/studies/__init__.py
-      - src/zubov_exp/studies/common.py
-      - src/zubov_exp/studies/scaling.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/expression.py
-      - src/zubov_exp/systems/grid.py
-      - src/zubov_exp/systems/ne39.py
-      - src/zubov_exp/systems/registry.py
-      - src/zubov_exp/systems/swing_numba.py
+      - src/zubov_exp/solvers
+      - src/zubov_exp/studies
+      - src/zubov_exp/systems
     params:
       - conf/system/wscc9.yaml:
       - conf/system/kundur.yaml:
@@ -2272,50 +1467,85 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.certify --model models/wecc --system wecc --kind statistical --n 5000 --out paper_figures/metrics/wecc/certificate.json
     deps:
       - src/zubov_exp/__init__.py
-      - src/zubov_exp/certify/__init__.py
-      - src/zubov_exp/certify/bounds.py
-      - src/zubov_exp/certify/fields.py
-      - src/zubov_exp/certify/formal.py
-      - src/zubov_exp/certify/interval.py
-      - src/zubov_exp/certify/recheck.py
-      - src/zubov_exp/certify/statistical.py
-      - src/zubov_exp/certify/symbolic.py
+      - src/zubov_exp/certify
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
-      - src/zubov_exp/metrics/__init__.py
-      - src/zubov_exp/metrics/regression.py
-      - src/zubov_exp/models/__init__.py
-      - src/zubov_exp/models/composite.py
-      - src/zubov_exp/models/config.py
-      - src/zubov_exp/models/io.py
-      - src/zubov_exp/models/lightning.py
-      - src/zubov_exp/models/network.py
-      - src/zubov_exp/models/train.py
+      - src/zubov_exp/metrics
+      - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
       - src/zubov_exp/samplers.py
-      - src/zubov_exp/solvers/__init__.py
-      - src/zubov_exp/solvers/batched.py
-      - src/zubov_exp/solvers/choices.py
-      - src/zubov_exp/solvers/compiled.py
-      - src/zubov_exp/solvers/kernel.py
-      - src/zubov_exp/solvers/reference.py
-      - src/zubov_exp/solvers/result.py
-      - src/zubov_exp/solvers/rk.py
-      - src/zubov_exp/solvers/rules.py
-      - src/zubov_exp/solvers/tableau.py
-      - src/zubov_exp/systems/__init__.py
-      - src/zubov_exp/systems/base.py
-      - src/zubov_exp/systems/expression.py
-      - src/zubov_exp/systems/grid.py
-      - src/zubov_exp/systems/registry.py
-      - src/zubov_exp/systems/swing_numba.py
+      - src/zubov_exp/solvers
+      - src/zubov_exp/systems
       - models/wecc
     params:
       - conf/system/wecc.yaml:
     outs:
       - paper_figures/metrics/wecc/certificate.json:
+          cache: false
+
+  # The results document (paper_figures/RESULTS.md) from the metrics JSON it reads (deps: the
+  # files zubov_exp.studies.results.files_read lists, checked by tests/test_results_doc.py). < 1 s.
+  results:
+    cmd: .venv/bin/python -m zubov_exp.studies.results
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
+      - src/zubov_exp/models
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/solvers
+      - src/zubov_exp/studies
+      - src/zubov_exp/systems
+      - paper_figures/metrics/ablations.json
+      - paper_figures/metrics/ne39/certificate.json
+      - paper_figures/metrics/ne39/evaluate.json
+      - paper_figures/metrics/ne39/ivalues.json
+      - paper_figures/metrics/ne39_cct/cct.json
+      - paper_figures/metrics/ne39_cct_holdout/cct.json
+      - paper_figures/metrics/ne39_damping.json
+      - paper_figures/metrics/ne39_noslip/certificate.json
+      - paper_figures/metrics/ne39_noslip/evaluate.json
+      - paper_figures/metrics/ne39_recipe/evaluate.json
+      - paper_figures/metrics/ne39_transient/evaluate.json
+      - paper_figures/metrics/scaling/scaling.json
+      - paper_figures/metrics/studies/classifier_scaling.json
+      - paper_figures/metrics/studies/classifier_scaling_ne39_noslip.json
+      - paper_figures/metrics/studies/label_check.json
+      - paper_figures/metrics/studies/threshold.json
+      - paper_figures/metrics/two_machine/evaluate.json
+      - paper_figures/metrics/two_machine/ivalues.json
+      - paper_figures/metrics/vdp/certificate.json
+      - paper_figures/metrics/vdp/certificate_statistical.json
+      - paper_figures/metrics/vdp/evaluate.json
+      - paper_figures/metrics/vdp/ivalues.json
+      - paper_figures/metrics/vdp/levelcurves.json
+      - paper_figures/metrics/vdp_mu3/evaluate.json
+      - paper_figures/metrics/vdp_mu3/ivalues.json
+      - paper_figures/metrics/wecc/certificate.json
+    outs:
+      - paper_figures/RESULTS.md:
+          cache: false
+
+  # wecc CCTs by our time-domain search against ANDES's own simulation of the case (issue 24;
+  # src/zubov_exp/studies/andes_check.py): 11 faults, about 10 min (ANDES ~7 s per run).
+  wecc_andes_check:
+    cmd: .venv/bin/python -m zubov_exp.studies.andes_check
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
+      - src/zubov_exp/models
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/solvers
+      - src/zubov_exp/studies
+      - src/zubov_exp/systems
+      - conf/system/wecc.yaml
+    outs:
+      - paper_figures/metrics/wecc/andes_cct.json:
           cache: false
 
 # `dvc metrics show`: the headline numbers, one row per result (columns value and what); every

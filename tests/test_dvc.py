@@ -10,8 +10,13 @@ import closure (``tests/import_graph.py``) of the entry module (``zubov_exp.__ma
 composed ``cfg.stages`` selects (through the app's stage registry, :data:`REGISTRY`), and of
 the system class named by each ``system._target_`` it composes. Importing ``app.main`` imports
 every stage module (to fill the registry); those imports are cut, so a change in one stage's
-module stales only the stages that run it. ``python tests/test_dvc.py`` rewrites the
-``src/zubov_exp`` entries of every stage's deps in dvc.yaml to that list.
+module stales only the stages that run it. dvc.yaml declares that closure compactly
+(:func:`stage_deps`): a subpackage (``src/zubov_exp/solvers``) is one directory dep, a top-level
+module one file. The cost: an edit to any file of a subpackage stales every stage that runs any
+file of it (a stage that runs only ``app/cct.py`` also reruns after an edit to ``app/dags.py``);
+the gain: a person can read dvc.yaml (about 15 code deps a stage instead of 40).
+``python tests/test_dvc.py`` rewrites the ``src/zubov_exp`` entries of every stage's deps in
+dvc.yaml to that list.
 """
 
 from __future__ import annotations
@@ -33,7 +38,6 @@ import pytest
 import yaml
 from hydra import compose, initialize_config_dir
 from hydra.core.override_parser.overrides_parser import OverridesParser
-
 from import_graph import closure, import_graph, module_files
 
 from zubov_exp.config import STAGES
@@ -56,7 +60,9 @@ FIGURES = {
     "dags": ["{name}_dag_f", "{name}_dag_augmented"],
     "cct": ["{name}_V", "{name}_bars"],
 }
-TWO_D_SYSTEMS = {"vdp"}  # evaluate also draws {name}_levelcurves_nn
+#: evaluate also draws {name}_levelcurves_nn for these (every 2-D system config)
+TWO_D_SYSTEMS = {p.stem for p in (REPO_ROOT / "conf" / "system").glob("*.yaml")
+                 if len((yaml.safe_load(p.read_text()) or {}).get("states") or []) == 2} | {"vdp"}
 ALGORITHM1 = {"ivalues", "levelcurves", "generate", "evaluate"}  # use sampler/ and solver/
 
 
@@ -224,6 +230,18 @@ def stage_code(sname: str) -> list[str]:
     return sorted(_rel(files[m]) for m in closure(roots, dispatch_cut_graph()))
 
 
+def code_unit(path: str) -> str:
+    """A file's dvc dep: ``src/zubov_exp/<subpackage>`` for a file in a subpackage, the file
+    itself for a top-level module."""
+    parts = path.split("/")
+    return "/".join(parts[:3]) if len(parts) > 3 else path
+
+
+def stage_deps(sname: str) -> list[str]:
+    """The ``src/zubov_exp`` deps of dvc.yaml stage ``sname``: its code closure by unit."""
+    return sorted({code_unit(f) for f in stage_code(sname)})
+
+
 def code_deps(st: dict) -> list[str]:
     return [d for d in st.get("deps") or [] if d == SRC or d.startswith(SRC + "/")]
 
@@ -231,7 +249,7 @@ def code_deps(st: dict) -> list[str]:
 def test_code_deps_are_the_import_closure():
     problems = []
     for sname, st in stages().items():
-        need, have = set(stage_code(sname)), set(code_deps(st))
+        need, have = set(stage_deps(sname)), set(code_deps(st))
         missing, extra = sorted(need - have), sorted(have - need)
         if missing:
             problems.append(f"stage {sname} misses {missing}")
@@ -356,7 +374,9 @@ def test_outputs_match_what_the_app_writes():
 
 STUDIES = "zubov_exp.studies."
 #: study modules that write figures and tables of other stages' results, not a study JSON
-SUMMARIES = {"summarize_damping", "summarize_ablations", "headline"}
+#: study modules whose outputs are not one metrics/studies/<name>.json: the summaries, the
+#: results document, the scaling study (its own folder, figures and models/wecc), the ANDES check
+SUMMARIES = {"summarize_damping", "summarize_ablations", "headline", "results", "scaling", "andes_check"}
 
 
 def study_modules(stage: dict) -> list[tuple[str, str]]:
@@ -435,14 +455,23 @@ SCREENSHOTS = {"paper_figures/mlflow_runs.png", "paper_figures/mlflow_compare.pn
                "paper_figures/mlflow_optuna_compare.png"}
 
 
-def test_readme_figures_are_pipeline_outputs():
-    text = (REPO_ROOT / "README.md").read_text()
-    figs = set(re.findall(r"paper_figures/[A-Za-z0-9_.\-/]+?\.png", text))
-    assert figs, "README.md names no paper_figures/*.png"
+#: the documents that show figures: paths relative to the repo root (README.md), to docs/
+#: (../paper_figures/...) or to paper_figures/ itself (RESULTS.md)
+DOCUMENTS = {"README.md": "", "docs/api.md": "", "docs/app.md": "", "paper_figures/RESULTS.md": "paper_figures/"}
+
+
+def test_documented_figures_are_pipeline_outputs():
+    figs = set()
+    for doc, base in DOCUMENTS.items():
+        text = (REPO_ROOT / doc).read_text()
+        figs |= set(re.findall(r"(?<![\w/])(?:\.\./)?(paper_figures/[A-Za-z0-9_.\-/]+?\.png)", text))
+        if base:
+            figs |= {base + f for f in re.findall(r"\]\(([A-Za-z0-9_.\-]+\.png)\)", text)}
+    assert figs, f"the documents {list(DOCUMENTS)} name no paper_figures/*.png"
     missing = figs - set(all_outs()) - SCREENSHOTS
-    assert not missing, f"README.md shows figures no DVC stage produces: {sorted(missing)}"
+    assert not missing, f"the documents show figures no DVC stage produces: {sorted(missing)}"
     absent = [f for f in SCREENSHOTS & figs if not (REPO_ROOT / f).is_file()]
-    assert not absent, f"README.md shows screenshots that are not committed: {absent}"
+    assert not absent, f"the documents show screenshots that are not committed: {absent}"
 
 
 def test_dvc_dag():
@@ -459,7 +488,7 @@ def test_dvc_dag():
 
 
 def rewrite_code_deps(text: str) -> str:
-    """dvc.yaml with each stage's ``src/zubov_exp`` deps replaced by :func:`stage_code` (the
+    """dvc.yaml with each stage's ``src/zubov_exp`` deps replaced by :func:`stage_deps` (the
     other deps kept, after the code), comments and layout untouched."""
     lines = text.splitlines(keepends=True)
     out, stage, i = [], None, 0
@@ -477,7 +506,7 @@ def rewrite_code_deps(text: str) -> str:
                 if not (entry == SRC or entry.startswith(SRC + "/")):
                     keep.append(lines[i])
                 i += 1
-            out += [f"      - {f}\n" for f in stage_code(stage)] + keep
+            out += [f"      - {f}\n" for f in stage_deps(stage)] + keep
             continue
         out.append(line)
         i += 1

@@ -36,3 +36,16 @@ def test_cell_formats():
     assert [fmt_value(v) for v in (None, float("nan"), True, 12345, 0.000123456)] == \
         ["-", "-", "yes", "12,345", "0.0001235"]
     assert fmt_value(0.0421, ".1%") == "4.2%" and fmt_value([1.0, 2.5], "g") == "[1, 2.5]"
+
+
+def test_the_results_stage_depends_on_every_file_it_reads():
+    import yaml
+
+    from zubov_exp.studies.results import files_read
+
+    stage = yaml.safe_load((REPO_ROOT / "dvc.yaml").read_text())["stages"]["results"]
+    metrics = sorted(d.removeprefix("paper_figures/metrics/") for d in stage["deps"]
+                     if d.startswith("paper_figures/metrics/"))
+    assert metrics == files_read(REPO_ROOT / "paper_figures" / "metrics")
+    assert [o if isinstance(o, str) else next(iter(o)) for o in stage["outs"]] == \
+        ["paper_figures/RESULTS.md"]

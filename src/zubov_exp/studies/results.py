@@ -459,7 +459,18 @@ SECTIONS: tuple[Section, ...] = (
 
 
 def render(metrics_dir: Path) -> str:
+    """The document for the metrics under ``metrics_dir``."""
+    return _render(Metrics(metrics_dir))
+
+
+def files_read(metrics_dir: Path) -> list[str]:
+    """The metrics files the document reads (relative to ``metrics_dir``): the stage's deps."""
     metrics = Metrics(metrics_dir)
+    _render(metrics)
+    return sorted(f for f, data in metrics._cache.items() if data is not None)
+
+
+def _render(metrics: Metrics) -> str:
     lines = ["# Results", "",
              "Written by the dvc stage `results` (`python -m zubov_exp.studies.results`) from the "
              "metrics JSON under `paper_figures/metrics/`; do not edit by hand. Each value names "
@@ -470,8 +481,10 @@ def render(metrics_dir: Path) -> str:
             lines += rows_table(metrics, sec.rows) + [""]
         if sec.table is not None:
             lines += sec.table(metrics) + [""]
-        if sec.figures:
-            lines += [" ".join(f"[{f}]({f})" for f in sec.figures), ""]
+        figures = [f for f in sec.figures if (metrics.folder.parent / f).is_file()]
+        metrics.missing += [f for f in sec.figures if f not in figures]
+        if figures:
+            lines += [" ".join(f"[{f}]({f})" for f in figures), ""]
     if metrics.missing:
         lines += ["## Not yet measured", ""] + [f"- {m}" for m in sorted(set(metrics.missing))] + [""]
     return "\n".join(lines)
