@@ -48,7 +48,7 @@ def sizes(small):
         return dict(vdp=(300, 3000), rk45=20, vdp_ref=20, ne39=200, torch=40, ne39_ref=2,
                     wecc=40, wecc_ref=1, contention=200)
     return dict(vdp=(3000, 30000), rk45=200, vdp_ref=100, ne39=N_12K, torch=600, ne39_ref=12,
-                wecc=int(os.environ.get("ZX_BENCH_WECC_N", 1200)), wecc_ref=3, contention=3000)
+                wecc=int(os.environ.get("ZX_BENCH_WECC_N", 1200)), wecc_ref=2, contention=3000)
 
 
 def profile(res, cpu_s: float) -> dict:
@@ -141,7 +141,8 @@ def test_wecc_default(benchmark, sizes):
     info = dict(first_call_s=first_call(s, x[:8], **GRID_KW), load_before=_load())
     res, sec, cpu = run_benchmark(benchmark, lambda: zubov_values(s, x, **GRID_KW), cpu=True)
     assert res.solver.startswith("compiled")
-    rows = np.arange(sizes["wecc_ref"])
+    k = sizes["wecc_ref"]  # k states with V < 0.99 and k the kernel calls unstable
+    rows = np.sort(np.concatenate([np.nonzero(res.V < 0.99)[0][:k], np.nonzero(~res.converged)[0][:k]]))
     ref, ref_s = timed(zubov_values, s, x[rows], **REF, **GRID_KW)
     acc = accuracy(res, ref, rows=rows)
     record(benchmark, f"issue25 wecc N={n} default", sec / n, ref_s / rows.size,
