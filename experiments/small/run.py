@@ -9,9 +9,10 @@ each with ``+profile=small`` (``conf/profile/small.yaml``: 400 samples, 150-200 
 alone makes each experiment small. Sweeps keep their first, middle and last values (the size
 grid its corners), and the data-size sweep's values, given on the command line, are scaled
 down 10x. Everything lands in ``outputs/small/`` (figures in ``outputs/small/paper_figures``,
-the MLflow store ``outputs/small/mlflow.db`` with its artifacts in ``outputs/small/mlartifacts``): ``paper_figures/``, ``models/`` and
-``dvc.lock`` are never touched, so the committed results stay what ``dvc repro`` made. The
-numbers it prints are not results; it shows that the whole pipeline runs (``make run``).
+the MLflow store ``outputs/small/mlflow.db`` with its artifacts in
+``outputs/small/mlartifacts``): ``paper_figures/``, ``models/`` and ``dvc.lock`` are never
+touched, so the committed results stay what ``dvc repro`` made. The numbers it prints are not
+results; it shows that the whole pipeline runs (``make run``).
 
 Ctrl-C (or SIGTERM) stops the stage that runs: the stage's command gets one SIGINT (it runs in
 a process group of its own, so that the terminal's Ctrl-C does not reach it a second time),

@@ -427,8 +427,9 @@ SECTIONS: tuple[Section, ...] = (
     ),
     Section(
         "Ablations",
-        "The recipe-like setting (one regressor, `angle_trig` inputs), one setting varied at a time (stages `ablation_*`, summary `ablations_summary`; what "
-        "each sweep varies: `experiments/ablations/README.md`).",
+        "The recipe-like setting (one regressor, `angle_trig` inputs), one setting varied at a "
+        "time (stages `ablation_*`, summary `ablations_summary`; what each sweep varies: "
+        "`experiments/ablations/README.md`).",
         table=_ablation_table,
     ),
     Section("Studies of NE39's Algorithm 2", "Questions the paper leaves open (stages `study_*`).",

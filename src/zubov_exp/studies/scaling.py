@@ -271,8 +271,9 @@ def settings_key(grid: str, stability: str, budget: Budget) -> str:
 def run_members(args, budget: Budget, widths, executor=None) -> list[dict]:
     """Every (grid, budget, width) member; a member whose JSON exists with the same settings
     is read, not recomputed."""
-    import zubov_exp as zx
     from tqdm import tqdm
+
+    import zubov_exp as zx
 
     root = args.outputs / "scaling"
     systems = _systems(args.small)
@@ -283,7 +284,7 @@ def run_members(args, budget: Budget, widths, executor=None) -> list[dict]:
         files = {(n, w): root / "members" / f"{member_name(grid, stability, n, w)}.json"
                  for n in budget.n_train for w in widths}
 
-        def done(p: Path) -> dict | None:
+        def done(p: Path, key: str = key) -> dict | None:
             if p.is_file():
                 rec = json.loads(p.read_text())
                 if rec.get("settings_key") == key:
@@ -373,9 +374,9 @@ def ship(points: list[dict], args, budget: Budget, dest: Path) -> dict | None:
     """Copy the best large-budget network of :data:`SHIP_GRID` (else of the largest grid) to
     ``dest`` with a ``config.yaml`` that the certify CLI reads; mark its point ``shipped``."""
     import yaml
+    from omegaconf import OmegaConf
 
     from zubov_exp.systems.registry import system_config
-    from omegaconf import OmegaConf
 
     cands = [p for p in points if p["stability"] == "no_slip" and p["n_train"] == max(budget.n_train)]
     if not cands:
@@ -431,7 +432,7 @@ def plot(points: list[dict], fits: dict, budget: Budget, widths, figures: Path) 
     if ref:
         ax.plot([p["m"] for p in ref], [p["rmse"] for p in ref], "x", color="k",
                 label="NE39 resync")
-    for i, f in enumerate(fits["m"]["by_n_neurons"]):
+    for f in fits["m"]["by_n_neurons"]:
         c = cmap(widths.index(f["n_neurons"] // DEPTH) / max(len(widths) - 1, 1))
         m = np.array(f["m"], dtype=float)
         pw = f["power_law"]
