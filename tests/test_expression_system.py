@@ -499,3 +499,20 @@ def test_expression_vdp_on_the_kernel_equals_the_builtin_vdp():
     assert np.abs(a.V - b.V).max() <= 1e-9
     assert np.abs(b.V[:40] - c.V).max() <= 1e-9
     np.testing.assert_array_equal(a.status, b.status)
+
+
+def test_generated_rhs_goes_to_the_cache_folder_named_by_its_source(tmp_path, monkeypatch):
+    """ZUBOV_EXP_CACHE sets the folder of the generated sources; the file is named by the hash
+    of its source, holds exactly it, and is what the njit function was compiled from."""
+    import hashlib
+
+    from zubov_exp.systems.expression import numba_rhs_source
+
+    monkeypatch.setenv("ZUBOV_EXP_CACHE", str(tmp_path))
+    s = ExpressionSystem(states=["q"], f=["-q - 0.3125*q**3 + 0.0625*sinh(q)**2"],
+                         equilibrium=[0.0], region={"low": [-1], "high": [1]})
+    fn = s.numba_rhs().fn
+    src = numba_rhs_source(s)[0]
+    path = tmp_path / "expression_rhs" / f"rhs_{hashlib.sha1(src.encode()).hexdigest()[:20]}.py"
+    assert path.read_text() == src
+    assert fn.py_func.__code__.co_filename == str(path)
