@@ -6,7 +6,7 @@ import numpy as np
 
 from zubov_exp.app.context import Context
 from zubov_exp.data.shards import config_key, run_sharded
-from zubov_exp.solvers import Status, zubov_values
+from zubov_exp.solvers import zubov_values
 
 
 def algorithm1(ctx: Context, x: np.ndarray, tag: str) -> dict:
@@ -27,6 +27,3 @@ def algorithm1(ctx: Context, x: np.ndarray, tag: str) -> dict:
                        progress=ctx.cfg.progress, desc=f"Algorithm 1 [{ctx.system.name}:{tag}]",
                        executor=ctx.executor())
 
-
-def status_counts(status: np.ndarray) -> dict:
-    return {f"n_{s.name.lower()}": int((status == s).sum()) for s in Status}

@@ -23,7 +23,6 @@ from zubov_exp.app.learning import (
     ROW_KEYS,
     _add_boundary_points,
     _algorithm1_options,
-    _save_npz,
     dataset_hash,
     fault_on_options,
     fault_on_path,
@@ -31,7 +30,7 @@ from zubov_exp.app.learning import (
 )
 from zubov_exp.app.registry import stage
 from zubov_exp.config import ConfigError
-from zubov_exp.data.shards import config_key
+from zubov_exp.data.shards import config_key, save_atomic
 from zubov_exp.point_kinds import PointKind
 from zubov_exp.systems.base import Box
 
@@ -84,7 +83,7 @@ def generate_fault_on_split(ctx: Context, split: str) -> dict:
         traj = data["traj"]
         data["bus"] = np.where(traj >= 0, states.bus[np.maximum(traj, 0)], -1)
         data["t_clear"] = np.where(traj >= 0, states.t_clear[np.maximum(traj, 0)], np.nan)
-        _save_npz(path, data)
+        save_atomic(path, data)
         shutil.rmtree(path.with_suffix(".shards"), ignore_errors=True)
     seconds = time.perf_counter() - t0
     sample = data["kind"] == PointKind.SAMPLE

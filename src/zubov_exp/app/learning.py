@@ -11,7 +11,6 @@ import dataclasses
 import hashlib
 import json
 import logging
-import os
 import shutil
 import time
 from pathlib import Path
@@ -23,7 +22,7 @@ from zubov_exp.app.context import Context
 from zubov_exp.app.registry import stage
 from zubov_exp.config import AppConfig
 from zubov_exp.data.generate import build_dataset
-from zubov_exp.data.shards import config_key
+from zubov_exp.data.shards import config_key, save_atomic
 from zubov_exp.models.config import NetworkConfig
 from zubov_exp.point_kinds import PointKind
 
@@ -97,13 +96,6 @@ def data_path(ctx: Context, split: str, base: bool = False) -> Path:
     return Path(ctx.cfg.paths.outputs) / "datasets" / f"{ctx.system.name}-{split}-{key[:12]}.npz"
 
 
-def _save_npz(path: Path, data: dict) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")  # members of a parallel sweep write side by side
-    np.savez(tmp, **data)
-    tmp.replace(path)
-
-
 ROW_KEYS = ("x", "V", "kind", "traj", "t", "status")
 
 
@@ -160,11 +152,11 @@ def run_generate(ctx: Context) -> dict:
                                      desc=f"generate: {split} set [{ctx.system.name}]",
                                      executor=ctx.executor(), **opts)
                 data = {key: data[key] for key in ("x", "V", "kind", "traj", "t", "status")}
-                _save_npz(base, data)
+                save_atomic(base, data)
                 shutil.rmtree(base.with_suffix(".shards"), ignore_errors=True)
             if bopts:
                 data = _add_boundary_points(ctx, data, bopts["pairs"], bopts["steps"], path, opts)
-                _save_npz(path, data)
+                save_atomic(path, data)
         seconds = time.perf_counter() - t0
         n_stable = int((data["V"][data["kind"] == PointKind.SAMPLE] < 1).sum())
         info = {

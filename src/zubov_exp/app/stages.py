@@ -9,12 +9,13 @@ import logging
 import numpy as np
 
 from zubov_exp.analysis import inside_curve, polyline_distance, suggest_M
-from zubov_exp.app.algorithm1 import algorithm1, status_counts
+from zubov_exp.app.algorithm1 import algorithm1
 from zubov_exp.app.context import Context
 from zubov_exp.app.registry import stage
 from zubov_exp.plotting.zubov import plot_ivalues, plot_levelcurves, plot_tanh
 from zubov_exp.samplers import grid_2d, sample_box
 from zubov_exp.solvers import Status
+from zubov_exp.solvers.result import status_counts
 
 log = logging.getLogger(__name__)
 

@@ -36,7 +36,10 @@ def config_key(*parts) -> str:
     return h.hexdigest()[:16]
 
 
-def _save_atomic(path: Path, arrays: dict) -> None:
+def save_atomic(path: Path, arrays: dict) -> None:
+    """``np.savez`` to ``path`` through a temporary file renamed into place, so that a reader
+    (or an interrupted writer) never sees half a file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")  # processes writing side by side never share one
     np.savez(tmp, **arrays)
     os.replace(tmp, path)
@@ -93,11 +96,11 @@ def run_sharded(
         if isinstance(ex, SerialExecutor):
             for i in todo:
                 rows = x[i * shard_size:(i + 1) * shard_size]
-                _save_atomic(paths[i], compute(rows, bar.update if bar is not None else None, i * shard_size))
+                save_atomic(paths[i], compute(rows, bar.update if bar is not None else None, i * shard_size))
         else:
             tasks = [(compute, x[i * shard_size:(i + 1) * shard_size], i * shard_size) for i in todo]
             for j, out in ex.map_unordered(_remote_shard, tasks):
-                _save_atomic(paths[todo[j]], out)
+                save_atomic(paths[todo[j]], out)
                 if bar is not None:
                     bar.update(len(tasks[j][1]))
     finally:

@@ -7,6 +7,7 @@ from enum import IntEnum
 
 import numpy as np
 
+from zubov_exp.analysis import alpha_for
 from zubov_exp.checks import require_positive
 
 
@@ -20,6 +21,12 @@ class Status(IntEnum):
     STEP_FAILED = 4  #: step size underflow / solver failure: V = 1
     POLE_SLIP = 5  #: the system's unstable event fired (NE39 no_slip: a pole slip): V = 1
 
+
+
+def status_counts(status: np.ndarray) -> dict:
+    """``{"n_converged": ..., "n_exceeded_m": ..., ...}``: how many samples stopped for each
+    :class:`Status` (all of them, zeros included)."""
+    return {f"n_{s.name.lower()}": int((status == s).sum()) for s in Status}
 
 @dataclass(frozen=True)
 class ZubovParams:
@@ -48,7 +55,7 @@ class ZubovParams:
 
     @property
     def alpha_value(self) -> float:
-        return 20.0 / self.M if self.alpha is None else float(self.alpha)
+        return alpha_for(self.M, self.alpha)
 
     def as_dict(self) -> dict:
         d = asdict(self)
@@ -104,9 +111,7 @@ class ZubovResult:
     def summary(self) -> dict:
         """Counts per stopping reason, the stable fraction and the time per point."""
         n = len(self)
-        out = {"n": n, "solver": self.solver}
-        for s in Status:
-            out[f"n_{s.name.lower()}"] = int((self.status == s).sum())
+        out = {"n": n, "solver": self.solver, **status_counts(self.status)}
         out["stable_fraction"] = float(self.converged.mean()) if n else float("nan")
         out["wall_time_s"] = float(self.wall_time)
         out["seconds_per_point"] = float(self.wall_time / n) if n else float("nan")
