@@ -59,9 +59,9 @@ def test_study_model_option_still_overrides(monkeypatch):
 
 def test_nan_cct_is_logged_and_written_with_its_reason(tmp_path):
     """Bus 30 (time-domain CCT about 0.85 s) on clearing times 0.9-1.2 s: time domain and
-    Algorithm 1 find it unstable at the first clearing time, and the plain ``models/ne39``,
-    whose region R the states at clearing have left, calls every one stable. Each NaN says
-    so in the log line, in the table's ``why`` and in the batch's."""
+    Algorithm 1 find it unstable at the first clearing time, and so does the plain
+    ``models/ne39``, whose region the states at clearing have left (outside it, unstable).
+    Each NaN says so in the log line, in the table's ``why`` and in the batch's."""
     import torch
 
     torch.set_num_threads(1)
@@ -75,15 +75,15 @@ def test_nan_cct_is_logged_and_written_with_its_reason(tmp_path):
     for method in study.METHODS:
         assert np.isnan(row[method]["cct"])
     assert row["time_domain"]["status"] == row["zubov"]["status"] == "unstable_at_start"
-    assert row["nn"]["status"] == "stable_at_end"
+    assert row["nn"]["status"] == "unstable_at_start"
     assert "already unstable at the first clearing time tried, 0.9 s: a pole slip" in (
         row["time_domain"]["why"])
     assert "Algorithm 1 stopped with POLE_SLIP" in row["zubov"]["why"]
     n_judged = row["nn"]["n_runs"]
     assert row["nn"]["why"] == (
-        "no switch in t_range: stable at every clearing time tried, up to 1.2 s; "
-        f"all {n_judged} states at clearing judged lay outside the model's region R, "
-        "where its verdict is an extrapolation")
+        "already unstable at the first clearing time tried, 0.9 s: V_NN >= 0.99 there; "
+        f"all {n_judged} states at clearing judged lay outside the model's region, "
+        "which counts them unstable")
     (line,) = [ln for ln in lines if ln.strip().startswith("30:")]
     for method in study.METHODS:
         assert f"{method} nan s ({row[method]['why']}; " in line, line
@@ -98,8 +98,8 @@ def test_nan_reason_of_an_undecided_run_and_of_a_found_cct():
     assert res.status == "undecided"
     assert study.nan_reason(res) == ("a time-domain run stayed undecided (cleared at 0.05 s): "
                                      "neither a return to equilibrium nor a pole slip by t_max")
-    ok = zx.critical_clearing_time(ne39, 31, method="nn", model="models/ne39", tol=1e-3,
-                                   t_range=(0.05, 1.0))
+    ok = zx.critical_clearing_time(ne39, 31, method="nn", model="models/ne39_transient",
+                                   tol=1e-3, t_range=(0.05, 1.0))  # its region holds them
     assert ok.status == "ok" and study.nan_reason(ok) is None
 
 

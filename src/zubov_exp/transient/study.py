@@ -29,12 +29,19 @@ from pathlib import Path
 
 import numpy as np
 
-from zubov_exp.transient.cct import DEFAULT_ALPHA, DEFAULT_M, OK, STABLE_AT_END, UNDECIDED_RUN, UNSTABLE_AT_START
+from zubov_exp.transient.cct import (
+    DEFAULT_ALPHA,
+    DEFAULT_M,
+    METHODS,
+    OK,
+    STABLE_AT_END,
+    UNDECIDED_RUN,
+    UNSTABLE_AT_START,
+)
 
 CASES = [(b, None) for b in range(30, 40)] + [
     (16, (16, 17)), (4, (4, 14)), (21, (21, 22)), (26, (26, 29)), (15, (15, 16)), (2, (2, 3))]
 FIGURE_CASES = [(31, None), (34, None), (38, None), (16, (16, 17))]
-METHODS = ("time_domain", "zubov", "nn")
 LINES = {"time_domain": {"color": "k", "ls": "-"}, "zubov": {"color": "C0", "ls": ":"},
          "nn": {"color": "C1", "ls": "-."}}
 
@@ -56,8 +63,8 @@ def nan_reason(res) -> str | None:
     ``stable_at_end``: no switch in ``t_range``; ``unstable_at_start``: unstable already at
     its first clearing time (and what said so); ``undecided``: a time-domain run that
     neither settled nor slipped. For ``nn`` also how many of the states at clearing it judged
-    lay outside the model's region R, where its verdict is an extrapolation (a model not
-    trained on such states then calls them stable or unstable without ground)."""
+    lay outside the model's region, which counts them unstable (``predict_doa``): a CCT
+    found so errs early."""
     if res.status == OK:
         return None
     lo, hi = res.bracket
@@ -82,12 +89,11 @@ def nan_reason(res) -> str | None:
     else:  # pragma: no cover - every status of cct.py is named above
         why = f"status {res.status!r}"
     if res.method == "nn" and d.get("levels"):
-        out = sum(lv.get("outside_model_region", 0) for lv in d["levels"])
+        out = d.get("n_outside_region", sum(lv.get("outside_model_region", 0) for lv in d["levels"]))
         judged = sum(lv.get("judged", len(lv["t_clear"])) for lv in d["levels"])
         if out:
             why += (f"; {'all' if out == judged else f'{out} of the'} {judged} states at "
-                    "clearing judged lay outside the model's region R, where its verdict is "
-                    "an extrapolation")
+                    "clearing judged lay outside the model's region, which counts them unstable")
     return why
 
 
