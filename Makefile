@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: run small repro test test-slow bench venv clean-outputs
+.PHONY: run small repro lint test test-slow bench venv clean-outputs
 
 $(STAMP): pyproject.toml requirements/constraints.txt
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -27,8 +27,13 @@ small: $(STAMP)
 repro: $(STAMP)
 	$(BIN)/dvc repro
 
-## Default tests (fast; slow ones are marked and run by test-slow). Exit 5 (no test) fails.
-test: $(STAMP)
+## Lint: ruff with the rules in pyproject.toml ([tool.ruff]), on the whole tree.
+lint: $(STAMP)
+	$(BIN)/ruff check .
+
+## Default tests (fast; slow ones are marked and run by test-slow), after the lint.
+## Exit 5 (no test) fails.
+test: lint
 	$(BIN)/python -m pytest -m "not slow" -q
 
 test-slow: $(STAMP)

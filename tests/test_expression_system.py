@@ -180,7 +180,7 @@ def test_a_code_payload_is_refused_and_not_run(tmp_path):
     marker = tmp_path / "pwned"
     payloads = [f"__import__('os').system('touch {marker}')",
                 f"x1 + __import__('os').system('touch {marker}')",
-                f"().__class__.__base__.__subclasses__()",
+                "().__class__.__base__.__subclasses__()",
                 f"open('{marker}', 'w')"]
     for p in payloads:
         with pytest.raises(ValueError, match="is not allowed"):
