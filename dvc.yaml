@@ -860,6 +860,7 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.threshold
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/analysis.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
@@ -880,6 +881,7 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.label_check
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/analysis.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
@@ -901,6 +903,7 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.short_horizon
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/analysis.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
@@ -922,6 +925,7 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.energy_feature
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/analysis.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
@@ -944,6 +948,7 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.classifier_scaling
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/analysis.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
@@ -966,6 +971,7 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.classifier_scaling --experiment ne39_noslip
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/analysis.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
@@ -1065,6 +1071,7 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.certify --model models/ne39 --system ne39 --kind statistical --n 20000 --out paper_figures/metrics/ne39/certificate.json --figure paper_figures/ne39_certificate.png
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/analysis.py
       - src/zubov_exp/certify
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
@@ -1091,6 +1098,7 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.certify --model models/ne39_noslip --system ne39 --kind statistical --n 20000 --out paper_figures/metrics/ne39_noslip/certificate.json --figure paper_figures/ne39_noslip_certificate.png
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/analysis.py
       - src/zubov_exp/certify
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
@@ -1115,6 +1123,7 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.certify --model models/vdp --system vdp --kind statistical --n 20000 --out paper_figures/metrics/vdp/certificate_statistical.json --figure paper_figures/vdp_certificate_statistical.png
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/analysis.py
       - src/zubov_exp/certify
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
@@ -1143,6 +1152,7 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.certify --model models/vdp --system vdp --kind formal --max-seconds 1800 --out paper_figures/metrics/vdp/certificate.json --figure paper_figures/vdp_certificate.png --attach
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/analysis.py
       - src/zubov_exp/certify
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
@@ -1371,6 +1381,7 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.headline
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/analysis.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
@@ -1430,6 +1441,7 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.scaling
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/analysis.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/data
       - src/zubov_exp/errors.py
@@ -1467,6 +1479,7 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.certify --model models/wecc --system wecc --kind statistical --n 5000 --out paper_figures/metrics/wecc/certificate.json
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/analysis.py
       - src/zubov_exp/certify
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
@@ -1491,6 +1504,7 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.results
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/analysis.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
@@ -1535,6 +1549,7 @@ stages:
     cmd: .venv/bin/python -m zubov_exp.studies.andes_check
     deps:
       - src/zubov_exp/__init__.py
+      - src/zubov_exp/analysis.py
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
