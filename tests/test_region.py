@@ -13,6 +13,7 @@ import pytest
 import torch
 
 import zubov_exp as zx
+from tests.test_certify import _Cubic  # x' = -x + x^3: the DOA of 0 is (-1, 1)
 from zubov_exp.metrics.regression import verdict_confusion
 from zubov_exp.models import NetworkConfig, ZubovModel, ZubovNet, load_model, save_model
 from zubov_exp.models.composite import CompositeModel, save_composite
@@ -205,18 +206,6 @@ def test_verdict_confusion_calls_outside_states_unstable():
     assert "n_outside_region" not in verdict_confusion(pred, true, 0.99)
     with pytest.raises(ValueError, match="in_region must be a bool array of shape"):
         verdict_confusion(pred, true, 0.99, in_region=[1, 0, 1, 1, 1])
-
-
-class _Cubic(zx.System):
-    """x' = -x + x^3 on [-2, 2]: the DOA of 0 is exactly (-1, 1)."""
-
-    name = "cubic"
-
-    def __init__(self):
-        super().__init__(["x"], np.zeros(1), zx.Box(np.array([-2.0]), np.array([2.0])))
-
-    def f(self, x):
-        return -x + x ** 3
 
 
 class _SmallRegionModel:
