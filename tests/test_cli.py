@@ -36,8 +36,10 @@ def _compose_error(*overrides):
 @pytest.mark.parametrize("override, expected", [
     ("zubov.MM=3", "unknown key 'zubov.MM'; expected one of [M, alpha, delta_I]"),
     ("system.muu=2", "unknown key 'system.muu'; expected one of [_target_, mu, box]"),
-    ("system=vdpp", "unknown system 'vdpp'; expected one of [ne39, ne39_paper, vdp]"),
-    ("solver=rk99", "unknown solver 'rk99'; expected one of [batched, scipy]"),
+    ("system=vdpp", "unknown system 'vdpp'; expected one of "
+                    f"[{', '.join(sorted(p.stem for p in (CONF_DIR / 'system').glob('*.yaml')))}]"),
+    ("solver=rk99", "unknown solver 'rk99'; expected one of "
+                    f"[{', '.join(sorted(p.stem for p in (CONF_DIR / 'solver').glob('*.yaml')))}]"),
     ("zubov.M=[1", "cannot parse override 'zubov.M=[1': "),
     ("sampler.n=many", "bad value for 'sampler.n': Value 'many' of type 'str' could not be "
                        "converted to Integer"),

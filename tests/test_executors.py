@@ -168,3 +168,16 @@ def test_slurm_config_builds_a_jobqueue_cluster(app_cfg, tmp_path):
     assert type(cluster).__name__ == "SLURMCluster"
     for line in ("#SBATCH -p short", "#SBATCH --cpus-per-task=1", "#SBATCH -t 02:00:00", "--nthreads 1"):
         assert line in script, script
+
+
+def test_keep_sigint_undoes_a_librarys_ctrl_c_binding():
+    """Instantiating a dask_jobqueue cluster imports its runner, which binds SIGINT to
+    sys.exit(): build_cluster restores the handler, so Ctrl-C stays a KeyboardInterrupt."""
+    import signal
+
+    from zubov_exp.executors import keep_sigint
+
+    before = signal.getsignal(signal.SIGINT)
+    with keep_sigint():
+        signal.signal(signal.SIGINT, lambda *_: None)
+    assert signal.getsignal(signal.SIGINT) is before

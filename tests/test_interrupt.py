@@ -229,3 +229,19 @@ def test_small_runner_still_reports_a_failed_stage(small, tmp_path, monkeypatch,
     monkeypatch.setattr(small, "small_command", lambda cmd: stub)
     assert small.main(["vdp"]) == 3
     assert capsys.readouterr().err.strip() == "small profile: stage vdp failed (exit 3)"
+
+
+def test_small_runner_interrupt_after_a_library_rebound_ctrl_c(small, tmp_path, monkeypatch, capsys):
+    """dask_jobqueue binds SIGINT to sys.exit() when imported (its runner module): the runner
+    still turns Ctrl-C into its one line and exit 130, and gives the old handler back."""
+    stub = _stub(tmp_path, INTERRUPTIBLE)
+    monkeypatch.setattr(small, "small_command", lambda cmd: stub)
+    before = signal.signal(signal.SIGINT, lambda *_: sys.exit())  # what that import does
+    try:
+        _interrupt_runner_when_started(tmp_path, signal.SIGINT)
+        assert small.main(["vdp"]) == 130
+        assert "interrupted: stage vdp stopped" in capsys.readouterr().err
+        assert (tmp_path / "cleaned").read_text() == "yes"
+        assert signal.getsignal(signal.SIGINT) is not signal.default_int_handler  # restored
+    finally:
+        signal.signal(signal.SIGINT, before)

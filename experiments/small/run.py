@@ -165,6 +165,9 @@ def main(argv: list[str] | None = None) -> int:
     t_all = time.perf_counter()
     n_commands = 0
     previous = signal.signal(signal.SIGTERM, _sigterm)  # SIGTERM stops a stage as Ctrl-C does
+    # Ctrl-C raises KeyboardInterrupt here, whatever a library imported before set (dask_jobqueue
+    # binds it to sys.exit)
+    previous_int = signal.signal(signal.SIGINT, signal.default_int_handler)
     name, i = names[0], 1
     try:
         for i, name in enumerate(names, 1):
@@ -192,6 +195,7 @@ def main(argv: list[str] | None = None) -> int:
         return INTERRUPTED
     finally:
         signal.signal(signal.SIGTERM, previous)
+        signal.signal(signal.SIGINT, previous_int)
     if args.dry_run:
         print(f"small profile, dry run: {n_commands} commands of {len(names)} stages, none run")
         return 0

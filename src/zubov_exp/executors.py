@@ -17,7 +17,9 @@ data set is bit-identical whichever executor ran it.
 
 from __future__ import annotations
 
+import contextlib
 import logging
+import signal
 import uuid
 from typing import Any, Callable, Iterator, Sequence
 
@@ -77,6 +79,19 @@ def _run_with_threads(fn: Callable, item: Any, threads: int | None) -> Any:
         if torch.get_num_threads() != threads:
             torch.set_num_threads(threads)
     return fn(item)
+
+
+@contextlib.contextmanager
+def keep_sigint() -> Iterator[None]:
+    """Restore the SIGINT handler after the block. ``dask_jobqueue.runner`` sets one that calls
+    ``sys.exit()`` on import, which would turn Ctrl-C into exit code 0 instead of a
+    KeyboardInterrupt (one line, exit 130, the MLflow run KILLED)."""
+    before = signal.getsignal(signal.SIGINT)
+    try:
+        yield
+    finally:
+        with contextlib.suppress(ValueError, TypeError):  # not the main thread / not settable
+            signal.signal(signal.SIGINT, before)
 
 
 class DaskExecutor(Executor):
@@ -150,7 +165,8 @@ class DaskExecutor(Executor):
             if hasattr(cluster, "keys"):
                 from hydra.utils import instantiate
 
-                cluster = instantiate(cluster)
+                with keep_sigint():  # importing dask_jobqueue rebinds Ctrl-C
+                    cluster = instantiate(cluster)
             return cluster
         from distributed import LocalCluster
 
