@@ -88,3 +88,17 @@ def app_cfg(tmp_path):
             return compose(config_name="config", overrides=base + list(overrides))
 
     return make
+
+
+@pytest.fixture(scope="module")
+def small():
+    """experiments/small/run.py (``make run``) as a module, one instance per test module (so
+    that a test's monkeypatching stays in its module)."""
+    import importlib.util
+
+    from zubov_exp.paths import REPO_ROOT
+
+    spec = importlib.util.spec_from_file_location("small_run", REPO_ROOT / "experiments/small/run.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod

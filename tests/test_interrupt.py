@@ -5,7 +5,6 @@ too (Lightning would print its own message, ignore SIGINT and exit 1), and in
 
 from __future__ import annotations
 
-import importlib.util
 import logging
 import os
 import signal
@@ -151,14 +150,6 @@ def test_a_keyboard_interrupt_that_reaches_lightning_still_leaves_as_one(tmp_pat
 
 
 # --- experiments/small/run.py (make run) ----------------------------------------------------------
-
-@pytest.fixture(scope="module")
-def small():
-    spec = importlib.util.spec_from_file_location("small_run_interrupt", REPO_ROOT / "experiments/small/run.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
 
 def _stub(tmp_path, body: str) -> list[str]:
     """A stage command: a Python script that writes ``started`` and then does ``body``."""

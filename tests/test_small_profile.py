@@ -3,7 +3,6 @@ dvc.yaml stage and never writes where the committed results live."""
 
 from __future__ import annotations
 
-import importlib.util
 import shlex
 
 import pytest
@@ -13,14 +12,6 @@ from hydra import compose, initialize_config_dir
 from zubov_exp.config import register, validate
 from zubov_exp.paths import CONF_DIR, REPO_ROOT
 from zubov_exp.tracking import artifact_root, store_uri
-
-
-@pytest.fixture(scope="module")
-def small():
-    spec = importlib.util.spec_from_file_location("small_run", REPO_ROOT / "experiments/small/run.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def stage_commands():

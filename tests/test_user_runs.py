@@ -8,7 +8,6 @@ never publishes, even when the dvc.yaml command it reuses says ``paths.publish=t
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import os
 import shlex
@@ -181,14 +180,6 @@ def _single_run(argv: list[str]) -> list[str]:
         key, _, val = a.partition("=")
         out.append(f"{key}={val.split(',')[0]}" if "," in val and not val.startswith("[") else a)
     return out
-
-
-@pytest.fixture(scope="module")
-def small():
-    spec = importlib.util.spec_from_file_location("small_run", REPO_ROOT / "experiments/small/run.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 @pytest.mark.parametrize("stage,cmd", list(_app_commands()), ids=lambda v: str(v)[:40])
