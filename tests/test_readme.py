@@ -20,6 +20,7 @@ API_DOC = REPO_ROOT / "docs" / "api.md"
 FAST = {
     ".venv/bin/python -m zubov_exp --help": "Experiments",
     ".venv/bin/dvc dag --mermaid": "vdp",
+    ".venv/bin/zubov-exp --help": "subcommands:",
     ".venv/bin/python -m zubov_exp.tracking_import --help": "--uri",
 }
 
