@@ -118,3 +118,18 @@ def test_dry_run_prints_the_commands_and_a_count_only(small, capsys, monkeypatch
     assert len(lines) == 5 and "[3/3] study_threshold: skipped" in lines[3]
     assert lines[-1] == "small profile, dry run: 3 commands of 3 stages, none run"
     assert not (tmp_path / "figs").exists()
+
+
+def test_no_small_command_writes_beside_a_shipped_model(small):
+    """certify_vdp_formal's --attach writes models/vdp.certificate.json: the small profile's
+    coarse proof must not (make run left it modified in a fresh clone)."""
+    stages = yaml.safe_load((REPO_ROOT / "dvc.yaml").read_text())["stages"]
+    cmd = stages["certify_vdp_formal"]["cmd"]
+    assert "--attach" in cmd
+    argv = small.small_command(cmd)
+    assert argv is not None and "--attach" not in argv and "--min-width" in argv
+    for name, st in stages.items():
+        cmds = st["cmd"] if isinstance(st["cmd"], list) else [st["cmd"]]
+        for c in cmds:
+            run = small.small_command(c)
+            assert run is None or not any(a in small.PUBLISHING for a in run), (name, run)

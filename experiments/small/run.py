@@ -84,15 +84,19 @@ SUMMARIES = {"zubov_exp.studies.summarize_ablations": ["--metrics", str(FIGS / "
 #: (the certificates, on the committed model: 400 fresh Algorithm 1 samples instead of 20,000;
 #: the formal proof with boxes no smaller than 0.02, about a minute instead of nine)
 SHRINK = {"zubov_exp.certify": {"--n": "400"}}
+#: options of a stage command that write into models/ (left out in the small profile)
+PUBLISHING = {"--attach"}
 #: options added to a command that has ``--kind VALUE`` (the formal proof's coarse boxes)
 ADD = {("zubov_exp.certify", "formal"): ["--min-width", "0.02"]}
 
 
 def shrink_options(module: str, argv: list[str]) -> list[str]:
-    """``argv`` with the sizes of SHRINK[module] made small and every path under
-    ``paper_figures/`` moved to ``outputs/small/paper_figures/``."""
+    """``argv`` with the sizes of SHRINK[module] made small, every path under
+    ``paper_figures/`` moved to ``outputs/small/paper_figures/`` and the options that write
+    beside a shipped model (``--attach``: ``models/<name>.certificate.json``) dropped: the
+    small profile never publishes."""
     sizes = SHRINK[module]
-    out = list(argv)
+    out = [a for a in argv if a not in PUBLISHING]
     for i, a in enumerate(out[:-1]):
         if a in sizes:
             out[i + 1] = sizes[a]
