@@ -165,6 +165,20 @@ def test_quadratic_region_decreases_on_dense_points():
 
 # ---- formal certificate ---------------------------------------------------------------------
 
+def lbfgs_fit(net, x, y, max_iter: int) -> None:
+    """Fit ``net`` to ``y`` on ``x`` by least squares: one L-BFGS step of ``max_iter``
+    iterations with a strong-Wolfe line search."""
+    opt = torch.optim.LBFGS(net.parameters(), max_iter=max_iter, line_search_fn="strong_wolfe")
+
+    def closure():
+        opt.zero_grad()
+        loss = ((net(x) - y) ** 2).mean()
+        loss.backward()
+        return loss
+
+    opt.step(closure)
+
+
 def fitted_quadratic(n_points: int = 4000, max_iter: int = 500):
     """A 1 x 16 network fitted to x'Px / 10 (P: a Lyapunov function of the linearisation) on
     ``n_points`` uniform states of [-3, 3]^2 (also the regressor of test_certify_composite's toy
@@ -175,15 +189,7 @@ def fitted_quadratic(n_points: int = 4000, max_iter: int = 500):
     net = ZubovNet(2, NetworkConfig(depth=1, width=16), [-3.0, -3.0], [3.0, 3.0])
     x = torch.as_tensor(np.random.default_rng(8).uniform(-3, 3, (n_points, 2)))
     y = torch.einsum("ni,ij,nj->n", x, torch.as_tensor(P), x) / 10.0
-    opt = torch.optim.LBFGS(net.parameters(), max_iter=max_iter, line_search_fn="strong_wolfe")
-
-    def closure():
-        opt.zero_grad()
-        loss = ((net(x) - y) ** 2).mean()
-        loss.backward()
-        return loss
-
-    opt.step(closure)
+    lbfgs_fit(net, x, y, max_iter)
     return ZubovModel(net, [-3.0, -3.0], [3.0, 3.0], system="vdp", alpha=0.1, M=200.0)
 
 

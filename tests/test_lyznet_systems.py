@@ -66,6 +66,7 @@ def _fitted_bowl(system, low, high, seed: int = 0):
     of ``f = -x`` whose sublevel sets reach the box's boundary)."""
     import torch
 
+    from tests.test_certify import lbfgs_fit
     from zubov_exp.models.config import NetworkConfig
     from zubov_exp.models.io import ZubovModel
     from zubov_exp.models.network import ZubovNet
@@ -74,15 +75,7 @@ def _fitted_bowl(system, low, high, seed: int = 0):
     net = ZubovNet(2, NetworkConfig(depth=1, width=16), list(low), list(high))
     x = torch.as_tensor(np.random.default_rng(seed).uniform(low, high, (300, 2)))
     y = (x ** 2).sum(1) / 4.0
-    opt = torch.optim.LBFGS(net.parameters(), max_iter=60, line_search_fn="strong_wolfe")
-
-    def closure():
-        opt.zero_grad()
-        loss = ((net(x) - y) ** 2).mean()
-        loss.backward()
-        return loss
-
-    opt.step(closure)
+    lbfgs_fit(net, x, y, max_iter=60)
     return ZubovModel(net, list(low), list(high), system=system.name, alpha=0.1, M=20.0)
 
 
