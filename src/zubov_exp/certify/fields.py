@@ -158,7 +158,8 @@ class ExpressionField:
     def arb_f(self, X):
         return [g(X) for g in self._arb]
 
-    def quadratic_region(self, n_sub: int = 8, steps: int = 24) -> QuadraticRegion:
+    def quadratic_region(self, n_sub: int = 8, steps: int = 24,
+                         grow: bool = True) -> QuadraticRegion:
         """``Omega = {d' P d <= r}``, ``d = x - x_e``, with ``d/dt d'Pd < 0`` on it but at x_e.
 
         With ``A`` the Jacobian at x_e (exact, in Arb), ``P`` from ``A'P + PA = -I`` (float64,
@@ -172,6 +173,12 @@ class ExpressionField:
         ``r < lambda_min(P) (lambda_min(Q) / K)^2``. r: the largest found by bisection
         (``steps``) for which that holds with K taken on its own B, at most the r whose B
         spans the system's region.
+
+        ``grow``: then a larger r by :func:`grow_quadratic_region` (``dq/dt < 0`` proven by
+        interval branch and bound, Arb re-checked, on the annulus between the Taylor bound's r
+        and the largest ellipse whose bounding box lies in the system's region box), recorded
+        under ``proof["annulus"]``; the Taylor bound's region is small where ``f``'s Hessian
+        bound is loose (the region and its level ``c0`` are where the formal proof starts).
         """
         import flint
         import sympy as sp
@@ -278,7 +285,7 @@ class ExpressionField:
                     bad = mid
         lo = lambda x: float(x.lower())  # noqa: E731
         hi = lambda x: float(x.upper())  # noqa: E731
-        return QuadraticRegion(P, float(good), {
+        region = QuadraticRegion(P, float(good), {
             "P": P.tolist(), "r": float(good), "center": [c.tolist() for c in self.center],
             "A": A_mid.tolist(), "lambda_min_Q_lower": lo(lam_Q), "lambda_min_P_lower": lo(lam_P),
             "norm_P_upper": hi(norm_P), "hessian_bound_K_upper": K_good,
@@ -286,6 +293,150 @@ class ExpressionField:
             "remainder": "2 d'P (f(x) - A d) <= K |d|^3, K = sum_i |p_i| |H_i|_2 (Taylor; "
                          "Hessians in Arb)",
             "checked_with": _BACKEND}, center=self.center)
+        if not grow:
+            return region
+        low, high = self.system.region.low, self.system.region.high
+        room = np.minimum(self.center[0] - low, high - self.center[1])
+        if not np.all(room > 0):
+            return region
+        r_fit = float(min(room[i] ** 2 / pinv[i] for i in range(2)))
+        if not r_fit > region.r:
+            return region
+        return grow_quadratic_region(self, region, r_fit, halfwidths)
+
+
+def _quadratic_intervals(P, center, lo, hi, fld=None):
+    """Outward enclosures on the boxes ``[lo, hi]`` of ``q = d'Pd`` (``d = x - x_e``, x_e in
+    the enclosure ``center``) and, with ``fld``, of ``dq/dt = 2 d'P f(x)`` (natural form)."""
+    d = [ia.sub((lo[:, i], hi[:, i]), (np.full(len(lo), center[0][i]),
+                                        np.full(len(lo), center[1][i]))) for i in range(2)]
+    q = ia.add(ia.add(ia.scale(P[0, 0], ia.square(d[0])),
+                      ia.scale(2.0 * P[0, 1], ia.mul(d[0], d[1]))),
+               ia.scale(P[1, 1], ia.square(d[1])))
+    if fld is None:
+        return q, None
+    F_lo, F_hi = fld.interval(lo, hi)
+    Pd = [ia.add(ia.scale(P[i, 0], d[0]), ia.scale(P[i, 1], d[1])) for i in range(2)]
+    dq = ia.add(ia.mul(Pd[0], (F_lo[:, 0], F_hi[:, 0])), ia.mul(Pd[1], (F_lo[:, 1], F_hi[:, 1])))
+    return q, ia.scale(2.0, dq)
+
+
+def grow_quadratic_region(fld, region: "QuadraticRegion", r_cap: float, halfwidths, *,
+                          initial: int = 16, min_width: float | None = None,
+                          max_boxes: int = 400_000, batch: int = 8192,
+                          recheck: bool = True) -> "QuadraticRegion":
+    """A larger ``Omega = {d'Pd <= R}`` (``R >= region.r``, at most ``r_cap``): ``dq/dt < 0``
+    proven by interval branch and bound on the annulus ``{region.r <= q <= R}``.
+
+    ``region`` (``q <= r_in``) is proven analytically (:meth:`ExpressionField.quadratic_region`);
+    outside it the Taylor bound is loose, while ``dq/dt = 2 d'P f(x)`` on a box (the interval
+    extension of ``f``) is tight once the box is small against its distance from x_e. The
+    bounding box of ``{q <= r_cap}`` (``halfwidths(r)``: rigorous half-sides, around the
+    enclosure of x_e) is split, lowest ``q`` first as in the formal certificate's search, until
+    every box has ``q_hi < r_in`` (inside the proven region), ``dq/dt`` below 0, or ``q_lo``
+    above the cap; a box of side ``<= min_width`` (default 1e-3 of the largest half-side) that
+    is none of these caps ``R`` below its ``q_lo``. Then ``dq/dt < 0`` on
+    ``{q <= R} \\ {x_e}``, so that set is forward invariant and in the DOA. ``recheck``: every
+    final box's condition again in Arb (python-flint); a failure raises ``ValueError``.
+    Returns ``region`` unchanged where no larger ``R`` is proven.
+    """
+    import time
+
+    from zubov_exp.certify.bounds import quarter
+
+    t0 = time.perf_counter()
+    P, r_in, center = region.P, float(region.r), region.center
+    w = np.asarray(halfwidths(r_cap), float)
+    B_lo = np.array([down_(center[0][i] - w[i]) for i in range(2)])
+    B_hi = np.array([up_(center[1][i] + w[i]) for i in range(2)])
+    if min_width is None:
+        min_width = 1e-3 * float(w.max())
+    g0, g1 = np.linspace(B_lo[0], B_hi[0], initial + 1), np.linspace(B_lo[1], B_hi[1], initial + 1)
+    g0[-1], g1[-1] = B_hi[0], B_hi[1]
+    a, b = (v.ravel() for v in np.meshgrid(np.arange(initial), np.arange(initial), indexing="ij"))
+    new_lo, new_hi = np.stack([g0[a], g1[b]], 1), np.stack([g0[a + 1], g1[b + 1]], 1)
+    cap, n_boxes, stuck = float(r_cap), 0, 0
+    capped_by = None
+    leaves = []  # (lo, hi): every box no longer split, for the re-check
+    pool_lo, pool_hi, pool_q = np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0)
+    while True:
+        n_boxes += len(new_lo)
+        (q_lo, q_hi), (_, dq_hi) = _quadratic_intervals(P, center, new_lo, new_hi, fld)
+        done = (q_hi < r_in) | (dq_hi < 0) | (q_lo > cap)
+        small = ~done & ((new_hi - new_lo).max(1) <= min_width)
+        if small.any():
+            j = int(np.nonzero(small)[0][np.argmin(q_lo[small])])
+            if q_lo[j] < cap:
+                cap = float(q_lo[j])
+                capped_by = {"q_lo": cap, "box_low": new_lo[j].tolist(),
+                             "box_high": new_hi[j].tolist(), "dq_hi": float(dq_hi[j])}
+            stuck += int(small.sum())
+        fin = done | small
+        leaves.append((new_lo[fin], new_hi[fin]))
+        pool_lo = np.concatenate([pool_lo, new_lo[~fin]])
+        pool_hi = np.concatenate([pool_hi, new_hi[~fin]])
+        pool_q = np.concatenate([pool_q, q_lo[~fin]])
+        below = np.nonzero(pool_q <= cap)[0]
+        if below.size == 0 or n_boxes > max_boxes or cap <= r_in:
+            break
+        take = below[np.argsort(pool_q[below])[:batch]]
+        rest = np.ones(len(pool_q), bool)
+        rest[take] = False
+        new_lo, new_hi = quarter(pool_lo[take], pool_hi[take])
+        pool_lo, pool_hi, pool_q = pool_lo[rest], pool_hi[rest], pool_q[rest]
+    if below.size:  # out of boxes: R below every box still open
+        cap = min(cap, float(pool_q.min()))
+    leaves.append((pool_lo, pool_hi))
+    R = float(down_(cap))
+    info = {"method": "interval branch and bound of dq/dt = 2 d'P f(x) on the annulus "
+                      "{r_inner <= q <= r}", "r_inner": r_in, "r_cap": float(r_cap),
+            "n_boxes": int(n_boxes), "n_stuck": int(stuck), "min_width": float(min_width),
+            "capped_by": capped_by, "seconds": time.perf_counter() - t0}
+    if not R > r_in:
+        return region
+    lo = np.concatenate([v[0] for v in leaves])
+    hi = np.concatenate([v[1] for v in leaves])
+    if recheck:
+        info["recheck"] = _recheck_annulus(fld, P, center, r_in, R, lo, hi)
+    info["seconds"] = time.perf_counter() - t0
+    proof = {**region.proof, "r": R, "omega_halfwidths_upper": list(map(float, halfwidths(R))),
+             "annulus": info}
+    return QuadraticRegion(P, R, proof, center=center)
+
+
+def _recheck_annulus(fld, P, center, r_in, R, lo, hi) -> dict:
+    """Arb re-check of :func:`grow_quadratic_region`'s boxes: each has ``q > R``, ``q < r_in``
+    or ``dq/dt < 0`` in ball arithmetic; the boxes cover the search box, so this re-proves
+    ``dq/dt < 0`` on ``{r_in <= q <= R}``. Raises ``ValueError`` naming a failing box."""
+    from zubov_exp.certify.recheck import _split_and_check
+
+    a = flint.arb
+    Pa = [[a(float(P[i, j])) for j in range(2)] for i in range(2)]
+    xe = [a(float(center[0][i])).union(a(float(center[1][i]))) for i in range(2)]
+    R_, r_ = a(R), a(r_in)
+
+    def check(lo, hi):
+        mid, rad = 0.5 * (lo + hi), np.maximum(hi - 0.5 * (lo + hi), 0.5 * (lo + hi) - lo)
+        ok = np.zeros(len(lo), bool)
+        for j in range(len(lo)):
+            X = [a(float(mid[j, i]), float(rad[j, i]) * (1 + 2.0 ** -50)) for i in range(2)]
+            d = [X[i] - xe[i] for i in range(2)]
+            q = Pa[0][0] * d[0] ** 2 + 2 * Pa[0][1] * d[0] * d[1] + Pa[1][1] * d[1] ** 2
+            if q > R_ or q < r_:
+                ok[j] = True
+                continue
+            f = fld.arb_f(X)
+            dq = 2 * ((Pa[0][0] * d[0] + Pa[0][1] * d[1]) * f[0]
+                      + (Pa[1][0] * d[0] + Pa[1][1] * d[1]) * f[1])
+            ok[j] = bool(dq < 0)
+        return ok
+
+    out = _split_and_check(check, lo, hi, chunk=4096, max_split=3)
+    if out["n_failed"]:
+        raise ValueError(f"quadratic region: the Arb re-check of dq/dt < 0 on the annulus "
+                         f"{{{r_in:.4g} <= q <= {R:.6g}}} failed on {out['n_failed']} of "
+                         f"{out['n_checked']} boxes")
+    return out
 
 
 def down_(v: float) -> float:
