@@ -260,14 +260,6 @@ def _nonneg_matvec(W_abs, r):
     return _inflate(r @ W_abs.T)
 
 
-def _matvec2d(W, a, b=None):
-    """:func:`interval.matvec` with the batch axes flattened first: one BLAS product instead of
-    numpy's loop over the leading axes of a stacked ``matmul`` (same enclosure)."""
-    shape = a[0].shape
-    lo, hi = ia.matvec(W, (a[0].reshape(-1, shape[-1]), a[1].reshape(-1, shape[-1])), b)
-    return lo.reshape(shape[:-1] + (-1,)), hi.reshape(shape[:-1] + (-1,))
-
-
 def lie_derivative(G, F):
     """Enclosure of ``G . F`` for interval gradients ``G`` and vector fields ``F`` (B, dim)."""
     out = ia.mul((G[0][:, 0], G[1][:, 0]), (F[0][:, 0], F[1][:, 0]))

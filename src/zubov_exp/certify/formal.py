@@ -325,6 +325,15 @@ def _default_c0(net: TanhMLP, region, n: int = 4000, frac: float = 0.7) -> float
     return frac * float(net.value(pts).min())
 
 
+def _cell_centres(low, high, n: int):
+    """The ``n x n`` cell centres of the box ``[low, high]`` as ``(n * n, 2)`` points, and the
+    area of one cell: the grid on which every area here (certified set, DOA) is counted."""
+    gx = low[0] + (np.arange(n) + 0.5) * (high[0] - low[0]) / n
+    gy = low[1] + (np.arange(n) + 0.5) * (high[1] - low[1]) / n
+    X, Y = np.meshgrid(gx, gy, indexing="ij")
+    return np.stack([X.ravel(), Y.ravel()], 1), (high[0] - low[0]) * (high[1] - low[1]) / n ** 2
+
+
 def _shoelace(curve: np.ndarray) -> float:
     """Area inside a closed polygon given as an ``(n, 2)`` array (last != first)."""
     return float(0.5 * abs(np.dot(curve[:, 0], np.roll(curve[:, 1], -1))
@@ -367,10 +376,7 @@ def doa_area(system, low, high, n: int = 401, *, M: float = 200.0, alpha: float 
 
     def one(k: int) -> tuple[float, int, float, float]:
         t = time.perf_counter()
-        gx = low[0] + (np.arange(k) + 0.5) * (high[0] - low[0]) / k
-        gy = low[1] + (np.arange(k) + 0.5) * (high[1] - low[1]) / k
-        X, Y = np.meshgrid(gx, gy, indexing="ij")
-        res = zubov_values(system, np.stack([X.ravel(), Y.ravel()], 1), M=M, alpha=alpha,
+        res = zubov_values(system, _cell_centres(low, high, k)[0], M=M, alpha=alpha,
                            solver=solver)
         st = (np.asarray(res.V) < 1).reshape(k, k)
         edge = np.zeros_like(st)
@@ -414,13 +420,8 @@ def _fraction_of_doa(net: TanhMLP, system, c, R_lo, R_hi, n, doa) -> float | Non
     :func:`_doa_in_box`: inside the limit cycle, or measured by :func:`doa_area`)."""
     if doa is None or not n:
         return None
-    area_lc = doa["area"]
-    gx = R_lo[0] + (np.arange(n) + 0.5) * (R_hi[0] - R_lo[0]) / n
-    gy = R_lo[1] + (np.arange(n) + 0.5) * (R_hi[1] - R_lo[1]) / n
-    X, Y = np.meshgrid(gx, gy)
-    V = net.value(np.stack([X.ravel(), Y.ravel()], 1))
-    cell = (R_hi[0] - R_lo[0]) * (R_hi[1] - R_lo[1]) / n ** 2
-    return float((V <= c).sum() * cell / area_lc)
+    pts, cell = _cell_centres(R_lo, R_hi, n)
+    return float((net.value(pts) <= c).sum() * cell / doa["area"])
 
 
 # ---- classifier + regressor composites ------------------------------------------------------
@@ -647,11 +648,7 @@ def _composite_fraction(model, net, system, c, R_lo, R_hi, D_lo, D_hi, n, doa):
     if doa is None or not n:
         return None, None
     area_lc = doa["area"]
-    gx = R_lo[0] + (np.arange(n) + 0.5) * (R_hi[0] - R_lo[0]) / n
-    gy = R_lo[1] + (np.arange(n) + 0.5) * (R_hi[1] - R_lo[1]) / n
-    X, Y = np.meshgrid(gx, gy)
-    pts = np.stack([X.ravel(), Y.ravel()], 1)
-    cell = (R_hi[0] - R_lo[0]) * (R_hi[1] - R_lo[1]) / n ** 2
+    pts, cell = _cell_centres(R_lo, R_hi, n)
     V = model(pts)
     in_D = np.all((pts >= D_lo) & (pts <= D_hi), axis=1)
     r = net.value(pts)
