@@ -140,6 +140,8 @@ def test_compiled_refuses_what_it_cannot_do(vdp, spiral):
         zubov_values(vdp, x0, M=200, solver="compiled", device="cuda")
     with pytest.raises(ValueError, match="no numba right-hand side"):
         zubov_values(spiral, x0, M=200, solver="compiled")
+    with pytest.raises(ValueError, match="method='dop853'"):  # the fused step has one estimate
+        zubov_values(vdp, x0, M=200, solver="batched", method="dop853", compile=True)
 
 
 def test_progress_counts_every_sample_once(vdp):
@@ -204,3 +206,39 @@ def test_default_picks_the_kernel_for_a_system_from_equations(tmp_path):
     assert zubov_values(s, x0, M=200).solver.startswith("compiled")
     assert zubov_values(s, x0, M=200, t_eval=[0.0, 1.0]).solver.startswith("batched")
     assert zubov_values(s, x0, M=200, solver="batched").solver.startswith("batched")
+
+
+def test_dop853_in_the_kernel_equals_the_torch_path_and_the_exact_integral():
+    """The 8(5,3) pair with its two error estimates: kernel and torch path step alike
+    (same accepted steps, I to round-off), the spiral's integral is exact to the stop's
+    tail, and it takes fewer steps than dopri5 at the same tolerances."""
+    s = _hooked(SpiralSink, 0, 2.0)()
+    x0 = sample_box(s.region, 64, seed=1)
+    res = zubov_values(s, x0, M=200, solver="compiled", method="dop853")
+    assert res.solver == "compiled-dop853" and res.converged.all()
+    tail = 0.5 * (x0 ** 2).sum(1) - res.I
+    assert tail.min() > -1e-8 and tail.max() < 0.5e-6 + 1e-8
+    tb = zubov_values(s, x0, M=200, solver="batched", method="dop853")
+    np.testing.assert_allclose(res.I, tb.I, rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(res.n_steps, tb.n_steps)
+    d5 = zubov_values(s, x0, M=200, solver="compiled", method="dopri5")
+    assert res.n_steps.mean() < 0.7 * d5.n_steps.mean()
+
+
+def test_dop853_reaches_every_status():
+    for case, (system, x0, kw, want) in STATUS_CASES.items():
+        res = zubov_values(system, np.array(x0), solver="compiled", method="dop853", **kw)
+        assert res.status.tolist() == [int(s) for s in want], (case, res.status)
+
+
+def test_dop853_kernel_meets_the_bar_on_vdp(vdp):
+    """vdp with DOP853 in the kernel at the default tolerances: |dV| <= 1e-6 against scipy
+    DOP853 at 1e-12 on 20 points with V < 0.99, identical statuses on those and 5 others
+    (the default path's larger check: tests/test_solvers.py)."""
+    x0 = sample_box(vdp.region, 100, seed=7)
+    fast = zubov_values(vdp, x0, M=200, alpha=0.1, solver="compiled", method="dop853")
+    rows = np.concatenate([np.nonzero(fast.V < 0.99)[0][:20], np.nonzero(fast.V >= 0.99)[0][:5]])
+    assert rows.size == 25
+    ref = zubov_values(vdp, x0[rows], M=200, alpha=0.1, solver="scipy")
+    assert np.abs(fast.V[rows] - ref.V)[:20].max() <= 1e-6
+    np.testing.assert_array_equal(fast.status[rows], ref.status)

@@ -8,6 +8,7 @@ import numpy as np
 from zubov_exp.checks import require_positive
 from zubov_exp.solvers.choices import SOLVERS
 from zubov_exp.solvers.result import Status, ZubovParams, ZubovResult
+from zubov_exp.solvers.tableau import get_tableau
 from zubov_exp.systems.base import System
 
 
@@ -92,27 +93,8 @@ def zubov_values(
         raise ValueError(f"unknown solver {solver!r}; expected one of {list(SOLVERS)}")
     params = ZubovParams(M=M, alpha=alpha, delta_I=delta_I, dT=dT, t_max=t_max, x_max=x_max)
     x = system.check_states(x0)
-    for name, v in (("rtol", rtol), ("atol", atol)):
-        if v is not None:
-            require_positive(name, v)
-    if t_eval is not None:
-        t_eval = np.asarray(t_eval, dtype=np.float64).reshape(-1)
-        if not np.all(np.isfinite(t_eval)) or np.any(t_eval < 0) or np.any(np.diff(t_eval) <= 0):
-            raise ValueError(f"t_eval must be finite, >= 0 and strictly increasing, got {t_eval}")
-    if batch_size is not None and batch_size < 1:
-        raise ValueError(f"batch_size must be a positive integer, got {batch_size!r}")
-
-    if compile not in (False, True, "auto"):
-        raise ValueError(f"compile must be False, True or 'auto', got {compile!r}")
-    if compile and solver not in ("batched", "auto"):
-        raise ValueError(f"compile applies to solver='batched' only, got solver={solver!r}")
-    if solver == "compiled" and (t_eval is not None or device != "cpu"):
-        raise ValueError(f"solver='compiled' runs on the CPU without t_eval, got device={device!r}"
-                         f"{'' if t_eval is None else ' and a t_eval'}; use solver='batched'")
-    if solver == "auto":
-        solver = "batched"
-        if not compile and t_eval is None and device == "cpu" and system.numba_rhs() is not None:
-            solver = "compiled"
+    t_eval = _checked_options(rtol, atol, t_eval, batch_size)
+    solver = _pick_solver(system, solver, method, compile, t_eval, device)
 
     if executor is not None and executor != "serial":
         from zubov_exp.executors import SerialExecutor, make_executor
@@ -130,6 +112,57 @@ def zubov_values(
 
     spec = SOLVERS[solver]
     method, rtol, atol = method or spec.method, rtol or spec.rtol, atol or spec.atol
+    run = _runner(system, params, solver, method, rtol, atol, device, t_eval, compile)
+    bar, update = _progress(progress, len(x), f"Algorithm 1 ({system.name}, {solver})")
+    try:
+        bs = batch_size or max(len(x), 1)
+        parts = [run(x[i:i + bs], update) for i in range(0, len(x), bs)]
+    finally:
+        if bar is not None:
+            bar.close()
+    if not parts:
+        return run(x, None)
+    return parts[0] if len(parts) == 1 else ZubovResult.concatenate(parts)
+
+
+def _checked_options(rtol, atol, t_eval, batch_size):
+    """Refuse bad tolerances, ``t_eval`` and ``batch_size``; ``t_eval`` as a float array."""
+    for name, v in (("rtol", rtol), ("atol", atol)):
+        if v is not None:
+            require_positive(name, v)
+    if t_eval is not None:
+        t_eval = np.asarray(t_eval, dtype=np.float64).reshape(-1)
+        if not np.all(np.isfinite(t_eval)) or np.any(t_eval < 0) or np.any(np.diff(t_eval) <= 0):
+            raise ValueError(f"t_eval must be finite, >= 0 and strictly increasing, got {t_eval}")
+    if batch_size is not None and batch_size < 1:
+        raise ValueError(f"batch_size must be a positive integer, got {batch_size!r}")
+    return t_eval
+
+
+def _pick_solver(system: System, solver: str, method, compile, t_eval, device: str) -> str:
+    """The solver that runs: ``auto`` resolved (the kernel where it applies, else the torch
+    path), after refusing the combinations no solver can do."""
+    if compile not in (False, True, "auto"):
+        raise ValueError(f"compile must be False, True or 'auto', got {compile!r}")
+    if compile and solver not in ("batched", "auto"):
+        raise ValueError(f"compile applies to solver='batched' only, got solver={solver!r}")
+    if compile and t_eval is None and method is not None and get_tableau(method).e3 is not None:
+        # the fused step (solvers/compiled.py) knows one error estimate only
+        raise ValueError(f"compile has no fused step for method={method!r} (two error "
+                         "estimates); use method='dopri5' or 'tsit5', or compile=False")
+    if solver == "compiled" and (t_eval is not None or device != "cpu"):
+        raise ValueError(f"solver='compiled' runs on the CPU without t_eval, got device={device!r}"
+                         f"{'' if t_eval is None else ' and a t_eval'}; use solver='batched'")
+    if solver == "auto":
+        solver = "batched"
+        if not compile and t_eval is None and device == "cpu" and system.numba_rhs() is not None:
+            solver = "compiled"
+    return solver
+
+
+def _runner(system: System, params: ZubovParams, solver: str, method: str, rtol: float,
+            atol: float, device: str, t_eval, compile):
+    """``run(rows, progress_callback) -> ZubovResult`` of the chosen integrator."""
     if compile and t_eval is None:
         from zubov_exp.solvers.compiled import integrate_fused
 
@@ -157,26 +190,20 @@ def zubov_values(
             return integrate_reference(system, xb, params, method=method,
                                        rtol=rtol, atol=atol, t_eval=t_eval,
                                        progress=cb)
+    return run
 
-    bar = None
+
+def _progress(progress, total: int, desc: str):
+    """``(bar or None, callback or None)``: a tqdm bar for ``progress=True``, the caller's
+    callable as it is, nothing for ``False``."""
     if callable(progress):
-        update = progress
-    elif progress:
+        return None, progress
+    if progress:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=len(x), unit="pt", desc=f"Algorithm 1 ({system.name}, {solver})")
-        update = bar.update
-    else:
-        update = None
-    try:
-        bs = batch_size or max(len(x), 1)
-        parts = [run(x[i:i + bs], update) for i in range(0, len(x), bs)]
-    finally:
-        if bar is not None:
-            bar.close()
-    if not parts:
-        return run(x, None)
-    return parts[0] if len(parts) == 1 else ZubovResult.concatenate(parts)
+        bar = tqdm(total=total, unit="pt", desc=desc)
+        return bar, bar.update
+    return None, None
 
 
 def _batch_task(task: tuple) -> ZubovResult:
@@ -189,12 +216,8 @@ def _on_executor(ex, system: System, x: np.ndarray, kw: dict, batch_size: int | 
     """``zubov_values`` batch by batch on an executor, the parts put back in row order."""
     bs = batch_size or max(1, -(-len(x) // (4 * ex.parallelism)))
     tasks = [(system, x[i:i + bs], kw) for i in range(0, len(x), bs)] or [(system, x, kw)]
-    bar, update = None, progress if callable(progress) else None
-    if progress is True:
-        from tqdm.auto import tqdm
-
-        bar = tqdm(total=len(x), unit="pt", desc=f"Algorithm 1 ({system.name}, {kw['solver']}, {ex.name})")
-        update = bar.update
+    bar, update = _progress(progress, len(x),
+                            f"Algorithm 1 ({system.name}, {kw['solver']}, {ex.name})")
     parts: list = [None] * len(tasks)
     try:
         for j, res in ex.map_unordered(_batch_task, tasks):

@@ -37,8 +37,11 @@ from zubov_exp.solvers.choices import SOLVERS
 from zubov_exp.solvers.result import ZubovParams, ZubovResult
 from zubov_exp.solvers.rk import StepController
 from zubov_exp.solvers.rules import decide_nb, step_failed_nb
-from zubov_exp.solvers.tableau import get_tableau
+from zubov_exp.solvers.tableau import error_norm, get_tableau
 from zubov_exp.systems.base import NumbaRhs, System
+
+#: :func:`zubov_exp.solvers.tableau.error_norm` for numba scalars (the same source, compiled)
+error_norm_nb = njit(cache=True)(error_norm)
 
 #: samples per chunk handed to a free thread (small: a busy core holds back one chunk only)
 CHUNK = 8
@@ -49,8 +52,98 @@ def _no_event(y, p):  # pragma: no cover - compiled
     return False
 
 
-def _march_template(P, X0, xe, A, B, E, fsal, rtol, atol, expo, inv_q1, safety, fmin, fmax,
-                    M, delta_I, dT, t_max, x_max, nwork, has_event,
+@njit(cache=True)
+def _first_trial(y, k0, rtol, atol, yt):  # pragma: no cover - compiled
+    """The first half of :meth:`BatchedRK.initial_step`: ``(h0, d1)``, and ``yt = y + h0 k0``
+    (where the caller evaluates f once more)."""
+    n = y.size
+    d0 = 0.0
+    d1 = 0.0
+    for j in range(n):
+        sc = atol + rtol * abs(y[j])
+        d0 += (y[j] / sc) ** 2
+        d1 += (k0[j] / sc) ** 2
+    d0 = np.sqrt(d0 / n)
+    d1 = np.sqrt(d1 / n)
+    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    for j in range(n):
+        yt[j] = y[j] + h0 * k0[j]
+    return h0, d1
+
+
+@njit(cache=True)
+def _first_step(y, k0, k1, h0, d1, rtol, atol, inv_q1, h_max):  # pragma: no cover - compiled
+    """The second half of :meth:`BatchedRK.initial_step` (``k1 = f(y + h0 k0)``), capped at
+    ``h_max`` (one chunk)."""
+    n = y.size
+    d2 = 0.0
+    for j in range(n):
+        sc = atol + rtol * abs(y[j])
+        d2 += ((k1[j] - k0[j]) / sc) ** 2
+    d2 = np.sqrt(d2 / n) / h0
+    dmax = max(d1, d2)
+    if dmax <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(dmax, 1e-300)) ** inv_q1
+    return min(min(100.0 * h0, h1), h_max)
+
+
+@njit(cache=True)
+def _stage_state(y, K, A, r, h, yt):  # pragma: no cover - compiled
+    """``yt = y + h sum_q A[r, q] K[q]``: where stage ``r`` evaluates f."""
+    for j in range(y.size):
+        acc = 0.0
+        for q in range(r):
+            acc += A[r, q] * K[q, j]
+        yt[j] = y[j] + h * acc
+
+
+@njit(cache=True)
+def _propose(y, K, B, E, E3, has_e3, h, rtol, atol, yn):  # pragma: no cover - compiled
+    """``yn = y + h sum_q B[q] K[q]`` and the RMS error norm of the step (accept where
+    <= 1): of ``h sum_q E[q] K[q]`` alone, or with ``has_e3`` DOP853's combination with
+    the second estimate ``E3`` (:func:`zubov_exp.solvers.tableau.error_norm`)."""
+    n = y.size
+    s = B.size
+    err = 0.0
+    err3 = 0.0
+    for j in range(n):
+        acc = 0.0
+        ea = 0.0
+        for q in range(s):
+            acc += B[q] * K[q, j]
+            ea += E[q] * K[q, j]
+        yn[j] = y[j] + h * acc
+        sc = max(abs(y[j]), abs(yn[j])) * rtol + atol
+        e = h * ea / sc
+        err += e * e
+        if has_e3:
+            e3 = 0.0
+            for q in range(s):
+                e3 += E3[q] * K[q, j]
+            e3 = h * e3 / sc
+            err3 += e3 * e3
+    if has_e3:
+        return error_norm_nb(err, err3, n)
+    return np.sqrt(err / n)
+
+
+@njit(cache=True)
+def _deviation(y, xe):  # pragma: no cover - compiled
+    """``|x - x_e|_inf`` over the state part of ``y`` (NaN if any component is NaN)."""
+    dev = 0.0
+    for j in range(xe.size):
+        a = abs(y[j] - xe[j])
+        if a > dev or a != a:
+            dev = a
+            if a != a:
+                break
+    return dev
+
+
+def _march_template(P, X0, xe, A, B, E, E3, has_e3, fsal, rtol, atol, expo, inv_q1, safety,
+                    fmin, fmax, M, delta_I, dT, t_max, x_max, nwork, has_event,
                     Z, T, S, NS):  # pragma: no cover - compiled (cloned by _kernel_for)
     N, d = X0.shape
     n = d + 1
@@ -64,30 +157,9 @@ def _march_template(P, X0, xe, A, B, E, fsal, rtol, atol, expo, inv_q1, safety, 
         for j in range(d):
             y[j] = X0[i, j]
         _fn(y, P, K[0], work)
-        # first step: BatchedRK.initial_step, capped at one chunk
-        d0 = 0.0
-        d1 = 0.0
-        for j in range(n):
-            sc = atol + rtol * abs(y[j])
-            d0 += (y[j] / sc) ** 2
-            d1 += (K[0, j] / sc) ** 2
-        d0 = np.sqrt(d0 / n)
-        d1 = np.sqrt(d1 / n)
-        h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-        for j in range(n):
-            yt[j] = y[j] + h0 * K[0, j]
+        h0, d1 = _first_trial(y, K[0], rtol, atol, yt)
         _fn(yt, P, K[1], work)
-        d2 = 0.0
-        for j in range(n):
-            sc = atol + rtol * abs(y[j])
-            d2 += ((K[1, j] - K[0, j]) / sc) ** 2
-        d2 = np.sqrt(d2 / n) / h0
-        dmax = max(d1, d2)
-        if dmax <= 1e-15:
-            h1 = max(1e-6, h0 * 1e-3)
-        else:
-            h1 = (0.01 / max(dmax, 1e-300)) ** inv_q1
-        h = min(min(100.0 * h0, h1), dT)
+        h = _first_step(y, K[0], K[1], h0, d1, rtol, atol, inv_q1, dT)
 
         t = 0.0
         chunk_end = dT
@@ -97,24 +169,9 @@ def _march_template(P, X0, xe, A, B, E, fsal, rtol, atol, expo, inv_q1, safety, 
             hits = h >= remaining
             h_try = remaining if hits else h
             for r in range(1, s):
-                for j in range(n):
-                    acc = 0.0
-                    for q in range(r):
-                        acc += A[r, q] * K[q, j]
-                    yt[j] = y[j] + h_try * acc
+                _stage_state(y, K, A, r, h_try, yt)
                 _fn(yt, P, K[r], work)
-            err = 0.0
-            for j in range(n):
-                acc = 0.0
-                ea = 0.0
-                for q in range(s):
-                    acc += B[q] * K[q, j]
-                    ea += E[q] * K[q, j]
-                yn[j] = y[j] + h_try * acc
-                sc = max(abs(y[j]), abs(yn[j])) * rtol + atol
-                e = h_try * ea / sc
-                err += e * e
-            err = np.sqrt(err / n)
+            err = _propose(y, K, B, E, E3, has_e3, h_try, rtol, atol, yn)
             bad_eval = not np.isfinite(err)
             if bad_eval:
                 err = np.inf
@@ -133,18 +190,11 @@ def _march_template(P, X0, xe, A, B, E, fsal, rtol, atol, expo, inv_q1, safety, 
             arrived = accept and hits
             h = max(h, h_try * fac) if arrived else h_try * fac
 
-            dev = 0.0
-            for j in range(d):
-                a = abs(y[j] - xe[j])
-                if a > dev or a != a:
-                    dev = a
-                    if a != a:
-                        break
             failed = step_failed_nb(h, t)
             at_chunk = arrived and t == chunk_end
             slipped = has_event and _event(y, P)
-            done, st = decide_nb(y[d], K[0, d], dev, t, at_chunk, failed, bad_eval, slipped,
-                                 M, delta_I, t_max, x_max)
+            done, st = decide_nb(y[d], K[0, d], _deviation(y, xe), t, at_chunk, failed,
+                                 bad_eval, slipped, M, delta_I, t_max, x_max)
             if at_chunk:
                 chunk_end += dT
             if done:
@@ -231,14 +281,15 @@ def integrate_kernel(system: System, x0: np.ndarray, params: ZubovParams, *,
     A = np.ascontiguousarray(tab.a, dtype=np.float64)
     B = np.ascontiguousarray(tab.b, dtype=np.float64)
     E = np.ascontiguousarray(tab.e, dtype=np.float64)
+    E3 = np.zeros_like(E) if tab.e3 is None else np.ascontiguousarray(tab.e3, dtype=np.float64)
     expo = 1.0 / (min(tab.order, tab.error_order) + 1)
     xe = np.ascontiguousarray(system.equilibrium, dtype=np.float64)
     step = N if progress is None else max(chunk, -(-N // 20))
     with numba.parallel_chunksize(chunk):
         for i in range(0, N, step):
             sl = slice(i, min(i + step, N))
-            kern(hook.params, x0[sl], xe, A, B, E, bool(tab.fsal), float(rtol), float(atol),
-                 expo, 1.0 / (tab.order + 1), ctl.safety, ctl.factor_min, ctl.factor_max,
+            kern(hook.params, x0[sl], xe, A, B, E, E3, tab.e3 is not None, bool(tab.fsal),
+                 float(rtol), float(atol), expo, 1.0 / (tab.order + 1), ctl.safety, ctl.factor_min, ctl.factor_max,
                  float(params.M), float(params.delta_I), float(params.dT), float(params.t_max),
                  float(params.x_max), int(hook.work), hook.event is not None,
                  Z[sl], T[sl], S[sl], NS[sl])

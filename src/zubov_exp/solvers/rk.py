@@ -14,7 +14,7 @@ from typing import Callable
 
 import torch
 
-from zubov_exp.solvers.tableau import Tableau
+from zubov_exp.solvers.tableau import Tableau, error_norm
 
 Rhs = Callable[[torch.Tensor], torch.Tensor]
 
@@ -60,7 +60,8 @@ class BatchedRK:
         key = (like.device, like.dtype)
         if key not in self._coef:
             as_t = lambda v: torch.as_tensor(v, dtype=like.dtype, device=like.device)  # noqa: E731
-            self._coef[key] = (as_t(self.tab.a), as_t(self.tab.b), as_t(self.tab.e))
+            e3 = None if self.tab.e3 is None else as_t(self.tab.e3)
+            self._coef[key] = (as_t(self.tab.a), as_t(self.tab.b), as_t(self.tab.e), e3)
         return self._coef[key]
 
     def initial_step(self, y: torch.Tensor, k1: torch.Tensor, h_max: torch.Tensor) -> torch.Tensor:
@@ -83,7 +84,7 @@ class BatchedRK:
         sample (accept where ``err <= 1``) and ``f(y_new)`` (valid for FSAL tableaus; for
         others it is recomputed here).
         """
-        a, b, e = self._coefficients(y)
+        a, b, e, e3 = self._coefficients(y)
         s = self.tab.stages
         N, n = y.shape
         K = torch.empty((s, N, n), dtype=y.dtype, device=y.device)
@@ -99,9 +100,10 @@ class BatchedRK:
         y_new = torch.addcmul(y, hc, (b @ flat).view(N, n))
         err_vec = hc * (e @ flat).view(N, n)
         scale = torch.maximum(y.abs(), y_new.abs()).mul_(self.rtol).add_(self.atol)
-        err = (err_vec / scale).pow_(2).mean(-1).sqrt_()
+        if e3 is None:
+            err = (err_vec / scale).pow_(2).mean(-1).sqrt_()
+        else:  # DOP853's two estimates (Tableau.e3, tableau.error_norm)
+            err3 = ((hc * (e3 @ flat).view(N, n)) / scale).pow_(2).sum(-1)
+            err = error_norm((err_vec / scale).pow_(2).sum(-1), err3, n)
         k_last = K[s - 1] if self.tab.fsal else self.rhs(y_new)
         return y_new, err, k_last
-
-    def next_step(self, h: torch.Tensor, err: torch.Tensor) -> torch.Tensor:
-        return h * self.controller.factor(err, self.exponent)
