@@ -4,7 +4,7 @@
 # log RMSE = a + b log n and compares b with -1/2 (the paper's Theorem 3 states that rate for the
 # number of neurons, not of samples; the size sweep gets the fit against neurons too).
 # Sweep (one MLflow experiment, ablation_data):
-#   .venv/bin/python -m zubov_exp -m +experiment=ablation_data data.n_traj_train=750,1500,3000,6000,12000
+#   .venv/bin/python -m zubov_exp -m +experiment=ablation_data   # the sweep: hydra.sweeper.params
 # Expected time on 2 busy CPU cores: ~7 min alone, ~15 min beside another training run
 # (data ~6 ms per trajectory: ~2.5 min for all 23,250; training ~14 us per point and epoch for
 # 16 x 40, at most 150 epochs: <= ~4 min; ~10 s start-up per member).
@@ -17,3 +17,9 @@ defaults:
 name: abl_data_n${data.n_traj_train}
 tracking:
   experiment: ablation_data
+# The sweep's members (a command-line sweep of the same key replaces its values; the small
+# profile thins it: zubov_exp.profile.ThinSweeps).
+hydra:
+  sweeper:
+    params:
+      data.n_traj_train: "750,1500,3000,6000,12000"

@@ -1,12 +1,15 @@
 # @package _global_
 # The `small` profile: every study of dvc.yaml at toy sizes, to check the whole pipeline
-# (`make run`, i.e. `python experiments/small/run.py`: 22 min measured on 2 cores). Add `+profile=small`
-# after `+experiment=...`; it wins over the experiment's sizes. Results go to outputs/small/
-# (figures, metrics, data, MLflow store), never to paper_figures/ or models/, even though the
-# dvc.yaml commands it reuses say paths.publish=true (a profile never publishes: the app's
+# (`make run`, i.e. `python experiments/small/run.py`, which runs dvc.yaml's commands as they are
+# written with ZUBOV_EXP_PROFILE=small; the app then adds `+profile=small` itself, after
+# `+experiment=...`, so it wins over the experiment's sizes). What the profile means for the
+# other commands (certificates, summaries) is in src/zubov_exp/profile.py. Results go to
+# outputs/small/ (figures, metrics, data, MLflow store), never to paper_figures/ or models/, even
+# though the dvc.yaml commands say paths.publish=true (a profile never publishes: the app's
 # Context.publish; command-line values beat a profile's, so the rule is in code); the numbers
 # are not meant to be read, only to show that each stage runs. The profile alone makes any
-# experiment small: experiments/small/run.py adds no sizes of its own (it only thins sweeps).
+# experiment small; a sweep in the experiment's hydra.sweeper.params keeps its first, middle and
+# last values (the callback below; a sweep given on the command line runs as given).
 sampler:
   n: 400
 levelcurves:
@@ -28,3 +31,7 @@ paths:
   figures: ${paths.outputs}/paper_figures   # follows paths.outputs (a test's tmp folder)
 # the MLflow store follows paths.outputs: outputs/small/mlflow.db, artifacts in outputs/small/mlartifacts
 profile: small          # figures say "small profile" in their titles
+hydra:
+  callbacks:
+    small_profile:   # thins hydra.sweeper.params before the sweep starts
+      _target_: zubov_exp.profile.ThinSweeps

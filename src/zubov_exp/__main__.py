@@ -10,6 +10,10 @@ a short usage with the experiments (:func:`usage`) and exits 2. ``ZUBOV_DEBUG=1`
 Hydra's own ``HYDRA_FULL_ERROR=1``) shows the full traceback instead. ``--help`` lists the
 experiments and the main keys (``conf/hydra/help/zubov.yaml``).
 
+``ZUBOV_EXP_PROFILE=small`` in the environment runs the command line as if it ended with
+``+profile=small`` (:func:`zubov_exp.profile.hydra_overrides`): the small profile of
+``experiments/small/run.py``, which runs dvc.yaml's commands as they are written.
+
 Ctrl-C or SIGTERM, in any stage (Algorithm 1, training under Lightning, ...), ends the MLflow
 run KILLED and the process with one line, ``zubov_exp: interrupted: stage NAME stopped ...``
 (:func:`zubov_exp.interrupts.interrupt_message`), and exit code :data:`INTERRUPTED` (130).
@@ -37,6 +41,7 @@ from omegaconf.errors import OmegaConfBaseException, ValidationError
 from zubov_exp.config import STAGES, register
 from zubov_exp.interrupts import INTERRUPTED
 from zubov_exp.paths import CONF_DIR
+from zubov_exp.profile import hydra_overrides
 
 USER_ERROR = 2
 PREFIX = "zubov_exp: error: "
@@ -257,6 +262,7 @@ def main() -> None:
     if not names_experiment(sys.argv[1:]):  # config.yaml alone would run a placeholder "default"
         print(usage(), file=sys.stderr)
         sys.exit(USER_ERROR)
+    sys.argv[1:] = hydra_overrides(sys.argv[1:])  # ZUBOV_EXP_PROFILE=small: +profile=small
     os.environ["HYDRA_FULL_ERROR"] = "1"
     try:
         with sigterm_as_interrupt():

@@ -8,10 +8,12 @@
     zubov-exp study threshold             one of the NE39 studies (study --help lists them)
     zubov-exp results                     paper_figures/RESULTS.md from the metrics JSON
     zubov-exp import-runs                 the committed results into an MLflow store
+    zubov-exp clean 'paper_figures/abl_alpha_*.png'   files of paper_figures/ (a sweep's members)
 
 Each subcommand is the module named in :data:`SUBCOMMANDS` (``python -m MODULE`` still works)
 and takes the same arguments. Whatever runs, Ctrl-C and SIGTERM end it with one line and exit
-code 130, a usage error with one line and exit code 2.
+code 130, a usage error with one line and exit code 2. With ``ZUBOV_EXP_PROFILE=small`` each
+subcommand runs its small form and writes under ``outputs/small/`` (:mod:`zubov_exp.profile`).
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ import sys
 from typing import Callable, NoReturn, Sequence
 
 from zubov_exp.interrupts import INTERRUPTED, sigterm_as_interrupt
+from zubov_exp.profile import NO_SMALL_FORM, is_small
 
 PROG = "zubov-exp"
 USER_ERROR = 2
@@ -34,6 +37,7 @@ SUBCOMMANDS: dict[str, tuple[str, str, str]] = {
     "study": ("", "", "one of the studies: zubov-exp study NAME [ARGS]"),
     "results": ("zubov_exp.studies.results", "main", "paper_figures/RESULTS.md from the metrics JSON"),
     "import-runs": ("zubov_exp.tracking_import", "main", "load paper_figures/metrics into an MLflow store"),
+    "clean": ("zubov_exp.profile", "clean", "remove a sweep's member figures: clean 'paper_figures/PATTERN'"),
 }
 #: ``zubov-exp study NAME``: the function of ``zubov_exp.studies.NAME`` that takes argv
 STUDIES: dict[str, str] = {
@@ -76,6 +80,9 @@ def resolve(argv: Sequence[str]) -> tuple[str, Callable, list[str]]:
         name = f"study {study}"
     else:
         module, func, _ = SUBCOMMANDS[name]
+    if module in NO_SMALL_FORM and is_small():  # a study of a shipped model: no toy size
+        return name, lambda _argv: print(f"{PROG} {name}: skipped in the small profile "
+                                         f"(no toy size)", file=sys.stderr), rest
     fn = getattr(importlib.import_module(module), func)
     if name == "run":  # the Hydra app reads sys.argv itself
         sys.argv = [sys.argv[0], *rest]

@@ -15,6 +15,8 @@ files (``model_sha256``, also in ``--out``): ``load_model(MODEL)`` then carries 
 ``predict_doa`` and the predict CLI use its level by default (a formal certificate's is proven
 inside the DOA; a statistical one's bounds the unstable fraction below it). A later attach
 replaces it; a retrained model no longer matches the fingerprint and ignores it.
+
+With ``ZUBOV_EXP_PROFILE=small`` the command runs its small form (:func:`small_profile`).
 """
 
 from __future__ import annotations
@@ -49,6 +51,25 @@ def system_params(model_dir, name: str, overrides: list[str]) -> dict:
     return params
 
 
+def small_profile(args: argparse.Namespace) -> None:
+    """The small profile (``ZUBOV_EXP_PROFILE=small``, :mod:`zubov_exp.profile`) on the parsed
+    arguments: at most ``CERTIFY_N`` samples, boxes no smaller than ``CERTIFY_MIN_WIDTH``, the
+    ``--out`` / ``--figure`` paths of ``paper_figures/`` moved to ``outputs/small/`` and no
+    ``--attach`` (it would write beside the shipped model)."""
+    from zubov_exp import profile
+
+    if not profile.is_small():
+        return
+    args.n = profile.cap(args.n, profile.CERTIFY_N)
+    args.min_width = max(args.min_width or 0.0, profile.CERTIFY_MIN_WIDTH)
+    args.out = str(profile.output_path(args.out))
+    args.figure = None if args.figure is None else str(profile.output_path(args.figure))
+    if args.attach:
+        print(f"certify: --attach left out in the small profile (it writes beside {args.model})",
+              file=sys.stderr)
+        args.attach = False
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m zubov_exp.certify", description=__doc__)
     p.add_argument("--model", required=True, help="model folder (load_model)")
@@ -76,6 +97,7 @@ def main(argv=None) -> int:
                    help="formal: skip the Arb re-check of the closing boxes (float64 outward-"
                         "rounded bounds only, libm's tanh assumed within 8 ulp)")
     args = p.parse_args(argv)
+    small_profile(args)
 
     import zubov_exp as zx
     from zubov_exp.certify import CertificationError, certify_formal, certify_statistical

@@ -32,7 +32,8 @@ done and is skipped on a rerun with the same settings, so an interrupted study r
 best large-budget WECC network is shipped as ``models/wecc`` (weights, ``model.json`` and a
 ``config.yaml`` naming the system ``wecc`` in the no-slip notion, which ``python -m
 zubov_exp.certify`` reads). ``--small``: three small grids, tiny budgets, nothing shipped into
-``models/`` (the small profile).
+``models/``; ``ZUBOV_EXP_PROFILE=small`` (the small profile) implies it, with the profile's
+folders (``outputs/small/``).
 """
 
 from __future__ import annotations
@@ -47,6 +48,7 @@ import numpy as np
 from scipy import stats
 
 from zubov_exp.paths import REPO_ROOT
+from zubov_exp.profile import figures_root, is_small, output_path, outputs_root
 from zubov_exp.studies.common import parser
 
 #: the grids of the study, in the no-slip notion (``conf/system/<name>.yaml``)
@@ -483,7 +485,11 @@ def main(argv: list[str] | None = None) -> dict:
                     help="where Algorithm 1's shards run (dask: a 2-worker LocalCluster)")
     ap.add_argument("--threads", type=int, default=1,
                     help="torch threads of this process (default 1: the cores are shared)")
+    if is_small():  # the small profile: toy size, the profile's folders (never models/)
+        ap.set_defaults(small=True, figures=figures_root(), outputs=outputs_root())
     args = ap.parse_args(argv)
+    args.figures, args.outputs = output_path(args.figures), output_path(args.outputs)
+    args.ship = None if args.ship is None else output_path(args.ship)
     if args.threads < 1:
         ap.error(f"--threads must be at least 1, got {args.threads}")
     import torch

@@ -29,6 +29,7 @@ from scipy import stats
 from zubov_exp.analysis import alpha_for
 from zubov_exp.paths import REPO_ROOT
 from zubov_exp.plotting.style import new_figure, save
+from zubov_exp.profile import figures_root, output_path
 
 PAPER_M, PAPER_ALPHA, PAPER_DEPTH, PAPER_WIDTH = 250.0, 0.08, 16, 40
 THEORY_SLOPE = -0.5
@@ -274,12 +275,14 @@ def main(metrics_dir=None, figures_dir=None) -> dict:
 
 def cli(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--metrics", type=Path, default=None,
-                        help="folder with abl_*/ metrics (default paper_figures/metrics)")
-    parser.add_argument("--figures", type=Path, default=None,
-                        help="where the figures go (default paper_figures)")
+    parser.add_argument("--metrics", type=Path, default=figures_root() / "metrics",
+                        help="folder with abl_*/ metrics (default paper_figures/metrics; the "
+                             "small profile: outputs/small/paper_figures/metrics)")
+    parser.add_argument("--figures", type=Path, default=figures_root(),
+                        help="where the figures go (default paper_figures; the small profile: "
+                             "outputs/small/paper_figures)")
     args = parser.parse_args(argv)
-    return main(args.metrics, args.figures)
+    return main(args.metrics, output_path(args.figures))
 
 
 if __name__ == "__main__":

@@ -15,8 +15,8 @@ import math
 import re
 from pathlib import Path
 
-from zubov_exp.paths import REPO_ROOT
 from zubov_exp.plotting.style import new_figure, save
+from zubov_exp.profile import figures_root, output_path
 
 PAPER_IMPLIED = 5523 / 6000  # NOTES.md: 6,000 trajectories, |S_train| = 28,092 with 4 extra points
 
@@ -30,9 +30,10 @@ def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
 
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--figures", type=Path, default=REPO_ROOT / "paper_figures",
-                        help="folder with metrics/ne39_D*/ (the app's paths.figures)")
-    figs = parser.parse_args(argv).figures
+    parser.add_argument("--figures", type=Path, default=figures_root(),
+                        help="folder with metrics/ne39_D*/ (the app's paths.figures; default "
+                             "paper_figures, the small profile's outputs/small/paper_figures)")
+    figs = output_path(parser.parse_args(argv).figures)
     rows = []
     for path in sorted((figs / "metrics").glob("ne39_D*/ivalues.json")):
         D = float(re.match(r"ne39_D(.+)", path.parent.name).group(1))
