@@ -4,7 +4,6 @@ name: scipy
 method: ${solver_default:scipy,method}
 rtol: ${solver_default:scipy,rtol}
 atol: ${solver_default:scipy,atol}
-device: cpu
 batch_size: null
 dT: 1.0
 t_max: 1.0e4
