@@ -168,8 +168,9 @@ class TrainerConfig:
         points with label ``V < 1`` (0 = pure regression, the paper).
     num_threads : int
         ``torch.set_num_threads`` during training (restored afterwards). 1 (the conf/trainer
-        files leave it to this default): 2 threads ran 35x slower (17 s vs 0.5 s per epoch)
-        while another process held a core.
+        files leave it to this default): the training runs beside other processes on a shared
+        machine, where more threads than free cores slow each epoch down a great deal
+        (benchmarks/README.md, "Training threads").
     log_every_n_steps : int
         Passed to ``lightning.Trainer``.
     accelerator : str
