@@ -21,8 +21,11 @@ per-case coupling matrices and give no dense output. So this module writes the s
   Wanner, *Solving ODEs I*, II.6; ``Tableau.dense``): cubic Hermite between a step's ends
   plus one quartic term per step.
 
-The first call in a checkout compiles (about 15 s here); ``cache=True`` keeps the machine
-code in ``__pycache__``, so a later process loads it (1-2 s).
+The first call in a checkout compiles; ``cache=True`` keeps the machine code in
+``__pycache__``, so a later process loads it (benchmarks/README.md has the seconds of each).
+:func:`dopri5_many` is the step loop; one trial step (:func:`_trial_step`), its dense-output
+term (:func:`_dense_term`) and the pole-slip test (:func:`_slipped`) are compiled functions of
+their own, which numba inlines.
 """
 
 from __future__ import annotations
@@ -61,7 +64,6 @@ def dopri5_many(Y0, T0, t1, H, E, Pm, c, Dn, Ks, rtol, atol, h_max, A, B, ERR, D
     N = np.zeros(n_cases, dtype=np.int64)
     H_next = np.empty(n_cases)
     SLIPPED = np.zeros(n_cases, dtype=np.bool_)
-    m = ref.size
     k = np.empty((s, d))
     yi = np.empty(d)
     cs = np.empty(d)
@@ -80,30 +82,10 @@ def dopri5_many(Y0, T0, t1, H, E, Pm, c, Dn, Ks, rtol, atol, h_max, A, B, ERR, D
             h_try = rem if last else h
             if not last and h_try <= 1e-14 * max(1.0, abs(t)):
                 raise RuntimeError("fault-on integration: step size underflow")
-            k[0] = fs[n]
-            for i in range(1, s):
-                for j in range(d):
-                    acc = 0.0
-                    for q in range(i):
-                        acc += A[i, q] * k[q, j]
-                    yi[j] = ys[n, j] + h_try * acc
-                swing_rhs_one(yi, E, Pm, c, Dn, K, k[i], cs)
-            # FSAL: the last stage is at y_new (A's last row = B): yi is y_new, k[s-1] f(y_new)
-            err = 0.0
-            for j in range(d):
-                e = 0.0
-                for q in range(s):
-                    e += ERR[q] * k[q, j]
-                sc = atol + rtol * max(abs(ys[n, j]), abs(yi[j]))
-                r = h_try * e / sc
-                err += r * r
-            err = np.sqrt(err / d)
+            err = _trial_step(ys[n], fs[n], h_try, E, Pm, c, Dn, K, rtol, atol, A, ERR, k, yi,
+                              cs)
             if err <= 1.0:
-                for j in range(d):
-                    e = 0.0
-                    for q in range(s):
-                        e += DENSE[q] * k[q, j]
-                    rs[n, j] = h_try * e
+                _dense_term(k, h_try, DENSE, rs[n])
                 fac = fmax if err == 0.0 else min(fmax, max(fmin, safety * err ** -0.2))
                 t = t1 if last else t + h_try
                 n += 1
@@ -111,21 +93,66 @@ def dopri5_many(Y0, T0, t1, H, E, Pm, c, Dn, Ks, rtol, atol, h_max, A, B, ERR, D
                 ys[n] = yi
                 fs[n] = k[s - 1]
                 h = min(h_max, h_try * fac) if not last else min(h_max, max(h, h_try * fac))
-                if slip < np.inf:
-                    coi = 0.0
-                    for i in range(m):
-                        coi += w_coi[i] * yi[2 * i + 1]
-                    for i in range(m):
-                        if abs(yi[2 * i + 1] - coi - ref[i]) > slip:
-                            SLIPPED[ic] = True
-                    if SLIPPED[ic]:
-                        break
+                if slip < np.inf and _slipped(yi, w_coi, ref, slip):
+                    SLIPPED[ic] = True
+                    break
             else:
                 h = h_try * max(fmin, safety * err ** -0.2)
         rs[n] = 0.0
         N[ic] = n
         H_next[ic] = h
     return TS, YS, FS, RS, N, H_next, SLIPPED
+
+
+@njit(cache=True, fastmath=False)
+def _trial_step(y, f, h, E, Pm, c, Dn, K, rtol, atol, A, ERR, k, yi, cs):  # pragma: no cover
+    """One Dormand--Prince trial step of size ``h`` from ``(y, f(y))``: the stages into ``k``
+    (FSAL: the last stage is at the new state, A's last row being B, so ``yi`` ends as
+    ``y_new`` and ``k[-1]`` as ``f(y_new)``); returns scipy's RMS error norm of the
+    embedded estimate (accept when <= 1)."""
+    s, d = k.shape
+    k[0] = f
+    for i in range(1, s):
+        for j in range(d):
+            acc = 0.0
+            for q in range(i):
+                acc += A[i, q] * k[q, j]
+            yi[j] = y[j] + h * acc
+        swing_rhs_one(yi, E, Pm, c, Dn, K, k[i], cs)
+    err = 0.0
+    for j in range(d):
+        e = 0.0
+        for q in range(s):
+            e += ERR[q] * k[q, j]
+        sc = atol + rtol * max(abs(y[j]), abs(yi[j]))
+        r = h * e / sc
+        err += r * r
+    return np.sqrt(err / d)
+
+
+@njit(cache=True, fastmath=False)
+def _dense_term(k, h, DENSE, out):  # pragma: no cover - compiled
+    """An accepted step's quartic dense-output term ``h sum_q DENSE_q k_q`` into ``out``."""
+    s, d = k.shape
+    for j in range(d):
+        e = 0.0
+        for q in range(s):
+            e += DENSE[q] * k[q, j]
+        out[j] = h * e
+
+
+@njit(cache=True, fastmath=False)
+def _slipped(y, w_coi, ref, slip):  # pragma: no cover - compiled
+    """Whether an angle of ``y`` measured from the centre of angle (weights ``w_coi``) lies
+    more than ``slip`` rad from its reference ``ref``."""
+    m = ref.size
+    coi = 0.0
+    for i in range(m):
+        coi += w_coi[i] * y[2 * i + 1]
+    for i in range(m):
+        if abs(y[2 * i + 1] - coi - ref[i]) > slip:
+            return True
+    return False
 
 
 @njit(cache=True, fastmath=False)
