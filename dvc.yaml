@@ -164,7 +164,7 @@ stages:
   # 0.004-0.03 s each).
   ne39_damping:
     cmd:
-      - .venv/bin/python -m zubov_exp -m +experiment=ne39_damping paths.publish=true system.D=50,75,100,110,125,150,200
+      - .venv/bin/python -m zubov_exp -m +experiment=ne39_damping paths.publish=true
       - .venv/bin/python -m zubov_exp.studies.summarize_damping
     deps:
       - src/zubov_exp/__init__.py
@@ -554,8 +554,8 @@ stages:
   # rm drops them from paper_figures/ (4 PNGs, ~0.7 MB, per member).
   ablation_alpha:
     cmd:
-      - .venv/bin/python -m zubov_exp -m +experiment=ablation_alpha paths.publish=true zubov.alpha=0.02,0.04,0.08,0.16,0.32 hydra/launcher=joblib hydra.launcher.n_jobs=2
-      - rm -f paper_figures/abl_alpha_*.png
+      - .venv/bin/python -m zubov_exp -m +experiment=ablation_alpha paths.publish=true hydra/launcher=joblib hydra.launcher.n_jobs=2
+      - .venv/bin/python -m zubov_exp.cli clean 'paper_figures/abl_alpha_*.png'
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
@@ -606,8 +606,8 @@ stages:
   # rm drops them from paper_figures/ (4 PNGs, ~0.7 MB, per member).
   ablation_M:
     cmd:
-      - .venv/bin/python -m zubov_exp -m +experiment=ablation_M paths.publish=true zubov.M=40,60,120,250,1000 zubov.alpha=null,0.08 hydra/launcher=joblib hydra.launcher.n_jobs=2
-      - rm -f paper_figures/abl_M_*.png
+      - .venv/bin/python -m zubov_exp -m +experiment=ablation_M paths.publish=true hydra/launcher=joblib hydra.launcher.n_jobs=2
+      - .venv/bin/python -m zubov_exp.cli clean 'paper_figures/abl_M_*.png'
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
@@ -668,8 +668,8 @@ stages:
   # rm drops them from paper_figures/ (4 PNGs, ~0.7 MB, per member).
   ablation_size:
     cmd:
-      - .venv/bin/python -m zubov_exp -m +experiment=ablation_size paths.publish=true network.depth=2,4,8,16 network.width=10,20,40,80 hydra/launcher=joblib hydra.launcher.n_jobs=2
-      - rm -f paper_figures/abl_size_*.png
+      - .venv/bin/python -m zubov_exp -m +experiment=ablation_size paths.publish=true hydra/launcher=joblib hydra.launcher.n_jobs=2
+      - .venv/bin/python -m zubov_exp.cli clean 'paper_figures/abl_size_*.png'
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py
@@ -742,8 +742,8 @@ stages:
   # rm drops them from paper_figures/ (4 PNGs, ~0.7 MB, per member).
   ablation_data:
     cmd:
-      - .venv/bin/python -m zubov_exp -m +experiment=ablation_data paths.publish=true data.n_traj_train=750,1500,3000,6000,12000 hydra/launcher=joblib hydra.launcher.n_jobs=2
-      - rm -f paper_figures/abl_data_*.png
+      - .venv/bin/python -m zubov_exp -m +experiment=ablation_data paths.publish=true hydra/launcher=joblib hydra.launcher.n_jobs=2
+      - .venv/bin/python -m zubov_exp.cli clean 'paper_figures/abl_data_*.png'
     deps:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/__main__.py

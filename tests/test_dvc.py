@@ -113,7 +113,9 @@ def all_outs() -> dict[str, str]:
 
 
 def app_runs(stage: dict) -> list[tuple[list[str], bool]]:
-    """The ``python -m zubov_exp`` commands of a stage: (overrides, multirun)."""
+    """The ``python -m zubov_exp`` commands of a stage: (overrides, multirun); a multirun's
+    overrides start with its experiment's ``hydra.sweeper.params`` (the command line's own
+    come after them and win for the same key, as in Hydra's basic sweeper)."""
     runs = []
     for c in cmds(stage):
         tok = shlex.split(c)
@@ -121,21 +123,31 @@ def app_runs(stage: dict) -> list[tuple[list[str], bool]]:
             continue
         rest = tok[tok.index("zubov_exp") + 1:]
         multirun = "-m" in rest or "--multirun" in rest
-        runs.append(([t for t in rest if t not in ("-m", "--multirun")], multirun))
+        overrides = [t for t in rest if t not in ("-m", "--multirun")]
+        runs.append(((sweep_params(tuple(overrides)) if multirun else []) + overrides, multirun))
     return runs
 
 
+@lru_cache(maxsize=None)
+def sweep_params(overrides: tuple[str, ...]) -> list[str]:
+    """The ``hydra.sweeper.params`` of the config ``overrides`` compose, as overrides."""
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=list(overrides), return_hydra_config=True)
+    return [f"{k}={v}" for k, v in (cfg.hydra.sweeper.params or {}).items()]
+
+
 def expand(overrides: list[str]) -> list[list[str]]:
-    """Hydra's basic sweeper: the cartesian product of the sweep overrides."""
+    """Hydra's basic sweeper: the cartesian product of the sweep overrides (a later override
+    of a key replaces an earlier one)."""
     parsed = OverridesParser.create().parse_overrides(overrides)
-    axes = []
+    axes = {}
     for o in parsed:
         if o.is_sweep_override():
             key = o.get_key_element()
-            axes.append([f"{key}={v}" for v in o.sweep_string_iterator()])
+            axes[key] = [f"{key}={v}" for v in o.sweep_string_iterator()]
         else:
-            axes.append([o.input_line])
-    return [list(c) for c in itertools.product(*axes)]
+            axes[o.get_key_element()] = [o.input_line]
+    return [list(c) for c in itertools.product(*axes.values())]
 
 
 @lru_cache(maxsize=None)
@@ -341,13 +353,18 @@ def _expected_figures(name, run_stages, choices, kind) -> set[str]:
     return figs
 
 
+def is_removal(cmd: str) -> bool:
+    """``rm ...`` or ``zubov-exp clean ...`` (a sweep's member figures)."""
+    return cmd.startswith("rm ") or shlex.split(cmd)[1:4] == ["-m", "zubov_exp.cli", "clean"]
+
+
 def test_outputs_match_what_the_app_writes():
     per_stage: dict[str, dict[str, set]] = {}
     for sname, members, multirun in app_members():
         st = stages()[sname]
         declared = set(outs(st))
-        removed = [t for c in cmds(st) if c.startswith("rm ") for t in shlex.split(c)[1:]
-                   if not t.startswith("-")]
+        removed = [t for c in cmds(st) if is_removal(c) for t in shlex.split(c)[1:]
+                   if t.startswith(f"{FIG}/")]
         name, run_stages, choices, kind, _ = composed(members)
         figs = _expected_figures(name, run_stages, choices, kind)
         if multirun:  # each member: its own metrics folder, its figures declared or removed
@@ -364,7 +381,7 @@ def test_outputs_match_what_the_app_writes():
         acc["names"].add(name)
     for sname, acc in per_stage.items():  # nothing declared that no run writes
         st = stages()[sname]
-        scripts = [c for c in cmds(st) if "zubov_exp" not in shlex.split(c) and not c.startswith("rm ")]
+        scripts = [c for c in cmds(st) if "zubov_exp" not in shlex.split(c) and not is_removal(c)]
         for o in outs(st):
             if o.endswith(".png") and not scripts:
                 assert o in acc["figs"], f"stage {sname}: {o} is not written by its runs"

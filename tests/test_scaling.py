@@ -136,16 +136,21 @@ def test_shipped_model_config_gives_certify_the_no_slip_wecc_system(tmp_path):
     assert params["stability"] == "no_slip" and params["network"] == "andes:wecc/wecc_gencls.xlsx"
 
 
-def test_small_profile_runs_the_study_at_toy_size_and_shrinks_the_certificate():
+def test_small_profile_runs_the_study_at_toy_size_and_shrinks_the_certificate(monkeypatch):
+    """run.py runs the scaling and certify_wecc commands as written; the profile's variable
+    makes the certificate small (the study's toy size: tests/test_profile.py)."""
+    from zubov_exp import profile
+    from zubov_exp.certify.__main__ import small_profile
+
     spec = importlib.util.spec_from_file_location("small_run", REPO_ROOT / "experiments/small/run.py")
     small = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(small)
-    study = small.small_command(".venv/bin/python -m zubov_exp.studies.scaling")
-    assert study[1:4] == ["-m", "zubov_exp.studies.scaling", "--small"]
-    assert study[study.index("--outputs") + 1] == str(small.OUT)
-    assert study[study.index("--figures") + 1] == str(small.FIGS)
-    cert = small.small_command(".venv/bin/python -m zubov_exp.certify --model models/wecc --system wecc "
-                               "--kind statistical --n 5000 --out paper_figures/metrics/wecc/certificate.json")
-    assert cert[cert.index("--n") + 1] == "400"
-    assert "paper_figures/" not in shlex.join(cert).replace(str(small.FIGS), "")
+    cmd = ".venv/bin/python -m zubov_exp.certify --model models/wecc --system wecc --kind statistical " \
+          "--n 5000 --out paper_figures/metrics/wecc/certificate.json"
+    assert small.small_command(cmd) == shlex.split(cmd)
+    monkeypatch.setenv(profile.ENV, "small")
+    args = Namespace(n=5000, min_width=None, out=str(REPO_ROOT / "paper_figures/metrics/wecc/certificate.json"),
+                     figure=None, attach=False, model="models/wecc")
+    small_profile(args)
+    assert args.n == 400 and args.out == str(small.FIGS / "metrics/wecc/certificate.json")
     assert small.main(["scaling", "certify_wecc", "--dry-run"]) == 0

@@ -1,14 +1,19 @@
-"""The `small` profile (experiments/small/run.py + conf/profile/small.yaml) covers every
-dvc.yaml stage and never writes where the committed results live."""
+"""The `small` profile (experiments/small/run.py + zubov_exp.profile + conf/profile/small.yaml)
+covers every dvc.yaml stage, runs its commands as they are written and never writes where the
+committed results live."""
 
 from __future__ import annotations
 
+import argparse
 import shlex
+import sys
+from pathlib import Path
 
 import pytest
 import yaml
 from hydra import compose, initialize_config_dir
 
+from zubov_exp import profile
 from zubov_exp.config import register, validate
 from zubov_exp.paths import CONF_DIR, REPO_ROOT
 from zubov_exp.tracking import artifact_root, store_uri
@@ -23,47 +28,41 @@ def stage_commands():
 
 
 @pytest.mark.parametrize("stage,cmd", list(stage_commands()), ids=lambda v: str(v)[:40])
-def test_every_stage_command_has_a_small_form(small, stage, cmd):
+def test_run_py_runs_every_stage_command_verbatim(small, stage, cmd):
+    """No rewriting: what run.py runs is the command's words as dvc.yaml has them (the
+    commands make themselves small, zubov_exp.profile); only the studies of shipped models
+    are left out."""
     argv = small.small_command(cmd)
-    if argv is None:  # a study of the shipped model: not in the small profile
-        assert "-m zubov_exp.studies." in cmd
+    if argv is None:
+        assert shlex.split(cmd)[2] in profile.NO_SMALL_FORM, cmd
         return
-    text = shlex.join(argv)
-    assert "paper_figures/" not in text.replace("outputs/small/paper_figures", ""), text
-    if shlex.split(cmd)[1:3] == ["-m", "zubov_exp"]:
-        i = next(j for j, a in enumerate(argv) if a.startswith("+experiment="))
-        assert argv[i + 1] == "+profile=small"
-        before = {a.partition("=")[0]: a.partition("=")[2] for a in shlex.split(cmd) if "=" in a}
-        after = {a.partition("=")[0]: a.partition("=")[2] for a in argv if "=" in a}
-        for key, val in before.items():
-            if "," in val and not val.startswith("["):  # a sweep: fewer values, never more
-                assert 1 <= len(after[key].split(",")) <= min(3, len(val.split(",")))
+    assert argv == shlex.split(cmd)
 
 
-def test_sweeps_are_thinned_and_scaled(small):
-    out = small.small_app_command(["-m", "+experiment=ablation_data", "data.n_traj_train=750,1500,3000,6000,12000"])
-    assert out == ["-m", "+experiment=ablation_data", "+profile=small", "data.n_traj_train=75,300,1200"]
-    grid = small.small_app_command(["-m", "+experiment=ablation_size", "network.depth=2,4,8,16",
-                                    "network.width=10,20,40,80"])
-    assert grid[-2:] == ["network.depth=2,16", "network.width=10,80"]
-    with pytest.raises(SystemExit, match="no \\+experiment"):
-        small.small_app_command(["zubov.M=3"])
-    with pytest.raises(SystemExit, match="unknown command"):
-        small.small_command("make everything")
+@pytest.mark.parametrize("stage,cmd", list(stage_commands()), ids=lambda v: str(v)[:40])
+def test_stage_commands_are_simple_commands(stage, cmd):
+    """run.py runs a command without a shell: dvc.yaml's commands have no pipes, redirections,
+    command lists or unquoted globs (``zubov-exp clean`` globs its quoted pattern itself)."""
+    lexer = shlex.shlex(cmd, posix=True, punctuation_chars=True)
+    lexer.whitespace_split = True
+    tokens = list(lexer)
+    assert not any(t and set(t) <= set("|&;<>()") for t in tokens), cmd
+    unquoted = [t for t in shlex.split(cmd, posix=False) if not t.startswith(("'", '"'))]
+    assert not any(c in t for t in unquoted for c in "*?$`~"), cmd
 
 
-def test_certificates_are_shrunk_and_written_to_outputs_small(small):
-    out = small.small_command(".venv/bin/python -m zubov_exp.certify --model models/vdp --system vdp "
-                              "--kind statistical --n 20000 --out paper_figures/metrics/vdp/c.json "
-                              "--figure paper_figures/vdp_c.png")
-    opts = dict(zip(out[3::2], out[4::2]))
-    assert opts["--n"] == "400" and opts["--model"] == "models/vdp"
-    assert opts["--out"] == str(small.FIGS / "metrics/vdp/c.json")
-    assert opts["--figure"] == str(small.FIGS / "vdp_c.png")
-    formal = small.small_command(".venv/bin/python -m zubov_exp.certify --model models/vdp --system vdp "
-                                 "--kind formal --out paper_figures/metrics/vdp/f.json")
-    assert formal[-2:] == ["--min-width", "0.02"] and "--n" not in formal
-    assert formal[formal.index("--out") + 1] == str(small.FIGS / "metrics/vdp/f.json")
+def test_the_stage_command_runs_with_the_profile_variable(small, tmp_path):
+    probe = tmp_path / "env.txt"
+    code = f"import os, pathlib; pathlib.Path({str(probe)!r}).write_text(os.environ[{profile.ENV!r}])"
+    assert small.run_command([sys.executable, "-c", code]) == 0
+    assert probe.read_text() == "small"
+
+
+def test_run_py_has_no_command_rewriting_left(small):
+    """The old rewriting (sizes, sweeps, paths, options per module) lives in the commands."""
+    for name in ("small_app_command", "shrink_options", "SHRINK", "SUMMARIES", "ADD", "PUBLISHING",
+                 "SCALE", "thin"):
+        assert not hasattr(small, name), name
 
 
 def test_unknown_stage_is_named(small):
@@ -92,18 +91,6 @@ def test_profile_shrinks_every_experiment_into_outputs_small(experiment):
     assert cfg.levelcurves.n <= 61
 
 
-@pytest.mark.parametrize("stage,cmd", [sc for sc in stage_commands() if shlex.split(sc[1])[1:3] == ["-m", "zubov_exp"]],
-                         ids=lambda v: str(v)[:40])
-def test_run_py_adds_nothing_but_the_profile(small, stage, cmd):
-    """Sizes come from the profile alone: the small command is the stage's, plus +profile=small,
-    with sweeps thinned (and the data-size sweep scaled)."""
-    before = shlex.split(cmd)[3:]
-    after = small.small_command(cmd)[3:]
-    new = [a for a in after if a not in before]
-    assert new[0] == "+profile=small"
-    assert all("," in a.partition("=")[2] or a.startswith("data.n_traj_train=") for a in new[1:]), new
-
-
 def test_dry_run_prints_the_commands_and_a_count_only(small, capsys, monkeypatch, tmp_path):
     """--dry-run: each command (and each skipped one) and one final count; no "done in 0 s"
     lines for stages that never ran, no timing, nothing made on disk."""
@@ -114,22 +101,27 @@ def test_dry_run_prints_the_commands_and_a_count_only(small, capsys, monkeypatch
     assert not any("done in" in line or " s;" in line for line in lines), lines
     runs = [line for line in lines[:-1] if "skipped in the small profile" not in line]
     assert [line.partition(":")[0] for line in runs] == ["[1/3] vdp", "[2/3] ablation_alpha", "[2/3] ablation_alpha"]
-    assert "+experiment=vdp +profile=small" in runs[0]
+    commands = yaml.safe_load((REPO_ROOT / "dvc.yaml").read_text())["stages"]
+    expected = [commands["vdp"]["cmd"], *commands["ablation_alpha"]["cmd"]]
+    assert [line.partition(": ")[2] for line in runs] == expected  # dvc.yaml's, verbatim
     assert len(lines) == 5 and "[3/3] study_threshold: skipped" in lines[3]
     assert lines[-1] == "small profile, dry run: 3 commands of 3 stages, none run"
     assert not (tmp_path / "figs").exists()
 
 
-def test_no_small_command_writes_beside_a_shipped_model(small):
-    """certify_vdp_formal's --attach writes models/vdp.certificate.json: the small profile's
-    coarse proof must not (make run left it modified in a fresh clone)."""
+def test_no_small_command_writes_beside_a_shipped_model(monkeypatch):
+    """certify_vdp_formal's --attach writes models/vdp.certificate.json: its small form must not
+    (make run left it modified in a fresh clone), and its proof is the coarse one."""
+    from zubov_exp.certify.__main__ import small_profile
+
     stages = yaml.safe_load((REPO_ROOT / "dvc.yaml").read_text())["stages"]
-    cmd = stages["certify_vdp_formal"]["cmd"]
-    assert "--attach" in cmd
-    argv = small.small_command(cmd)
-    assert argv is not None and "--attach" not in argv and "--min-width" in argv
-    for name, st in stages.items():
-        cmds = st["cmd"] if isinstance(st["cmd"], list) else [st["cmd"]]
-        for c in cmds:
-            run = small.small_command(c)
-            assert run is None or not any(a in small.PUBLISHING for a in run), (name, run)
+    argv = shlex.split(stages["certify_vdp_formal"]["cmd"])
+    assert "--attach" in argv
+    args = argparse.Namespace(**dict(zip(["out", "figure", "model", "n", "min_width", "attach"],
+                                         [argv[argv.index("--out") + 1], argv[argv.index("--figure") + 1],
+                                          "models/vdp", 20000, None, True])))
+    monkeypatch.setenv(profile.ENV, "small")
+    small_profile(args)
+    assert not args.attach and args.min_width >= profile.CERTIFY_MIN_WIDTH
+    for path in (args.out, args.figure):
+        assert Path(path).resolve().is_relative_to(REPO_ROOT / "outputs/small/paper_figures"), path

@@ -107,7 +107,7 @@ def test_a_training_run_keeps_its_model_and_says_why(tmp_path, caplog):
 
 def test_publish_with_a_profile_still_writes_nothing_committed(tmp_path, caplog):
     """What experiments/small/run.py runs (the dvc.yaml command, which says
-    paths.publish=true, plus +profile=small), with the profile's own guards taken away
+    paths.publish=true, and the app adds +profile=small), with the profile's own guards taken away
     (export back to models/vdp, paths.figures back to null): still nothing committed."""
     from zubov_exp.app import run
 
@@ -183,12 +183,15 @@ def _single_run(argv: list[str]) -> list[str]:
 
 
 @pytest.mark.parametrize("stage,cmd", list(_app_commands()), ids=lambda v: str(v)[:40])
-def test_dvc_stages_publish_and_their_small_form_does_not(small, stage, cmd, tmp_path):
+def test_dvc_stages_publish_and_their_small_form_does_not(stage, cmd, monkeypatch):
+    from zubov_exp.profile import ENV, hydra_overrides
+
     argv = shlex.split(cmd)[3:]
     assert "paths.publish=true" in argv, f"stage {stage}: its app command must publish: {cmd}"
     full = _context(_compose(*_single_run(argv)))
     assert full.publish and full.figures == REPO_ROOT / "paper_figures", stage
-    small_argv = small.small_command(cmd)[3:]
+    monkeypatch.setenv(ENV, "small")  # what experiments/small/run.py sets: the app's own rule
+    small_argv = hydra_overrides(argv)
     ctx = _context(_compose(*_single_run(small_argv)))
     assert not ctx.publish, stage
     assert ctx.cfg.paths.published_folder(ctx.figures) is None, (stage, ctx.figures)
