@@ -293,3 +293,12 @@ def test_clean_refuses_a_pattern_outside_paper_figures(pattern, capsys):
     assert profile.clean([pattern]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and repr(pattern) in err and "expected paper_figures/PATTERN" in err
+
+
+def test_clean_checks_every_pattern_before_removing(monkeypatch, tmp_repo, capsys):
+    monkeypatch.delenv(profile.ENV, raising=False)
+    (tmp_repo / "paper_figures").mkdir()
+    (tmp_repo / "paper_figures/abl_M_40_x.png").write_text("x")
+    assert profile.clean(["paper_figures/abl_M_*.png", "models/*"]) == 2
+    assert (tmp_repo / "paper_figures/abl_M_40_x.png").exists()
+    assert profile.clean([]) == 2 and "usage: zubov-exp clean" in capsys.readouterr().out

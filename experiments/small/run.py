@@ -40,7 +40,6 @@ from zubov_exp import profile
 
 REPO = Path(__file__).resolve().parents[2]
 PROFILE = "small"
-OUT = profile.outputs_root(PROFILE)
 FIGS = profile.figures_root(PROFILE)
 #: exit code of an interrupted run (128 + SIGINT, like the app's)
 INTERRUPTED = 130

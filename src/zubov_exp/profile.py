@@ -31,7 +31,6 @@ cap their sizes at the profile's: dvc.yaml's commands spell the full sizes (``--
 
 from __future__ import annotations
 
-import fnmatch
 import os
 import sys
 from collections.abc import Mapping
@@ -182,18 +181,22 @@ def clean(argv: list[str] | None = None) -> int:
     ``paper_figures/`` (no folder, no ``..``)."""
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] in ("-h", "--help"):
-        print(clean.__doc__.splitlines()[0].strip("`: "))
+        print("usage: zubov-exp clean 'paper_figures/PATTERN' ...  (the files of paper_figures/, "
+              "under a profile of outputs/<profile>/paper_figures/, that match)")
         return 0 if argv else 2
-    removed = 0
-    for pattern in argv:
+    folder = figures_root()
+    names = []
+    for pattern in argv:  # every pattern checked before anything is removed
         head, _, name = pattern.partition("/")
         if head != "paper_figures" or not name or "/" in name or name.startswith("."):
             print(f"clean: {pattern!r}: expected paper_figures/PATTERN (a file name pattern, "
                   f"e.g. paper_figures/abl_alpha_*.png)", file=sys.stderr)
             return 2
-        folder = figures_root()
+        names.append(name)
+    removed = 0
+    for name in names:
         for path in sorted(folder.glob(name)) if folder.is_dir() else []:
-            if path.is_file() and fnmatch.fnmatch(path.name, name):
+            if path.is_file():
                 path.unlink()
                 removed += 1
     print(f"clean: {removed} file(s) removed from {figures_root()}", file=sys.stderr)
