@@ -6,14 +6,17 @@ per-sample kernel on the CPU) against the issue's baselines, each timed in this 
   per state; targets 300x and 1,000x. Accuracy: DOP853 at 1e-12 on a subset, bar 1e-6.
 * NE39, paper settings (M 250, alpha 0.08, delta_I 1e-6, t_max 2,000, ``resync``), 12,000
   uniform states of R: absolute seconds (target < 10 s) and the ratio to the torch path
-  (``solver="batched"``) on a subsample. Accuracy: DOP853 at 1e-12 on a subset, bar 1e-5.
+  (``solver="batched"``, its default dopri5) on a subsample. Accuracy: DOP853 at 1e-12 on a
+  subset, bar 1e-5; the kernel's default pair (DOP853 8(5,3) since issue 25) and the torch
+  path's dopri5 differ by their truncation errors, so that comparison has the bar 1e-6.
 * WECC (29 machines), the same settings, ``N_WECC`` labels (target: 12,000 in < 60 s; the
   seconds are also given scaled to 12,000).
 * Contention: the NE39 batch quiet, then beside one CPU-bound burner process; target <= 2x.
 
 Every row records the profile that says where the time goes: mean accepted steps per sample
 (``ZubovResult.n_steps``) and CPU microseconds per sample-step (all threads), against the
-arithmetic floor of about 6 right-hand sides of ~0.5 us per DP5 step for NE39's 20 states.
+arithmetic floor of ~0.5 us per right-hand side of NE39's 20 states (6 per dopri5 step,
+12 per DOP853 step).
 ``--bench-small`` shrinks every size (smoke run). ``ZX_BENCH_WECC_N`` sets N_WECC.
 """
 
@@ -131,7 +134,7 @@ def test_ne39_default(benchmark, ne39, ne39_points, sizes):
            max_dV_torch_vs_kernel=torch_vs_kernel, **profile(res, cpu), **acc,
            load_after=_load(), **info)
     assert acc["max_dV"] <= 1e-5 and acc["verdicts_agree"], acc
-    assert torch_vs_kernel <= 1e-6
+    assert torch_vs_kernel <= 1e-6  # dop853 vs dopri5: both within their truncation error
 
 
 def test_wecc_default(benchmark, sizes):

@@ -44,7 +44,7 @@ def test_compaction_schedule_does_not_change_results(vdp, check_every, compact_f
     """Frozen rows stay frozen: every schedule gives the default path's statuses, step counts
     and final times, and V to round-off (the fused arithmetic is not bit-identical)."""
     x = sample_box(vdp.region, 300, seed=5)
-    base = zubov_values(vdp, x, **VDP, **LOOSE)
+    base = zubov_values(vdp, x, method="dopri5", **VDP, **LOOSE)  # the fused step's pair
     res = integrate_fused(vdp, x, ZubovParams(**VDP), compile=False, check_every=check_every,
                           compact_fraction=compact_fraction, unroll=unroll, **LOOSE)
     np.testing.assert_array_equal(res.status, base.status)

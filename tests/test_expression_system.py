@@ -492,7 +492,7 @@ def test_expression_vdp_on_the_kernel_equals_the_builtin_vdp():
     x0 = np.random.default_rng(5).uniform(-3, 3, (200, 2))
     a = zx.zubov_values(builtin, x0, M=200.0, alpha=0.1)
     b = zx.zubov_values(mine, x0, M=200.0, alpha=0.1)
-    c = zx.zubov_values(mine, x0[:40], M=200.0, alpha=0.1, solver="batched")
+    c = zx.zubov_values(mine, x0[:40], M=200.0, alpha=0.1, solver="batched", method="dop853")
     assert a.solver.startswith("compiled") and b.solver.startswith("compiled")
     assert c.solver.startswith("batched")
     assert 20 < a.converged.sum() < len(x0) - 20

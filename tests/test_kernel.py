@@ -97,7 +97,7 @@ def test_every_status_is_reached_by_every_integrator(case):
 def test_spiral_integral_is_exact_and_equals_the_torch_path():
     s = _hooked(SpiralSink, 0, 2.0)()
     x0 = sample_box(s.region, 64, seed=1)
-    res = zubov_values(s, x0, M=200, solver="compiled")
+    res = zubov_values(s, x0, M=200, solver="compiled", method="dopri5")  # the torch default
     assert res.solver.startswith("compiled") and res.converged.all()
     tail = 0.5 * (x0 ** 2).sum(1) - res.I  # the stop leaves a tail W(T)/2 < delta_I/2
     assert tail.min() > -1e-8 and tail.max() < 0.5e-6 + 1e-8

@@ -134,7 +134,9 @@ def test_scipy_solver_agrees_with_batched(no_slip):
     ok = ref.converged
     np.testing.assert_allclose(fast.V[ok], ref.V[ok], rtol=0, atol=1e-5)
     slip = ref.status == Status.POLE_SLIP
-    np.testing.assert_allclose(fast.t_final[slip], ref.t_final[slip], rtol=0, atol=0.05)
+    # the slip is seen at the end of the accepted step that holds it (scipy finds the root)
+    assert np.all(fast.t_final[slip] >= ref.t_final[slip] - 1e-6)
+    assert np.all(fast.t_final[slip] <= ref.t_final[slip] + 0.1)
 
 
 def test_W_no_slip_zero_only_on_the_equilibrium_line(resync, no_slip):

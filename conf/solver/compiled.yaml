@@ -1,5 +1,5 @@
 # The compiled per-sample numba kernel (zubov_exp.solvers.kernel), CPU only, for systems with
-# a numba right-hand side (System.numba_rhs); dopri5 at SOLVERS["compiled"] (1e-8, 1e-10).
+# a numba right-hand side (System.numba_rhs); dop853 at SOLVERS["compiled"] (1e-8, 1e-10).
 name: compiled
 method: ${solver_default:compiled,method}
 rtol: ${solver_default:compiled,rtol}

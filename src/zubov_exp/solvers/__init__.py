@@ -51,10 +51,14 @@ def zubov_values(
         ``compiled``: each sample marched start to stop by the numba kernel of
         :mod:`zubov_exp.solvers.kernel`, samples spread over numba's threads
         (``NUMBA_NUM_THREADS``); the first call in a checkout compiles it for the system
-        (cached on disk). ``batched``: all samples at once in torch float64. Both use the
-        same pair and error control (``method`` "dopri5" or "tsit5", default rtol 1e-8,
-        atol 1e-10) and agree to round-off. ``scipy``: ``solve_ivp`` per sample (``method``
-        default "DOP853", rtol = atol = 1e-12). The defaults live in
+        (cached on disk). ``batched``: all samples at once in torch float64. Both take the
+        same pairs with the same error control (``method`` "dop853", "dopri5" or "tsit5";
+        with the same ``method`` they agree to round-off) at default rtol 1e-8, atol 1e-10;
+        the default pair is DOP853 8(5,3) for ``compiled`` (fewer right-hand sides than
+        dopri5 for the same tolerances on smooth trajectories: benchmarks/README.md, issue
+        25) and dopri5 for ``batched`` (the stages' solver; the fused step of ``compile``
+        has no DOP853). ``scipy``: ``solve_ivp`` per sample (``method`` default "DOP853",
+        rtol = atol = 1e-12). The defaults live in
         :data:`zubov_exp.solvers.choices.SOLVERS`; every solver applies the stopping rules
         of :mod:`zubov_exp.solvers.rules`.
     dT, t_max, x_max : float

@@ -19,9 +19,10 @@ class SolverChoice:
 SOLVERS: dict[str, SolverChoice] = {
     # the default: "compiled" where the system has a numba right-hand side and the run is on
     # the CPU without t_eval, else "batched" (zubov_exp.solvers.zubov_values)
-    "auto": SolverChoice(method="dopri5", rtol=1e-8, atol=1e-10),
-    # compiled per-sample kernel (numba), the torch path's pair and error control
-    "compiled": SolverChoice(method="dopri5", rtol=1e-8, atol=1e-10),
+    "auto": SolverChoice(method="dop853", rtol=1e-8, atol=1e-10),
+    # compiled per-sample kernel (numba), the torch path's error control; DOP853 8(5,3):
+    # fewer right-hand sides than dopri5 at these tolerances (benchmarks/README.md, issue 25)
+    "compiled": SolverChoice(method="dop853", rtol=1e-8, atol=1e-10),
     # ours: all samples at once in torch float64, Dormand-Prince 5(4) (or "tsit5")
     "batched": SolverChoice(method="dopri5", rtol=1e-8, atol=1e-10),
     # the reference: scipy solve_ivp per sample

@@ -5,8 +5,9 @@ operations per step whatever the batch, and its threads spin against each other 
 machine. Here each sample is marched on its own, start to stop, in compiled scalar loops:
 
 * the embedded pair of :mod:`zubov_exp.solvers.tableau` (its coefficients passed in, default
-  Dormand--Prince 5(4)) with the error control of :class:`zubov_exp.solvers.rk.BatchedRK`:
-  the same RMS norm over ``(x, z)``, the same first step, the same controller constants
+  Dormand--Prince 8(5,3), ``SOLVERS["compiled"]``, with its second error estimate) with the
+  error control of :class:`zubov_exp.solvers.rk.BatchedRK`: the same RMS norm over
+  ``(x, z)``, the same first step, the same controller constants
   (:class:`~zubov_exp.solvers.rk.StepController`), the same step cut at chunk ends, and the
   stopping rules of :func:`zubov_exp.solvers.rules.decide` (compiled from the same source).
   The arithmetic is the torch path's up to the order of sums (round-off, not bits);
