@@ -302,10 +302,11 @@ def test_the_pipeline_stage_reads_its_config_and_resumes(app_cfg, monkeypatch, t
                 "zubov_error_ms": 0.0, "nn_error_ms": None}
 
     monkeypatch.setattr(study, "run_case", fake_case)
+    monkeypatch.setattr(study, "warm_up_zubov", lambda system, bus, line, settings: 0.0)
     monkeypatch.setattr(study, "v_curves", lambda system, bus, line, model, t_range, n, zkw: {
         "t_clear": list(np.linspace(*t_range, n)), "V": [0.5] * n})
     over = ("cct.cases=2", "cct.tol=0.002", "cct.t_range=[0.05,1.5]", "cct.model=null",
-            "cct.curve_points=3", "system.D=80")
+            "cct.curve_points=3", "system.D=80", "tracking.enabled=false")
     run(app_cfg(*over, experiment="ne39_cct"))
     assert [(b, ln) for b, ln, _, _ in calls] == [(30, None), (31, None)]
     assert calls[0][2] == {"tol": 0.002, "t_range": [0.05, 1.5], "D": 80.0, "model": None,

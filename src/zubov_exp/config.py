@@ -373,22 +373,70 @@ class EvaluateConfig:
             raise ConfigError(f"evaluate.level must lie in (0, 1], got {self.level}")
 
 
+#: The NE39 study's fault cases (``CCTConfig.fault_cases``' default): a fault at each
+#: generator bus 30-39 cleared without a trip, and six faults cleared by opening a branch at
+#: the bus; its figure's four cases.
+NE39_CCT_CASES = [[b, None] for b in range(30, 40)] + [
+    [16, [16, 17]], [4, [4, 14]], [21, [21, 22]], [26, [26, 29]], [15, [15, 16]], [2, [2, 3]]]
+NE39_CCT_FIGURE_CASES = [[31, None], [34, None], [38, None], [16, [16, 17]]]
+
+
+def fault_case_list(key: str, value) -> list[tuple[int, tuple[int, int] | None]]:
+    """``value`` (entries ``bus`` or ``[bus, null]`` or ``[bus, [a, b]]``, bus numbers of
+    the case file) as ``[(bus, None or (a, b))]``; a ``ConfigError`` naming the bad entry
+    otherwise. Whether the buses and branches exist is the grid's to say (at the first case)."""
+    def is_int(v):
+        return isinstance(v, int) and not isinstance(v, bool)
+
+    items = list(value) if isinstance(value, (list, tuple)) else None
+    if not items:
+        raise ConfigError(f"{key} must be a non-empty list of faults (bus, or [bus, null], or "
+                          f"[bus, [a, b]] with a tripped branch a-b), got {value!r}")
+    out = []
+    for entry in items:
+        entry = list(entry) if isinstance(entry, (list, tuple)) else entry
+        if is_int(entry):
+            out.append((entry, None))
+            continue
+        ok = isinstance(entry, list) and len(entry) == 2 and is_int(entry[0])
+        line = entry[1] if ok else None
+        if ok and line is not None:
+            line = list(line) if isinstance(line, (list, tuple)) else line
+            ok = isinstance(line, list) and len(line) == 2 and all(is_int(v) for v in line)
+        if not ok:
+            raise ConfigError(f"{key}: each fault must be a bus number, [bus, null] or [bus, "
+                              f"[a, b]] (a tripped branch a-b), got {entry!r}")
+        out.append((entry[0], None if line is None else (line[0], line[1])))
+    return out
+
+
 @dataclass
 class CCTConfig:
-    """Stage ``cct`` (NE39 critical clearing times, :mod:`zubov_exp.transient.study`): the
-    16 cases of the study by ``time_domain``, ``zubov`` and (no trip) ``nn`` with ``model``.
-    ``tol`` and ``t_range`` default to those of ``critical_clearing_time`` (tests/test_cct.py
-    holds them equal); the study's command line takes its defaults from here, so that it
-    computes what the ``ne39_cct`` stage does (tests/test_cct_study_defaults.py). ``model``:
-    the no-slip V_NN trained also on fault-on states (conf/experiment/ne39_transient.yaml);
-    the states at clearing lie far outside the region of the plain ``models/ne39``, whose
-    verdict there is an extrapolation."""
+    """Stage ``cct`` (critical clearing times of a grid's faults,
+    :mod:`zubov_exp.transient.study`): the cases ``fault_cases`` by ``time_domain``,
+    ``zubov`` and (no trip) ``nn`` with ``model``. The defaults are the NE39 study's (its 16
+    cases, ``models/ne39_transient``); another grid's experiment sets its own
+    (conf/experiment/wecc_cct.yaml). ``tol`` and ``t_range`` default to those of
+    ``critical_clearing_time`` (tests/test_cct.py holds them equal); the study's command line
+    takes its defaults from here, so that it computes what the ``ne39_cct`` stage does
+    (tests/test_cct_study_defaults.py). ``model``: NE39's is the no-slip V_NN trained also on
+    fault-on states (conf/experiment/ne39_transient.yaml); the states at clearing lie far
+    outside the region of the plain ``models/ne39``, whose verdict there is an
+    extrapolation. ``andes``: the JSON of ANDES's CCTs of the same grid that
+    :mod:`zubov_exp.studies.andes_check` wrote; the summary sets ANDES's seconds per CCT
+    beside the three methods' (the study does not rerun ANDES)."""
 
     tol: float = 1e-3                # final bracket width (s)
     t_range: list[float] = field(default_factory=lambda: [0.01, 2.0])  # clearing times searched (s)
     model: Optional[str] = "models/ne39_transient"  # V_NN folder for method nn (null: nn skipped)
-    cases: Optional[int] = None      # the first N cases only (null: all 16)
+    # faults: bus, [bus, null] (no trip) or [bus, [a, b]] (branch a-b opened at clearing)
+    fault_cases: list[Any] = field(default_factory=lambda: [list(c) for c in NE39_CCT_CASES])
+    # the four cases of the V(x_f(t_c)) figure (those missing from the table are left out)
+    figure_cases: list[Any] = field(
+        default_factory=lambda: [list(c) for c in NE39_CCT_FIGURE_CASES])
+    cases: Optional[int] = None      # the first N of fault_cases only (null: all)
     curve_points: int = 40           # clearing times per V(x_f(t_c)) curve of the figure
+    andes: Optional[str] = None      # andes_check's JSON of ANDES CCTs (null: no comparison)
 
     def __post_init__(self) -> None:
         if len(self.t_range) != 2 or not 0 < self.t_range[0] < self.t_range[1]:
@@ -398,6 +446,12 @@ class CCTConfig:
             raise ConfigError(f"cct.tol must lie in (0, {self.t_range[1] - self.t_range[0]:g}) s "
                               f"(the range's width), got {self.tol}")
         _positive("cct", cases=self.cases, curve_points=self.curve_points)
+        fault_case_list("cct.fault_cases", self.fault_cases)
+        fault_case_list("cct.figure_cases", self.figure_cases)
+        if self.andes is not None and not (REPO_ROOT / self.andes).is_file():
+            raise ConfigError(f"cct.andes must be the JSON file of ANDES CCTs that "
+                              f"studies/andes_check wrote (e.g. paper_figures/metrics/wecc/"
+                              f"andes_cct.json), got {self.andes!r}: no such file")
 
 
 STAGES = ("ivalues", "tanh", "levelcurves", "topology", "dags", "generate", "generate_fault_on",

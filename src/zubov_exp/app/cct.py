@@ -1,4 +1,4 @@
-"""App stage ``cct``: critical clearing times of the NE39 fault cases, three methods.
+"""App stage ``cct``: critical clearing times of a grid's fault cases, three methods.
 
 The study itself is :mod:`zubov_exp.transient.study` (also a command line of its own); this
 stage runs it on the configured system (its ``D``) with the ``cct`` settings, writes the
@@ -21,6 +21,7 @@ log = logging.getLogger(__name__)
 @stage("cct")
 def run_cct(ctx: Context) -> dict:
     from zubov_exp.models import load_model
+    from zubov_exp.paths import REPO_ROOT
     from zubov_exp.transient.study import run_study, study_settings
 
     if not getattr(ctx.system, "is_grid", False):
@@ -31,7 +32,9 @@ def run_cct(ctx: Context) -> dict:
     settings = study_settings(c.tol, c.t_range, ctx.system.D, c.model)
     cases = ctx.figures / "metrics" / ctx.cfg.name / "cct_cases.json"
     table = run_study(ctx.system, model, settings, cases, ctx.figures, n_cases=c.cases,
-                      curve_points=c.curve_points, echo=log.info, prefix=ctx.cfg.name)
+                      curve_points=c.curve_points, echo=log.info, prefix=ctx.cfg.name,
+                      cases=c.fault_cases, figure_cases=c.figure_cases,
+                      andes=None if c.andes is None else REPO_ROOT / c.andes)
     for stem in (f"{ctx.cfg.name}_V", f"{ctx.cfg.name}_bars"):
         ctx.tracker.artifact(ctx.figure(stem), "figures")
     ctx.tracker.artifact(cases, "metrics")

@@ -36,6 +36,7 @@ Every method looks for the first stable-to-unstable switch; ``zubov`` and ``nn``
 
 from __future__ import annotations
 
+import contextlib
 import numbers
 import time
 from dataclasses import asdict, dataclass, field
@@ -139,12 +140,13 @@ def critical_clearing_time(system, fault_bus, tripped_line=None, method: str = "
 
     Parameters
     ----------
-    system : NE39
-        The pre-fault system at its equilibrium (its ``D``; its stability notion is
+    system : SwingGrid
+        The pre-fault grid (NE39 or any other) at its equilibrium (its ``D``; its stability notion is
         ignored: the CCT is always judged in the no-slip notion).
     fault_bus : int
-        Bus number 1..39. ``tripped_line``: ``(a, b)``, a branch at that bus, opened at
-        clearing (``None``: the post-fault network is the pre-fault one).
+        A bus number of the grid's case file (NE39: 1..39). ``tripped_line``: ``(a, b)``, a
+        branch at that bus, opened at clearing (``None``: the post-fault network is the
+        pre-fault one).
     method : {"time_domain", "zubov", "nn"}
     model : V_NN (``zx.load_model(folder)``) or a model folder, for ``method="nn"``.
     tol : float
@@ -204,6 +206,30 @@ def critical_clearing_times(system, cases, method: str = "time_domain", model=No
     if not isinstance(method, str) or method not in METHODS:
         raise ValueError(f"method must be one of {list(METHODS)}, got {method!r}")
     lo, hi, tol = _check_range(t_range, tol)
+    n_grid, n_refine = _check_grids(method, lo, hi, tol, n_grid, n_refine)
+    for key, v in (("nn_chunk", nn_chunk), ("nn_rtol", nn_rtol)):
+        if isinstance(v, bool) or not isinstance(v, numbers.Real) or not 0 < v < np.inf:
+            raise ValueError(f"{key} must be a positive number, got {v!r}")
+    checked = [fault_case(system, bus, line) for bus, line in _case_list(cases)]
+    if method == "nn":
+        return _nn_results(checked, _check_model(model, checked), lo, hi, tol, level, n_grid,
+                           n_refine, chunk=float(nn_chunk), rtol=float(nn_rtol))
+    out = []
+    for case in checked:  # one case after another
+        start = time.perf_counter()
+        if method == "time_domain":
+            found = _time_domain(case, lo, hi, tol, n_grid, settle=settle, t_max=t_max)
+        else:
+            found = _zubov(case, lo, hi, tol, n_grid, n_refine,
+                           dict(M=M, alpha=alpha, delta_I=delta_I, **(solver_kwargs or {})))
+        out.append(_result(case, method, tol, found, time.perf_counter() - start))
+    return out
+
+
+def _check_grids(method: str, lo: float, hi: float, tol: float, n_grid, n_refine
+                 ) -> tuple[int, int]:
+    """``n_grid`` and ``n_refine`` checked, or their defaults for ``method`` (see
+    :func:`critical_clearing_times`)."""
     if n_grid is None:
         n_grid = TIME_DOMAIN_GRID if method == "time_domain" else two_level_grid(lo, hi, tol)
     if isinstance(n_grid, bool) or not isinstance(n_grid, numbers.Integral) or n_grid < 2:
@@ -213,31 +239,22 @@ def critical_clearing_times(system, cases, method: str = "time_domain", model=No
         n_refine = refine_grid(lo, hi, tol, n_grid) if method == "nn" else n_grid
     if isinstance(n_refine, bool) or not isinstance(n_refine, numbers.Integral) or n_refine < 1:
         raise ValueError(f"n_refine must be an integer >= 1, got {n_refine!r}")
-    n_refine = int(n_refine)
-    for key, v in (("nn_chunk", nn_chunk), ("nn_rtol", nn_rtol)):
-        if isinstance(v, bool) or not isinstance(v, numbers.Real) or not 0 < v < np.inf:
-            raise ValueError(f"{key} must be a positive number, got {v!r}")
-    checked = [fault_case(system, bus, line) for bus, line in _case_list(cases)]
-    if method == "nn":
-        model = _check_model(model, checked)
-        start = time.perf_counter()
-        found, info = _nn_many(checked, model, lo, hi, tol, level, n_grid, n_refine,
-                               chunk=float(nn_chunk), rtol=float(nn_rtol))
-        wall = (time.perf_counter() - start) / len(checked)
-        batch = {**info, "batch_cases": len(checked), "batch_wall_time": wall * len(checked)}
-        return [_result(c, method, tol, (f[0], f[1], f[2], len(f[3]), {
-            "levels": f[3], "n_outside_region": sum(lv["outside_model_region"] for lv in f[3]),
-            **batch}), wall) for c, f in zip(checked, found)]
-    out = []
-    for case in checked:
-        start = time.perf_counter()
-        if method == "time_domain":
-            found = _time_domain(case, lo, hi, tol, n_grid, settle=settle, t_max=t_max)
-        else:
-            found = _zubov(case, lo, hi, tol, n_grid, n_refine,
-                           dict(M=M, alpha=alpha, delta_I=delta_I, **(solver_kwargs or {})))
-        out.append(_result(case, method, tol, found, time.perf_counter() - start))
-    return out
+    return n_grid, int(n_refine)
+
+
+def _nn_results(checked: list[FaultCase], model, lo, hi, tol, level, n_grid, n_refine, *,
+                chunk: float, rtol: float) -> list[CCTResult]:
+    """The ``nn`` CCTs of all ``checked`` cases in one lockstep search (:func:`_nn_many`);
+    each result's ``wall_time`` is the batch's share, ``details`` its levels and the batch's
+    counts."""
+    start = time.perf_counter()
+    found, info = _nn_many(checked, model, lo, hi, tol, level, n_grid, n_refine, chunk=chunk,
+                           rtol=rtol)
+    wall = (time.perf_counter() - start) / len(checked)
+    batch = {**info, "batch_cases": len(checked), "batch_wall_time": wall * len(checked)}
+    return [_result(c, "nn", tol, (f[0], f[1], f[2], len(f[3]), {
+        "levels": f[3], "n_outside_region": sum(lv["outside_model_region"] for lv in f[3]),
+        **batch}), wall) for c, f in zip(checked, found)]
 
 
 def _case_list(cases) -> list[tuple]:
@@ -354,6 +371,22 @@ def _grid_search_many(judge, n_cases, lo, hi, tol, n_grid, n_refine=None):
     return [((a[i], b[i]), found[i], n_points[i], levels[i]) for i in range(n_cases)]
 
 
+@contextlib.contextmanager
+def _torch_threads_kept():
+    """Restore torch's thread count after the block. Algorithm 1's compiled kernel runs on
+    numba's OpenMP threads, and starting them raises the OpenMP thread count that torch
+    reads too (1 -> the core count): a later ``nn`` search of tiny V_NN batches then runs
+    on threads that cost more than they share out, the more so on a loaded machine."""
+    import torch
+
+    threads = torch.get_num_threads()
+    try:
+        yield
+    finally:
+        if torch.get_num_threads() != threads:
+            torch.set_num_threads(threads)
+
+
 def _zubov(case: FaultCase, lo, hi, tol, n_grid, n_refine, zkw):
     from zubov_exp.solvers import Status, zubov_values
 
@@ -363,7 +396,8 @@ def _zubov(case: FaultCase, lo, hi, tol, n_grid, n_refine, zkw):
     t_fault = time.perf_counter() - t0
 
     def judge(t):
-        res = zubov_values(post, FaultCase.cleared(post, traj(t), t), **zkw)
+        with _torch_threads_kept():
+            res = zubov_values(post, FaultCase.cleared(post, traj(t), t), **zkw)
         status = np.asarray(res.status)
         return status == Status.CONVERGED, {
             "V": np.asarray(res.V).tolist(), "status": [Status(int(v)).name for v in status]}

@@ -1,13 +1,15 @@
-"""The NE39 CCT study: 16 fault cases, three methods, one JSON table and two figures.
+"""A grid's CCT study: its fault cases, three methods, one JSON table and two figures.
 
 In the pipeline: ``python -m zubov_exp +experiment=ne39_cct`` (app stage ``cct``, the
-``ne39_cct`` stage of ``dvc.yaml``); by hand also ``python -m zubov_exp.transient.study
---out FILE.json [--figures DIR] [--model DIR] [--cases N]``, whose defaults are the stage's
-(:class:`zubov_exp.config.CCTConfig`: model ``models/ne39_transient``, ``tol``, ``t_range``;
-the system ``conf/system/ne39.yaml``), so that it computes the stage's table.
+``ne39_cct`` stage of ``dvc.yaml``; ``+experiment=wecc_cct`` the same on WECC); by hand
+also ``python -m zubov_exp.transient.study --out FILE.json [--figures DIR] [--model DIR]
+[--cases N]`` on NE39, whose defaults are the ``ne39_cct`` stage's
+(:class:`zubov_exp.config.CCTConfig`: its cases, model ``models/ne39_transient``, ``tol``,
+``t_range``; the system ``conf/system/ne39.yaml``), so that it computes the stage's table.
 
-Cases: a fault at each generator bus 30-39 cleared without a trip, and six faults cleared by
-opening a branch at the bus. Each case gets a CCT by ``time_domain`` (the reference),
+Cases: ``CCTConfig.fault_cases``, each a faulted bus and the branch opened at clearing (or
+none); NE39's default: a fault at each generator bus 30-39 cleared without a trip, and six
+faults cleared by opening a branch at the bus. Each case gets a CCT by ``time_domain`` (the reference),
 ``zubov`` and, without a trip, ``nn`` (the model's own system only); the table holds each
 CCT, its bracket and cost, ``|zubov - time_domain|`` and ``|nn - time_domain|`` in ms, and
 the seconds per CCT of each method (``nn`` with and without its fault-on trajectory), and
@@ -15,9 +17,13 @@ the ``nn`` batch: the no-trip cases in one call, timed :data:`NN_BATCH_REPEATS` 
 with the weights cast to float32 (one untimed ``nn`` call first). The
 JSON is rewritten after every case and a rerun with the same settings skips the cases it
 already holds. A method that finds no CCT (NaN) says why, in the log line and as ``why`` in
-the table (:func:`nan_reason`). Figures: ``ne39_cct_V.png`` (V of Algorithm 1 and V_NN of ``x_f(t_c)``
-against ``t_c`` for four cases, CCTs marked) and ``ne39_cct_bars.png`` (CCT by case and
-method).
+the table (:func:`nan_reason`). With ``andes`` (the JSON that
+:mod:`zubov_exp.studies.andes_check` wrote for the same grid) the table also holds ANDES's
+CCTs and seconds per CCT of the no-trip cases it has, and the summary the speed-up of each
+method over ANDES (:func:`andes_reference`). Figures: ``<prefix>_V.png`` (V of Algorithm 1
+and V_NN of ``x_f(t_c)`` against ``t_c`` for four cases, CCTs marked) and
+``<prefix>_bars.png`` (CCT by case and method); the prefix is the experiment's name
+(``ne39_cct``, ``wecc_cct``).
 """
 
 from __future__ import annotations
@@ -39,15 +45,22 @@ from zubov_exp.transient.cct import (
     UNSTABLE_AT_START,
 )
 
-CASES = [(b, None) for b in range(30, 40)] + [
-    (16, (16, 17)), (4, (4, 14)), (21, (21, 22)), (26, (26, 29)), (15, (15, 16)), (2, (2, 3))]
-FIGURE_CASES = [(31, None), (34, None), (38, None), (16, (16, 17))]
 LINES = {"time_domain": {"color": "k", "ls": "-"}, "zubov": {"color": "C0", "ls": ":"},
          "nn": {"color": "C1", "ls": "-."}}
 
 
 def case_label(bus: int, line) -> str:
     return f"{bus}" if line is None else f"{bus} / {line[0]}-{line[1]}"
+
+
+def default_cases() -> tuple[list[tuple], list[tuple]]:
+    """The NE39 study's cases and figure cases (:class:`zubov_exp.config.CCTConfig`'s
+    defaults) as ``[(bus, None or (a, b))]``."""
+    from zubov_exp.config import CCTConfig, fault_case_list
+
+    c = CCTConfig()
+    return (fault_case_list("cct.fault_cases", c.fault_cases),
+            fault_case_list("cct.figure_cases", c.figure_cases))
 
 
 #: ``time_domain``: what :attr:`~zubov_exp.transient.criterion.Verdict.reason` means.
@@ -146,15 +159,33 @@ def run_case(system, bus, line, model, settings: dict) -> dict:
 NN_BATCH_REPEATS = 7
 
 
-def warm_up_nn(system, model, settings: dict) -> float:
-    """One untimed ``nn`` CCT, so that no table row carries the first call's one-off costs
-    (loading, or on a fresh checkout compiling, the numba fault-on kernels; torch's first
-    calls). Returns its seconds."""
+def warm_up_nn(system, model, settings: dict, bus: int) -> float:
+    """One untimed ``nn`` CCT (a fault at ``bus``, no trip), so that no table row carries the
+    first call's one-off costs (loading, or on a fresh checkout compiling, the numba fault-on
+    kernels; torch's first calls). Returns its seconds."""
     from zubov_exp.transient import critical_clearing_time
 
     start = time.perf_counter()
-    critical_clearing_time(system, *CASES[0], method="nn", model=model, tol=settings["tol"],
+    critical_clearing_time(system, bus, None, method="nn", model=model, tol=settings["tol"],
                            t_range=tuple(settings["t_range"]))
+    return time.perf_counter() - start
+
+
+def warm_up_zubov(system, bus: int, line, settings: dict) -> float:
+    """Algorithm 1 on two states at clearing of one case, untimed, so that the first row's
+    ``zubov`` seconds do not carry the one-off cost of loading (or, after a change of the
+    solver code, compiling) its kernel for this grid. Returns its seconds."""
+    from zubov_exp.solvers import zubov_values
+    from zubov_exp.transient.cct import _torch_threads_kept
+    from zubov_exp.transient.faults import FaultCase, fault_case
+
+    start = time.perf_counter()
+    case = fault_case(system, bus, line)
+    post = case.post("no_slip")
+    t = np.asarray(settings["t_range"], dtype=np.float64)
+    with _torch_threads_kept():
+        zubov_values(post, FaultCase.cleared(post, case.fault_on(t[1])(t), t),
+                     M=DEFAULT_M, alpha=DEFAULT_ALPHA)
     return time.perf_counter() - start
 
 
@@ -187,11 +218,74 @@ def nn_batch(system, cases, model, settings: dict, rows: list[dict],
                     if r.status != OK}}
 
 
+def andes_reference(path, system_name: str) -> dict:
+    """ANDES's CCTs of a grid from the JSON :mod:`zubov_exp.studies.andes_check` wrote:
+    ``faults`` maps the case label of each fault ANDES found a CCT for (no trip) to its
+    ``cct``, ``seconds`` (ANDES's search, measured: bisection from a bracket around ours that
+    ANDES confirmed) and ``seconds_bisection`` (a plain bisection over its ``t_range`` at
+    its ``tol``, at the same seconds per run); ``failed``: the buses where ANDES failed.
+    A file of another grid than ``system_name`` is refused (one line)."""
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text())
+        faults = list(data["faults"])
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ValueError(f"cct.andes must be the JSON of ANDES CCTs that studies/andes_check "
+                         f"wrote, got {str(path)!r} ({type(exc).__name__}: {exc})") from None
+    if data.get("system") != system_name:
+        raise ValueError(f"cct.andes: {str(path)!r} holds ANDES CCTs of system "
+                         f"{data.get('system')!r}, not of {system_name!r}")
+    ok, failed = {}, []
+    for f in faults:
+        a = f.get("andes") or {}
+        if a.get("status") == OK:
+            ok[case_label(int(f["bus"]), None)] = {
+                k: a.get(k) for k in ("cct", "bracket", "seconds", "seconds_bisection",
+                                      "n_runs", "seconds_per_run")}
+        else:
+            failed.append(int(f["bus"]))
+    from zubov_exp.paths import REPO_ROOT
+
+    source = path.resolve()
+    source = source.relative_to(REPO_ROOT) if source.is_relative_to(REPO_ROOT) else source
+    return {"source": str(source), "settings": data.get("settings"), "faults": ok,
+            "failed": failed}
+
+
+def _andes_summary(rows: list[dict], andes: dict, batch: dict | None) -> dict:
+    """ANDES's seconds per CCT over the study's cases it has, each method's on the same
+    cases, the ratios (``ratio_andes_to_<method>``: ANDES's measured search;
+    ``ratio_andes_bisection_to_<method>``: its plain bisection) and how far ANDES's CCTs lie
+    from ``time_domain``'s. The ``nn`` batch covers all no-trip cases of the study, which
+    may be more than ANDES's: its ratios set seconds per CCT against seconds per CCT."""
+    ref = andes["faults"]
+    both = [r for r in rows if r["case"] in ref]
+    out = {"andes_cases": len(both)}
+    if not both:
+        return out
+    guided = float(np.mean([ref[r["case"]]["seconds"] for r in both]))
+    bisection = float(np.mean([ref[r["case"]]["seconds_bisection"] for r in both]))
+    out.update(seconds_per_cct_andes=guided, seconds_per_cct_andes_bisection=bisection)
+    per = {m: [r[m]["wall_time"] for r in both if r[m] is not None] for m in METHODS}
+    if batch is not None:
+        per["nn_batch"] = [batch["seconds_per_cct"]]
+    for m, walls in per.items():
+        own = float(np.mean(walls)) if walls and (m == "nn_batch" or len(walls) == len(both)) else None
+        out[f"seconds_per_cct_{m}_on_andes_cases"] = own
+        out[f"ratio_andes_to_{m}"] = guided / own if own else None
+        out[f"ratio_andes_bisection_to_{m}"] = bisection / own if own else None
+    diffs = [abs(ref[r["case"]]["cct"] - r["time_domain"]["cct"]) * 1e3 for r in both
+             if r["time_domain"]["status"] == OK]
+    out["andes_max_diff_ms_to_time_domain"] = max(diffs) if diffs else None
+    return out
+
+
 def summarize(rows: list[dict], batch: dict | None = None,
-              batch32: dict | None = None) -> dict:
-    """The study's headline numbers from its rows, its ``nn`` batch and (optionally) the
+              batch32: dict | None = None, andes: dict | None = None) -> dict:
+    """The study's headline numbers from its rows, its ``nn`` batch, (optionally) the
     same batch with the model's weights cast to float32 (``*_float32``; its brackets are
-    checked against the float64 rows)."""
+    checked against the float64 rows) and (optionally) ANDES's CCTs of the same grid
+    (:func:`andes_reference`; :func:`_andes_summary`'s keys)."""
     out = {}
     for method in METHODS:
         walls = [r[method]["wall_time"] for r in rows if r[method] is not None]
@@ -232,6 +326,8 @@ def summarize(rows: list[dict], batch: dict | None = None,
         out[f"{method}_max_error_ms"] = max(ok) if ok else None
         out[f"{method}_status_differs"] = sum(
             r[method]["status"] != r["time_domain"]["status"] for r in rows if r[method] is not None)
+    if andes is not None:
+        out.update(_andes_summary(rows, andes, batch))
     return out
 
 
@@ -295,30 +391,48 @@ def plot_bars(rows: list[dict], path):
 
 def run_study(system, model, settings: dict, out: Path, figures: Path | None = None,
               n_cases: int | None = None, curve_points: int = 40, echo=print,
-              prefix: str = "ne39_cct") -> dict:
-    """The table for ``CASES[:n_cases]`` (all by default) into ``out`` (JSON, rewritten after
+              prefix: str = "ne39_cct", cases=None, figure_cases=None,
+              andes=None) -> dict:
+    """The table for ``cases[:n_cases]`` (all by default) into ``out`` (JSON, rewritten after
     every case; a rerun with the same ``settings`` skips the cases it holds), and the two
     figures ``<prefix>_V.png`` and ``<prefix>_bars.png`` into ``figures``. ``settings``:
     ``tol``, ``t_range`` and what else identifies the run (``D``, the model's folder).
-    Returns the table (``settings``, ``cases``, ``summary``)."""
+    ``cases``, ``figure_cases``: ``(bus, None or (a, b))`` pairs (or the config's entries,
+    :func:`zubov_exp.config.fault_case_list`); default NE39's (:func:`default_cases`).
+    ``andes``: the JSON of ANDES's CCTs of this grid (:func:`andes_reference`), or None.
+    Returns the table (``settings``, ``cases``, ``summary``; ``andes`` with ``andes``)."""
+    from zubov_exp.config import fault_case_list
+
+    ne39_cases, ne39_figure = default_cases()
+    cases = ne39_cases if cases is None else fault_case_list("cct.fault_cases", cases)
+    figure_cases = (ne39_figure if figure_cases is None
+                    else fault_case_list("cct.figure_cases", figure_cases))
+    reference = None if andes is None else andes_reference(andes, system.name)
     out = Path(out)
     table = json.loads(out.read_text()) if out.is_file() else {}
     if table.get("settings") != settings:
         table = {"settings": settings, "cases": []}
     done = {r["case"] for r in table["cases"]}
 
+    if reference is not None:
+        table["andes"] = reference
+    else:
+        table.pop("andes", None)
+
     def save():  # after every case, so that an interrupted run resumes where it stopped
         table["summary"] = summarize(table["cases"], table.get("nn_batch"),
-                                     table.get("nn_batch_float32"))
+                                     table.get("nn_batch_float32"), reference)
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(json.dumps(table, indent=1) + "\n")
 
-    nn_cases = [(b, l) for b, l in CASES[:n_cases] if l is None]
+    nn_cases = [(b, l) for b, l in cases[:n_cases] if l is None]
     batch_due = any(table.get(k, {}).get("n_cases") != len(nn_cases)
                     for k in ("nn_batch", "nn_batch_float32"))
-    todo = [(b, l) for b, l in CASES[:n_cases] if case_label(b, l) not in done]
+    todo = [(b, l) for b, l in cases[:n_cases] if case_label(b, l) not in done]
+    if todo:
+        echo(f"zubov warm-up (untimed): {warm_up_zubov(system, *todo[0], settings):.3g} s")
     if model is not None and nn_cases and (batch_due or any(l is None for _, l in todo)):
-        echo(f"nn warm-up (untimed): {warm_up_nn(system, model, settings):.3g} s")
+        echo(f"nn warm-up (untimed): {warm_up_nn(system, model, settings, nn_cases[0][0]):.3g} s")
     for bus, line in todo:
         row = run_case(system, bus, line, model, settings)
         table["cases"].append(row)
@@ -335,7 +449,7 @@ def run_study(system, model, settings: dict, out: Path, figures: Path | None = N
         t_range = settings["t_range"]
         by_case = {r["case"]: r for r in table["cases"]}
         curves = []
-        for bus, line in FIGURE_CASES:
+        for bus, line in figure_cases:
             row = by_case.get(case_label(bus, line))
             if row is None:
                 continue
