@@ -426,6 +426,31 @@ SECTIONS: tuple[Section, ...] = (
         ("ne39_cct_holdout_bars.png",),
     ),
     Section(
+        "Critical clearing times of WECC faults, beside ANDES",
+        "The same study on the 179-bus, 29-machine WECC case (stage `wecc_cct`): bolted faults "
+        "at the buses of the ANDES check, without a trip and with a branch opened at clearing; "
+        "nn by `models/wecc`, the no-slip model of the scaling study, trained on R only (the "
+        "states at clearing leave R, and outside it V_NN counts them unstable). ANDES's own "
+        "seconds per CCT (its time-domain simulation of the case file, stage "
+        "`wecc_andes_check`: its bracketed search / a plain bisection) on the faults it has.",
+        (
+            *_cct_rows("wecc_cct"),
+            Row("faults ANDES has / largest ANDES - time domain gap (ms)", "wecc_cct/cct.json",
+                "andes_cases|andes_max_diff_ms_to_time_domain", ".3g"),
+            Row("seconds per CCT: ANDES search / plain bisection", "wecc_cct/cct.json",
+                "seconds_per_cct_andes|seconds_per_cct_andes_bisection", ".3g",
+                "about 80 s by bisection (issue 24)"),
+            Row("ANDES / nn, one case a call (search / bisection)", "wecc_cct/cct.json",
+                "ratio_andes_to_nn|ratio_andes_bisection_to_nn", ",.0f", ">= 10,000x (issue 24)"),
+            Row("ANDES / nn, all cases in one call (search / bisection)", "wecc_cct/cct.json",
+                "ratio_andes_to_nn_batch|ratio_andes_bisection_to_nn_batch", ",.0f",
+                ">= 10,000x (issue 24)"),
+            Row("ANDES / zubov (search / bisection)", "wecc_cct/cct.json",
+                "ratio_andes_to_zubov|ratio_andes_bisection_to_zubov", ",.0f"),
+        ),
+        ("wecc_cct_bars.png", "wecc_cct_V.png"),
+    ),
+    Section(
         "Ablations",
         "The recipe-like setting (one regressor, `angle_trig` inputs), one setting varied at a "
         "time (stages `ablation_*`, summary `ablations_summary`; what each sweep varies: "
