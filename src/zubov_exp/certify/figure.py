@@ -29,6 +29,9 @@ def plot_formal(model, system, cert, path, n: int = 401) -> Path:
     w, U = np.linalg.eigh(P)
     t = np.linspace(0, 2 * np.pi, 400)
     ell = (np.stack([np.cos(t), np.sin(t)], 1) * np.sqrt(r / w)) @ U.T
+    if cert.quadratic_region.get("center") is not None:  # around x_e (systems from equations)
+        ell = ell + 0.5 * (np.asarray(cert.quadratic_region["center"][0])
+                           + np.asarray(cert.quadratic_region["center"][1]))
     ax.plot(ell[:, 0], ell[:, 1], color="#31a354", lw=1.2, label="quadratic region")
     dom = getattr(cert, "domain", None)
     if dom:  # a composite: the box D of the regressor's proof (p > theta proven outside it)
