@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from enum import IntEnum
 
 import numpy as np
@@ -56,11 +56,6 @@ class ZubovParams:
     @property
     def alpha_value(self) -> float:
         return alpha_for(self.M, self.alpha)
-
-    def as_dict(self) -> dict:
-        d = asdict(self)
-        d["alpha"] = self.alpha_value
-        return d
 
 
 @dataclass
