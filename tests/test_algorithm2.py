@@ -253,6 +253,7 @@ def test_command_line_reaches_the_classifier(app_cfg, monkeypatch):
     import zubov_exp.models.train as train
     from zubov_exp.app.context import Context
     from zubov_exp.config import validate
+    from zubov_exp.data.datasets import DataSets
     from zubov_exp.systems.registry import build_system
 
     cfg = app_cfg("model.classifier.width=20", "model.classifier.depth=3",
@@ -260,7 +261,7 @@ def test_command_line_reaches_the_classifier(app_cfg, monkeypatch):
                   experiment="ne39")
     ctx = Context(validate(cfg), build_system(cfg.system))
     fake = {"x": np.zeros((4, 20)), "V": np.array([0.2, 0.5, 1.0, 1.0]), "kind": np.zeros(4, np.int8)}
-    monkeypatch.setattr(learning, "load_split", lambda _ctx, _split: dict(fake))
+    monkeypatch.setattr(DataSets, "load", lambda _self, _split, _part="all": dict(fake))
     nets = []
 
     class Stop(Exception):

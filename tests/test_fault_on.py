@@ -282,7 +282,7 @@ def test_fault_on_stage_feeds_training_and_resumes(app_cfg, tmp_path):
 
     from zubov_exp.app import run
     from zubov_exp.app.context import Context
-    from zubov_exp.app.learning import fault_on_path, load_split
+    from zubov_exp.app.datasets import datasets_of
     from zubov_exp.config import validate
     from zubov_exp.models import load_model
     from zubov_exp.systems.registry import build_system
@@ -300,7 +300,7 @@ def test_fault_on_stage_feeds_training_and_resumes(app_cfg, tmp_path):
     assert g["train_n_boundary_points"] == 12 and g["val_n_boundary_points"] == 0
     assert 0 < g["train_n_stable"] < 60
     ctx = Context(validate(cfg), build_system(cfg.system))  # the stages' view of the data
-    box, part, both = (load_split(ctx, "train", p) for p in ("box", "fault_on", "all"))
+    box, part, both = (datasets_of(ctx).load("train", p) for p in ("box", "fault_on", "all"))
     assert len(box["V"]) == out["generate"]["train_size"] and len(part["V"]) == g["train_size"]
     assert len(both["V"]) == len(box["V"]) + len(part["V"])
     assert np.array_equal(both["x"][len(box["V"]):], part["x"])
@@ -311,7 +311,7 @@ def test_fault_on_stage_feeds_training_and_resumes(app_cfg, tmp_path):
     assert (xs >= reg.region_low).all() and (xs <= reg.region_high).all()
     assert (reg.region_high[0::2] > ctx.system.region.high[0::2]).any()  # grown past R
     assert "val_fault_on_rmse" in out["evaluate"]
-    path = fault_on_path(ctx, "train")
+    path = datasets_of(ctx).fault_on_path("train")
     mtime = os.stat(path).st_mtime_ns
     again = run(cfg)
     assert os.stat(path).st_mtime_ns == mtime  # reused, not recomputed
@@ -345,16 +345,16 @@ def test_study_batch_row_checks_itself_against_the_single_runs(ne39, model):
 
 def test_training_without_the_fault_on_part_names_its_stage(app_cfg):
     from zubov_exp.app.context import Context
-    from zubov_exp.app.learning import load_split
+    from zubov_exp.app.datasets import datasets_of
     from zubov_exp.config import validate
     from zubov_exp.systems.registry import build_system
 
     cfg = app_cfg("data.fault_on.buses=[31]", experiment="ne39_transient")
     ctx = Context(validate(cfg), build_system(cfg.system))
     with pytest.raises(FileNotFoundError, match="run the 'generate_fault_on' stage first"):
-        load_split(ctx, "train", "fault_on")
+        datasets_of(ctx).load("train", "fault_on")
     with pytest.raises(ValueError, match="part must be 'all', 'box' or 'fault_on'"):
-        load_split(ctx, "train", "boundary")
+        datasets_of(ctx).load("train", "boundary")
 
 
 def test_fault_on_stage_refuses_a_config_without_it(app_cfg):

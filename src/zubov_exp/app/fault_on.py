@@ -4,8 +4,8 @@ States along the fault-on trajectories of a grid's faults (NE39 or any SwingGrid
 :mod:`zubov_exp.data.fault_on`),
 labelled by Algorithm 1 like the box samples of stage ``generate`` and stored beside them
 (``outputs/datasets/<system>-<split>-fault_on-<hash>.npz``,
-:func:`~zubov_exp.app.learning.fault_on_path`); ``train`` and ``evaluate`` read both parts
-(:func:`~zubov_exp.app.learning.load_split`). A module of its own, like ``cct``, so that only
+:meth:`~zubov_exp.data.datasets.DataSets.fault_on_path`); ``train`` and ``evaluate`` read both
+parts (:meth:`~zubov_exp.data.datasets.DataSets.load`). A module of its own, like ``cct``, so that only
 the pipeline stages that run it depend on the fault-on sampler and the fault networks.
 """
 
@@ -19,17 +19,11 @@ import time
 import numpy as np
 
 from zubov_exp.app.context import Context
-from zubov_exp.app.learning import (
-    ROW_KEYS,
-    _add_boundary_points,
-    _algorithm1_options,
-    dataset_hash,
-    fault_on_options,
-    fault_on_path,
-    finished_file,
-)
+from zubov_exp.app.datasets import datasets_of
 from zubov_exp.app.registry import stage
 from zubov_exp.config import ConfigError
+from zubov_exp.data.boundary import add_boundary_points
+from zubov_exp.data.datasets import ROW_KEYS, dataset_hash, finished_file
 from zubov_exp.data.shards import config_key, save_atomic
 from zubov_exp.point_kinds import PointKind
 from zubov_exp.systems.base import Box
@@ -60,8 +54,8 @@ def generate_fault_on_split(ctx: Context, split: str) -> dict:
     from zubov_exp.data.fault_on import fault_on_states
     from zubov_exp.data.generate import label_states
 
-    cfg, opts = ctx.cfg, fault_on_options(ctx, split)
-    path = fault_on_path(ctx, split)
+    cfg, datasets = ctx.cfg, datasets_of(ctx)
+    opts, path = datasets.fault_on_options(split), datasets.fault_on_path(split)
     data, done = finished_file(path, f"{split} set, fault-on part")
     t0 = time.perf_counter() - done
     if data is None:
@@ -73,12 +67,15 @@ def generate_fault_on_split(ctx: Context, split: str) -> dict:
                             shard_size=cfg.shard_size, progress=cfg.progress,
                             desc=f"generate: {split} set, fault-on states [{ctx.system.name}]",
                             executor=ctx.executor(), batch_size=cfg.solver.batch_size,
-                            **label, **_algorithm1_options(ctx))
+                            **label, **datasets.labels)
         data = {key: data[key] for key in ROW_KEYS}
         if opts["boundary_pairs"]:
             box = Box(states.x.min(0), states.x.max(0))
-            data = _add_boundary_points(ctx, data, opts["boundary_pairs"], opts["boundary_steps"],
-                                        path, opts, box=box)
+            data = add_boundary_points(ctx.system, data, opts["boundary_pairs"],
+                                       opts["boundary_steps"], box, seed=opts["seed"],
+                                       alpha=opts["alpha"],
+                                       state_path=path.with_suffix(".bisect.npz"),
+                                       progress=cfg.progress, **datasets.labels)
         # the fault and clearing time of each row's sampled state (bisection rows: -1, NaN)
         traj = data["traj"]
         data["bus"] = np.where(traj >= 0, states.bus[np.maximum(traj, 0)], -1)

@@ -10,11 +10,15 @@ bisection then still ends at one crossing.
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 
 from zubov_exp.point_kinds import PointKind
 from zubov_exp.solvers import zubov_values
 from zubov_exp.systems.base import Box, System
+
+log = logging.getLogger(__name__)
 
 
 def pair_up(x_stable: np.ndarray, x_unstable: np.ndarray, box: Box, n_pairs: int,
@@ -72,3 +76,27 @@ def _round(system: System, x: np.ndarray, step: int, steps: int, progress, solve
 
     with tqdm(total=len(x), unit="pt", desc=f"bisection round {step + 1}/{steps} [{system.name}]") as bar:
         return zubov_values(system, x, progress=bar.update, **solver_kw)
+
+
+def add_boundary_points(system: System, data: dict, pairs: int, steps: int, box: Box, *,
+                        seed: int, alpha: float, state_path=None, progress=False,
+                        **solver_kw) -> dict:
+    """``data`` with bisection points between its stable and unstable samples appended
+    (``traj`` -1, ``t`` 0, ``status`` -1): ``pairs`` pairs matched in ``box``'s normalised
+    metric (:func:`pair_up`, drawn from ``seed + 7919``), ``steps`` bisection steps each
+    (:func:`bisect_boundary`, resumable through ``state_path``). ``data`` unchanged when its
+    samples are all stable or all unstable."""
+    sample = data["kind"] == PointKind.SAMPLE
+    xs, V = data["x"][sample], data["V"][sample]
+    if not (V < 1).any() or not (V >= 1).any():
+        return data
+    rng = np.random.default_rng(seed + 7919)
+    s, u = pair_up(xs[V < 1], xs[V >= 1], box, pairs, rng)
+    b = bisect_boundary(system, s, u, steps, alpha=alpha, progress=progress,
+                        state_path=state_path, **solver_kw)
+    n = len(b["V"])
+    extra = {"x": b["x"], "V": b["V"], "kind": b["kind"], "traj": np.full(n, -1),
+             "t": np.zeros(n), "status": np.full(n, -1, np.int8)}
+    log.info("boundary: %d points from %d bisections of %d steps; final width median %.3g",
+             n, pairs, steps, float(np.median(b["width"])))
+    return {k: np.concatenate([data[k], extra[k]]) for k in data}

@@ -3,11 +3,12 @@
 - :class:`NetworkConfig`, :class:`TrainerConfig` -- typed configs (``conf/network``,
   ``conf/trainer``)
 - :class:`ZubovNet` -- the MLP; :func:`count_parameters`
-- :func:`train_model` -- Lightning training (+ optional L-BFGS), saves the model
+- :func:`train_model` -- Lightning training (+ optional L-BFGS), saves the model;
+  :func:`train_composite` -- the same for a classifier + regressor pair, calibrated
 - :class:`ZubovModel`, :func:`save_model` -- a trained model on numpy arrays, and its folder
   format; :func:`load_model` reads it or a classifier + regressor pair (``composite``)
 
-``train_model`` (and Lightning with it) is imported on first use, so loading and evaluating
+``train_model``, ``train_composite`` (and Lightning with them) is imported on first use, so loading and evaluating
 a saved model does not import Lightning.
 """
 
@@ -24,13 +25,14 @@ __all__ = [
     "count_parameters",
     "load_model",
     "save_model",
+    "train_composite",
     "train_model",
 ]
 
 
 def __getattr__(name: str):
-    if name == "train_model":
-        from zubov_exp.models.train import train_model
+    if name in ("train_model", "train_composite"):
+        import zubov_exp.models.train as train
 
-        return train_model
+        return getattr(train, name)
     raise AttributeError(f"module 'zubov_exp.models' has no attribute {name!r}")

@@ -160,7 +160,40 @@ def calibrate_false_unstable(score_stable: np.ndarray, target: float) -> float:
     return float(np.clip(theta, 1e-6, 1 - 1e-6))
 
 
+def calibrate_composite(classifier, regressor, calib: dict, false_stable_target: float,
+                        threshold: Optional[float] = None,
+                        false_unstable_target: Optional[float] = None) -> CompositeModel:
+    """The composite of a trained ``classifier`` and ``regressor``, its threshold calibrated on
+    the samples ``calib`` (``x``, ``V``) of the calibration split.
+
+    ``theta`` is :func:`calibrate_threshold` of the unstable samples' scores at
+    ``false_stable_target``, unless ``threshold`` fixes it, or, with
+    ``false_unstable_target``, :func:`calibrate_false_unstable` of the stable samples' scores
+    (the config then leaves ``threshold`` null). ``model.info`` records the targets, the
+    calibrated threshold, the rates it leaves on ``calib`` and the sample counts.
+    """
+    x, V = calib["x"], calib["V"]
+    unstable = V >= 1
+    score = classifier(x[unstable])
+    calibrated = calibrate_threshold(score, false_stable_target)
+    theta = calibrated if threshold is None else threshold
+    extra = {}
+    if false_unstable_target is not None:
+        score_stable = classifier(x[V < 1])
+        theta = calibrate_false_unstable(score_stable, false_unstable_target)
+        extra = {"false_unstable_target": false_unstable_target,
+                 "calib_false_unstable_rate": float(np.mean(score_stable > theta)),
+                 "n_calib_stable": int(score_stable.size)}
+    return CompositeModel(classifier, regressor, theta, {
+        "false_stable_target": false_stable_target, "calibrated_theta": calibrated,
+        "calib_false_stable_rate": float(np.mean(score <= theta)),
+        "n_calib_unstable": int(unstable.sum()), **extra})
+
+
 def save_composite(model: CompositeModel, folder: str | Path) -> Path:
+    """Write the two networks (:func:`~zubov_exp.models.io.save_model`) into ``classifier/``
+    and ``regressor/`` of ``folder`` and ``theta`` with ``model.info`` into
+    ``composite.json``; return the folder (what :func:`load_composite` reads)."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     save_model(model.classifier, folder / "classifier")

@@ -3,8 +3,9 @@
 :func:`train_model` runs Adam (+ cosine decay) under ``lightning.Trainer`` with a checkpoint
 of the best validation loss and early stopping, then an optional full-batch L-BFGS
 refinement that keeps the best-on-validation weights, and saves the result with
-:func:`~zubov_exp.models.io.save_model`. It logs nothing to MLflow: the caller gets the
-learning curves in ``history`` and logs what it wants.
+:func:`~zubov_exp.models.io.save_model`. :func:`train_composite` trains the classifier +
+regressor pair with it and calibrates the pair's threshold. Neither logs to MLflow: the
+caller gets the learning curves in ``history`` and logs what it wants.
 
 Ctrl-C or SIGTERM during ``trainer.fit`` comes out of :func:`train_model` as a plain
 ``KeyboardInterrupt``, as it does anywhere else in the app (which then exits 130 and ends the
@@ -23,13 +24,14 @@ import signal
 import time
 import warnings
 from pathlib import Path
-from typing import Iterator, Optional, Sequence
+from typing import Iterator, NamedTuple, Optional, Sequence
 
 import lightning.pytorch as pl
 import numpy as np
 import torch
 from lightning.pytorch.callbacks import EarlyStopping, ModelCheckpoint
 
+from zubov_exp.models.composite import CompositeModel, calibrate_composite, save_composite
 from zubov_exp.models.config import NetworkConfig, TrainerConfig
 from zubov_exp.models.io import ZubovModel, save_model
 from zubov_exp.models.lightning import FandW, ZubovDataModule, ZubovRegressor, check_dataset
@@ -250,91 +252,40 @@ def train_model(
         ``best_val_loss`` (validation MSE of the returned model), ``best_epoch`` (best
         epoch of the Adam phase), ``epochs_run``, ``seconds_adam``, ``seconds_lbfgs``.
     """
-    if not isinstance(network, NetworkConfig) or not isinstance(trainer, TrainerConfig):
-        raise TypeError(
-            f"network and trainer must be NetworkConfig and TrainerConfig, got "
-            f"{type(network).__name__} and {type(trainer).__name__}"
-        )
-    if not isinstance(train, dict) or np.ndim(train.get("x")) != 2:
-        got = np.shape(train.get("x")) if isinstance(train, dict) else type(train).__name__
-        raise ValueError(f"train must be a dict whose 'x' has shape (N, dim), got {got}")
-    dim = int(np.shape(train["x"])[1])
-    xt, vt = check_dataset(train, dim, "train")
-    xv, vv = check_dataset(val, dim, "val")
+    dim, (xt, vt), (xv, vv) = _checked_data(train, val, network, trainer)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
 
-    threads = torch.get_num_threads()
-    torch.set_num_threads(trainer.num_threads)
-    lightning_log = logging.getLogger("lightning.pytorch")
-    log_level = lightning_log.level
-    if not progress:
-        lightning_log.setLevel(logging.WARNING)
-    try:
+    with _training_settings(trainer, progress):
         pl.seed_everything(trainer.seed, workers=True, verbose=False)
         net = ZubovNet(dim, network, region_low, region_high)
         module = ZubovRegressor(net, trainer, f_and_W=f_and_W, alpha=alpha)
         data = ZubovDataModule(train, val, dim, trainer.batch_size, seed=trainer.seed)
         xv_t, vv_t = torch.as_tensor(xv), torch.as_tensor(vv)
         initial = _mse(net, xv_t, vv_t)
-
-        ckpt = ModelCheckpoint(dirpath=out_dir / CHECKPOINT_DIR, filename="best",
-                               monitor="val_loss", mode="min", save_top_k=1,
-                               save_weights_only=True, enable_version_counter=False)
-        hist_cb = HistoryCallback()
-        watch = _InterruptWatch()
-        callbacks = [ckpt, hist_cb, watch]
-        if trainer.early_stopping_patience:
-            callbacks.append(EarlyStopping(monitor="val_loss", mode="min",
-                                           patience=trainer.early_stopping_patience))
         accel = _accelerator(trainer)
-        fit = pl.Trainer(
-            accelerator=accel, devices=1, max_epochs=trainer.max_epochs, logger=False,
-            callbacks=callbacks, enable_progress_bar=progress, enable_model_summary=progress,
-            num_sanity_val_steps=0, log_every_n_steps=trainer.log_every_n_steps,
-            default_root_dir=out_dir,
-        )
-        t0 = time.perf_counter()
-        with warnings.catch_warnings():
-            warnings.filterwarnings("ignore", message=r".*does not have many workers.*")
-            warnings.filterwarnings("ignore", message=r".*log_every_n_steps.*")
-            warnings.filterwarnings("ignore", message=r".*LeafSpec.*")
-            with _interrupts_pass_lightning(watch):
-                fit.fit(module, datamodule=data)
-        seconds_adam = time.perf_counter() - t0
-
-        best_val, best_epoch = initial, 0
-        if ckpt.best_model_path:
-            state = torch.load(ckpt.best_model_path, map_location="cpu", weights_only=True)
-            module.load_state_dict(state["state_dict"])
-            best_val = float(ckpt.best_model_score)
-            vals = hist_cb.history["val_loss"]
-            best_epoch = int(np.argmin(vals)) + 1 if vals else 0
-
-        history = {k: v for k, v in hist_cb.history.items() if v or k in ("epoch", "val_loss")}
+        adam = _fit_adam(module, data, trainer, accel, out_dir, progress, initial)
+        history = adam.history
         t1 = time.perf_counter()
         if trainer.lbfgs_steps > 0:
             device = torch.device("cuda") if accel == "gpu" else torch.device("cpu")
             module.to(device)
             tensors = [torch.as_tensor(a, device=device) for a in (xt, vt, xv, vv)]
-            lb = _lbfgs(module, *tensors, cfg=trainer, best_val=best_val, progress=progress)
+            lb = _lbfgs(module, *tensors, cfg=trainer, best_val=adam.best_val, progress=progress)
             module.to("cpu")
             history.update(lb)
         else:
             history.update({"lbfgs_step": [], "lbfgs_train_loss": [], "lbfgs_val_loss": []})
         seconds_lbfgs = time.perf_counter() - t1
-    finally:
-        torch.set_num_threads(threads)
-        lightning_log.setLevel(log_level)
 
     net = module.net.cpu().eval()
     final_val = _mse(net, xv_t, vv_t)
     history.update({
         "initial_val_loss": float(initial),
         "best_val_loss": float(final_val),
-        "best_epoch": int(best_epoch),
+        "best_epoch": int(adam.best_epoch),
         "epochs_run": len(history["epoch"]),
-        "seconds_adam": float(seconds_adam),
+        "seconds_adam": float(adam.seconds),
         "seconds_lbfgs": float(seconds_lbfgs),
     })
     extra = {k: history[k] for k in ("initial_val_loss", "best_val_loss", "best_epoch",
@@ -346,3 +297,131 @@ def train_model(
     save_model(model, out_dir)
     (out_dir / HISTORY_FILE).write_text(json.dumps(history, indent=1) + "\n")
     return model, history
+
+
+def _checked_data(train, val, network, trainer):
+    """``(dim, (x, V) of train, (x, V) of val)`` as checked arrays; a one-line error for
+    configs of the wrong type or data of the wrong shape."""
+    if not isinstance(network, NetworkConfig) or not isinstance(trainer, TrainerConfig):
+        raise TypeError(
+            f"network and trainer must be NetworkConfig and TrainerConfig, got "
+            f"{type(network).__name__} and {type(trainer).__name__}"
+        )
+    if not isinstance(train, dict) or np.ndim(train.get("x")) != 2:
+        got = np.shape(train.get("x")) if isinstance(train, dict) else type(train).__name__
+        raise ValueError(f"train must be a dict whose 'x' has shape (N, dim), got {got}")
+    dim = int(np.shape(train["x"])[1])
+    return dim, check_dataset(train, dim, "train"), check_dataset(val, dim, "val")
+
+
+@contextlib.contextmanager
+def _training_settings(trainer: TrainerConfig, progress: bool) -> Iterator[None]:
+    """Inside the block: torch's threads are ``trainer.num_threads`` and, without
+    ``progress``, Lightning logs warnings only; both are put back on the way out."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(trainer.num_threads)
+    lightning_log = logging.getLogger("lightning.pytorch")
+    log_level = lightning_log.level
+    if not progress:
+        lightning_log.setLevel(logging.WARNING)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(threads)
+        lightning_log.setLevel(log_level)
+
+
+class _AdamResult(NamedTuple):
+    history: dict  # the per-epoch lists of :class:`HistoryCallback` (empty ones dropped)
+    best_val: float  # the validation MSE of the best epoch (the untrained one's if none)
+    best_epoch: int  # 0: no epoch beat the untrained network's checkpoint
+    seconds: float
+
+
+def _fit_adam(module: ZubovRegressor, data: ZubovDataModule, trainer: TrainerConfig, accel: str,
+              out_dir: Path, progress: bool, initial: float) -> _AdamResult:
+    """The Adam phase under ``lightning.Trainer``: a checkpoint of the best validation loss
+    (``out_dir/checkpoints/best.ckpt``), early stopping if configured, interrupts passed on
+    as KeyboardInterrupt; ``module`` ends with the best epoch's weights."""
+    ckpt = ModelCheckpoint(dirpath=out_dir / CHECKPOINT_DIR, filename="best",
+                           monitor="val_loss", mode="min", save_top_k=1,
+                           save_weights_only=True, enable_version_counter=False)
+    hist_cb = HistoryCallback()
+    watch = _InterruptWatch()
+    callbacks = [ckpt, hist_cb, watch]
+    if trainer.early_stopping_patience:
+        callbacks.append(EarlyStopping(monitor="val_loss", mode="min",
+                                       patience=trainer.early_stopping_patience))
+    fit = pl.Trainer(
+        accelerator=accel, devices=1, max_epochs=trainer.max_epochs, logger=False,
+        callbacks=callbacks, enable_progress_bar=progress, enable_model_summary=progress,
+        num_sanity_val_steps=0, log_every_n_steps=trainer.log_every_n_steps,
+        default_root_dir=out_dir,
+    )
+    t0 = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=r".*does not have many workers.*")
+        warnings.filterwarnings("ignore", message=r".*log_every_n_steps.*")
+        warnings.filterwarnings("ignore", message=r".*LeafSpec.*")
+        with _interrupts_pass_lightning(watch):
+            fit.fit(module, datamodule=data)
+    seconds = time.perf_counter() - t0
+
+    best_val, best_epoch = initial, 0
+    if ckpt.best_model_path:
+        state = torch.load(ckpt.best_model_path, map_location="cpu", weights_only=True)
+        module.load_state_dict(state["state_dict"])
+        best_val = float(ckpt.best_model_score)
+        vals = hist_cb.history["val_loss"]
+        best_epoch = int(np.argmin(vals)) + 1 if vals else 0
+    history = {k: v for k, v in hist_cb.history.items() if v or k in ("epoch", "val_loss")}
+    return _AdamResult(history, best_val, best_epoch, seconds)
+
+
+def train_composite(
+    train: dict,
+    val: dict,
+    calib: dict,
+    *,
+    network: NetworkConfig,
+    classifier_network: NetworkConfig,
+    trainer: TrainerConfig,
+    classifier_trainer: TrainerConfig,
+    out_dir: str | Path,
+    false_stable_target: float,
+    threshold: Optional[float] = None,
+    false_unstable_target: Optional[float] = None,
+    f_and_W: Optional[FandW] = None,
+    **common,
+) -> tuple[CompositeModel, dict, dict]:
+    """Fit the classifier + regressor pair (:mod:`zubov_exp.models.composite`), calibrate its
+    threshold on the calibration samples ``calib`` (``x``, ``V``) and save it into ``out_dir``.
+
+    The regressor (``network``, ``trainer``, the PDE term through ``f_and_W``) learns ``V`` on
+    the stable rows (``V < 1``) of ``train`` and ``val``; the classifier
+    (``classifier_network``, ``classifier_trainer``, no PDE term) learns ``1{V >= 1}`` on all
+    rows. Each is trained by :func:`train_model` into ``regressor/`` and ``classifier/``;
+    ``threshold``, ``false_stable_target`` and ``false_unstable_target`` go to
+    :func:`~zubov_exp.models.composite.calibrate_composite`, and
+    :func:`~zubov_exp.models.composite.save_composite` writes the folder. ``common``: the
+    other arguments of :func:`train_model` (region, ``alpha``, metadata), the same for both.
+
+    Returns the model and the learning curves of the regressor and of the classifier.
+    """
+    out_dir = Path(out_dir)
+    stable_tr, stable_va = train["V"] < 1, val["V"] < 1
+    regressor, history = train_model(
+        {k: v[stable_tr] for k, v in train.items()}, {k: v[stable_va] for k, v in val.items()},
+        network=network, trainer=trainer, out_dir=out_dir / "regressor", f_and_W=f_and_W,
+        **common)
+
+    def unstable_label(d: dict) -> dict:
+        return {**d, "V": (d["V"] >= 1).astype(np.float64)}
+
+    classifier, clf_history = train_model(
+        unstable_label(train), unstable_label(val), network=classifier_network,
+        trainer=classifier_trainer, out_dir=out_dir / "classifier", **common)
+    model = calibrate_composite(classifier, regressor, calib, false_stable_target,
+                                threshold=threshold, false_unstable_target=false_unstable_target)
+    save_composite(model, out_dir)
+    return model, history, clf_history

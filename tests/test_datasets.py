@@ -1,0 +1,109 @@
+"""Algorithm 2's data sets (:mod:`zubov_exp.data.datasets`): their file names, how a split's
+parts are read back together, and the model's region box."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from zubov_exp.data.datasets import ROW_KEYS, DataSets, label_options
+from zubov_exp.data.shards import save_atomic
+from zubov_exp.point_kinds import PointKind
+from zubov_exp.systems.base import Box
+
+#: Regression guard, hard-coded on purpose: the file names of these configs as the code
+#: computed them before the data-set identity moved from app/learning.py to data/datasets.py.
+#: File names are a stored contract (the committed DVC outputs refer to them), so a change of
+#: what enters the hash must show up here. Change these only together with the data sets.
+STORED_NAMES = {
+    ("vdp", ()): {
+        "train": "vdp-train-88719f107418.npz", "train_base": "vdp-train-88719f107418.npz",
+        "val": "vdp-val-e4791e43ab2b.npz", "val_base": "vdp-val-e4791e43ab2b.npz"},
+    ("vdp", ("data.boundary_pairs=20", "data.calib=true")): {
+        "train": "vdp-train-7919571a9835.npz", "train_base": "vdp-train-88719f107418.npz",
+        "val": "vdp-val-e4791e43ab2b.npz", "val_base": "vdp-val-e4791e43ab2b.npz",
+        "calib": "vdp-calib-52d29a18b9fb.npz", "calib_base": "vdp-calib-52d29a18b9fb.npz"},
+    ("ne39_transient", ()): {
+        "train": "ne39-train-7e70a732fddd.npz", "train_base": "ne39-train-133bb6d402f6.npz",
+        "train_fo": "ne39-train-fault_on-68639bb31fcb.npz",
+        "val": "ne39-val-86290aa3a1f4.npz", "val_base": "ne39-val-86290aa3a1f4.npz",
+        "val_fo": "ne39-val-fault_on-be995e89d7de.npz",
+        "calib": "ne39-calib-cdf29ff7bd9a.npz", "calib_base": "ne39-calib-cdf29ff7bd9a.npz",
+        "calib_fo": "ne39-calib-fault_on-3a96d06cb469.npz"},
+}
+
+
+def _datasets(app_cfg, experiment, *overrides) -> DataSets:
+    from zubov_exp.app.context import Context
+    from zubov_exp.app.datasets import datasets_of
+    from zubov_exp.config import validate
+    from zubov_exp.systems.registry import build_system
+
+    cfg = app_cfg("tracking.enabled=false", *overrides, experiment=experiment)
+    return datasets_of(Context(validate(cfg), build_system(cfg.system)))
+
+
+@pytest.mark.parametrize("experiment, overrides", list(STORED_NAMES), ids=str)
+def test_file_names_are_the_stored_ones(app_cfg, experiment, overrides):
+    datasets = _datasets(app_cfg, experiment, *overrides)
+    names = {}
+    for split in datasets.data.splits():
+        names[split] = datasets.path(split).name
+        names[f"{split}_base"] = datasets.path(split, base=True).name
+        if datasets.data.fault_on is not None:
+            names[f"{split}_fo"] = datasets.fault_on_path(split).name
+    assert names == STORED_NAMES[(experiment, overrides)]
+
+
+def test_the_hash_ignores_the_batch_size_not_the_tolerance(app_cfg):
+    """``label_options`` leaves out ``alpha`` (its value enters as ``alpha``) and the batch
+    size (neither changes a label); any other solver setting renames the file."""
+    base = STORED_NAMES[("vdp", ())]["train"]
+    assert _datasets(app_cfg, "vdp", "solver.batch_size=7").path("train").name == base
+    assert _datasets(app_cfg, "vdp", "solver.rtol=1e-5").path("train").name != base
+    assert label_options({"alpha": 0.1, "batch_size": 8, "M": 200.0}) == {"M": 200.0}
+
+
+def _rows(n: int, dim: int, offset: float) -> dict:
+    return {"x": np.full((n, dim), offset), "V": np.linspace(0, 1, n), "kind": np.zeros(n, np.int8),
+            "traj": np.arange(n), "t": np.zeros(n), "status": np.zeros(n, np.int8)}
+
+
+def test_load_puts_the_box_rows_before_the_fault_on_rows(app_cfg, tmp_path):
+    datasets = _datasets(app_cfg, "ne39_transient", f"paths.outputs={tmp_path}")
+    dim = datasets.system.dim
+    box, part = _rows(3, dim, 0.0), {**_rows(2, dim, 1.0), "bus": np.array([31, 16])}
+    save_atomic(datasets.path("val"), box)
+    save_atomic(datasets.fault_on_path("val"), part)
+    both = datasets.load("val")
+    assert sorted(both) == sorted(ROW_KEYS)  # the keys every part has
+    np.testing.assert_array_equal(both["x"], np.concatenate([box["x"], part["x"]]))
+    np.testing.assert_array_equal(datasets.load("val", "fault_on")["bus"], part["bus"])
+    np.testing.assert_array_equal(datasets.load("val", "box")["V"], box["V"])
+
+
+def test_load_without_a_fault_on_part_is_empty_and_names_bad_parts(app_cfg, tmp_path):
+    datasets = _datasets(app_cfg, "vdp", f"paths.outputs={tmp_path}")
+    empty = datasets.load("val", "fault_on")  # no data.fault_on: nothing to read
+    assert empty["x"].shape == (0, 2) and all(len(empty[k]) == 0 for k in ROW_KEYS)
+    with pytest.raises(FileNotFoundError, match="run the 'generate' stage first"):
+        datasets.load("val")
+    with pytest.raises(ValueError, match="part must be 'all', 'box' or 'fault_on', got 'rows'"):
+        datasets.load("val", "rows")
+
+
+def test_region_grows_to_the_samples_only_with_fault_on(vdp):
+    box = Box([-1.0, -1.0], [1.0, 1.0])
+    train = {"x": np.array([[3.0, 0.0], [0.0, -2.0], [9.0, 9.0]]),
+             "kind": np.array([PointKind.SAMPLE, PointKind.SAMPLE, PointKind.STABLE_TRAJ])}
+
+    class Data:
+        fault_on = None
+
+    low, high = DataSets(Data(), vdp, box, 0.1, {}, None).region(train)
+    np.testing.assert_array_equal(low, box.low)
+    np.testing.assert_array_equal(high, box.high)
+    Data.fault_on = object()
+    low, high = DataSets(Data(), vdp, box, 0.1, {}, None).region(train)
+    np.testing.assert_array_equal(low, [-1.0, -2.0])  # the trajectory point (9, 9) not counted
+    np.testing.assert_array_equal(high, [3.0, 1.0])
