@@ -144,51 +144,14 @@ def integrate_fused(system: System, x0: np.ndarray, params: ZubovParams, *,
         raise ValueError(f"compile must be True, False or 'auto', got {compile!r}")
     start = time.perf_counter()
     dev = torch.device(device)
-    dt = torch.float64
     tab = get_tableau(method)
     N = x0.shape[0]
-    d = system.dim
 
     key = (id(system), tab.name, rtol, atol, params, unroll, bool(compile), dev.type)
-    if key not in _CACHE:
-        fused, rhs = make_fused_step(system, tab, rtol, atol, params, unroll=unroll)
-        step = fused
-        if compile:
-            step = _compiled(fused, None) or fused
-            if step is fused and compile is True:
-                raise RuntimeError("compile=True but torch.compile is unavailable")
-        _CACHE[key] = (step, fused, rhs, system)  # the system kept alive: its id stays unique
-    step, fused, rhs, _ = _CACHE[key]
-
-    from zubov_exp.solvers.rk import BatchedRK
-
-    rk = BatchedRK(tab, rhs, rtol=rtol, atol=atol)
-    y = torch.zeros((N, d + 1), dtype=dt, device=dev)
-    y[:, :d] = torch.as_tensor(x0, dtype=dt, device=dev)
-    k1 = rhs(y)
-    t = torch.zeros(N, dtype=dt, device=dev)
-    chunk_end = torch.full((N,), params.dT, dtype=dt, device=dev)
-    h = rk.initial_step(y, k1, torch.full((N,), params.dT, dtype=dt, device=dev))
-    nsteps = torch.zeros(N, dtype=torch.int64, device=dev)
-    active = torch.ones(N, dtype=torch.bool, device=dev)
-    z_r = torch.zeros(N, dtype=dt, device=dev)
-    t_r = torch.zeros(N, dtype=dt, device=dev)
-    st_r = torch.full((N,), -1, dtype=torch.int8, device=dev)
-    n_r = torch.zeros(N, dtype=torch.int64, device=dev)
+    step, fused, rhs = _fused_step(key, system, tab, rtol, atol, params, unroll, compile)
+    state = _initial_state(rhs, tab, x0, params, rtol, atol, dev)
     idx = torch.arange(N, device=dev)
-    state = (y, k1, t, h, chunk_end, nsteps, active, z_r, t_r, st_r, n_r)
-
-    z_out = torch.zeros(N, dtype=dt, device=dev)
-    t_out = torch.zeros(N, dtype=dt, device=dev)
-    status_out = torch.full((N,), -1, dtype=torch.int8, device=dev)
-    steps_out = torch.zeros(N, dtype=torch.int64, device=dev)
-
-    def flush(rows):
-        gi = idx[rows]
-        z_out[gi] = state[7][rows]
-        t_out[gi] = state[8][rows]
-        status_out[gi] = state[9][rows]
-        steps_out[gi] = state[10][rows]
+    out = _Outputs(N, dev)
 
     n_done_reported = 0
     calls = 0
@@ -214,17 +177,77 @@ def integrate_fused(system: System, x0: np.ndarray, params: ZubovParams, *,
             progress(finished - n_done_reported)
             n_done_reported = finished
         if n_active == 0:
-            flush(torch.arange(n_rows, device=dev))
+            out.flush(idx, torch.arange(n_rows, device=dev), state)
             break
         if finished >= compact_fraction * n_rows and n_active >= 2:
-            flush((~active).nonzero().squeeze(1))
+            out.flush(idx, (~active).nonzero().squeeze(1), state)
             keep = active.nonzero().squeeze(1)
             state = tuple(v[keep] for v in state)
             idx = idx[keep]
             n_done_reported = 0
 
     return ZubovResult.from_arrays(
-        z_out.cpu().numpy(), status_out.cpu().numpy(), t_out.cpu().numpy(),
-        steps_out.cpu().numpy(), params, solver=f"batched-{method}-fused",
+        out.z.cpu().numpy(), out.status.cpu().numpy(), out.t.cpu().numpy(),
+        out.steps.cpu().numpy(), params, solver=f"batched-{method}-fused",
         wall_time=time.perf_counter() - start,
     )
+
+
+def _fused_step(key: tuple, system: System, tab: Tableau, rtol: float, atol: float,
+                params: ZubovParams, unroll: int, compile: bool | str):
+    """``(step, fused, rhs)`` for ``key``, built once per process: ``fused`` is
+    :func:`make_fused_step`'s function and ``step`` its compiled form (``fused`` itself
+    without ``compile``, or with ``compile="auto"`` when torch.compile is unavailable)."""
+    if key not in _CACHE:
+        fused, rhs = make_fused_step(system, tab, rtol, atol, params, unroll=unroll)
+        step = fused
+        if compile:
+            step = _compiled(fused, None) or fused
+            if step is fused and compile is True:
+                raise RuntimeError("compile=True but torch.compile is unavailable")
+        _CACHE[key] = (step, fused, rhs, system)  # the system kept alive: its id stays unique
+    step, fused, rhs, _ = _CACHE[key]
+    return step, fused, rhs
+
+
+def _initial_state(rhs, tab: Tableau, x0: np.ndarray, params: ZubovParams, rtol: float,
+                   atol: float, dev: torch.device) -> tuple:
+    """The fused step's ``state`` at t = 0: every row active, its first step size that of
+    :meth:`BatchedRK.initial_step <zubov_exp.solvers.rk.BatchedRK.initial_step>`."""
+    from zubov_exp.solvers.rk import BatchedRK
+
+    dt = torch.float64
+    N, d = x0.shape[0], x0.shape[1]
+    rk = BatchedRK(tab, rhs, rtol=rtol, atol=atol)
+    y = torch.zeros((N, d + 1), dtype=dt, device=dev)
+    y[:, :d] = torch.as_tensor(x0, dtype=dt, device=dev)
+    k1 = rhs(y)
+    t = torch.zeros(N, dtype=dt, device=dev)
+    chunk_end = torch.full((N,), params.dT, dtype=dt, device=dev)
+    h = rk.initial_step(y, k1, torch.full((N,), params.dT, dtype=dt, device=dev))
+    nsteps = torch.zeros(N, dtype=torch.int64, device=dev)
+    active = torch.ones(N, dtype=torch.bool, device=dev)
+    z_r = torch.zeros(N, dtype=dt, device=dev)
+    t_r = torch.zeros(N, dtype=dt, device=dev)
+    st_r = torch.full((N,), -1, dtype=torch.int8, device=dev)
+    n_r = torch.zeros(N, dtype=torch.int64, device=dev)
+    return (y, k1, t, h, chunk_end, nsteps, active, z_r, t_r, st_r, n_r)
+
+
+class _Outputs:
+    """The result arrays, indexed by the original sample number."""
+
+    def __init__(self, n: int, dev: torch.device):
+        self.z = torch.zeros(n, dtype=torch.float64, device=dev)
+        self.t = torch.zeros(n, dtype=torch.float64, device=dev)
+        self.status = torch.full((n,), -1, dtype=torch.int8, device=dev)
+        self.steps = torch.zeros(n, dtype=torch.int64, device=dev)
+
+    def flush(self, idx: torch.Tensor, rows: torch.Tensor, state: tuple) -> None:
+        """Copy the records (``state[7:]``) of these rows of the batch (original numbers
+        ``idx[rows]``)."""
+        gi = idx[rows]
+        self.z[gi] = state[7][rows]
+        self.t[gi] = state[8][rows]
+        self.status[gi] = state[9][rows]
+        self.steps[gi] = state[10][rows]
