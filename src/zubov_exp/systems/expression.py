@@ -108,6 +108,31 @@ def parse_expression(text: Any, symbols: Mapping[str, Any], what: str,
     """
     import sympy as sp
 
+    text = _expression_text(text, what)
+    src = text.strip()
+    try:
+        tree = ast.parse(src, mode="eval")
+    except SyntaxError as err:
+        col = f" at column {err.offset}" if err.offset else ""
+        raise ValueError(f"{what} = {text!r} does not parse: {err.msg}{col}") from None
+    except (ValueError, RecursionError, MemoryError) as err:  # null bytes, deep nesting
+        raise ValueError(f"{what} = {text!r} does not parse: {err}") from None
+    try:
+        expr = sp.sympify(_ToSympy(text, src, what, symbols, hint).conv(tree))
+    except RecursionError:
+        raise ValueError(f"{what} = {text!r} is nested too deeply") from None
+    if expr.has(sp.zoo, sp.nan, sp.oo, -sp.oo):
+        raise ValueError(f"{what} = {text!r} is infinite or undefined somewhere by its form "
+                         f"(sympy: {expr}); e.g. a division by zero")
+    if expr.has(sp.I):
+        raise ValueError(f"{what} = {text!r} is complex-valued (sympy: {expr}); expected a real "
+                         "expression")
+    return expr
+
+
+def _expression_text(text: Any, what: str) -> str:
+    """``text`` as the string to parse: a string of at most ``MAX_LENGTH`` characters, not
+    blank, or a finite number (as its repr); a one-line ``ValueError`` otherwise."""
     if isinstance(text, bool) or not isinstance(text, (str, int, float)):
         kind = type(text).__name__
         raise ValueError(f"{what} must be an expression (a string), got a {kind}: {text!r}")
@@ -119,100 +144,104 @@ def parse_expression(text: Any, symbols: Mapping[str, Any], what: str,
         raise ValueError(f"{what} is {len(text)} characters long; at most {MAX_LENGTH} are accepted")
     if not text.strip():
         raise ValueError(f"{what} is empty; expected an expression")
-    src = text.strip()
-    try:
-        tree = ast.parse(src, mode="eval")
-    except SyntaxError as err:
-        col = f" at column {err.offset}" if err.offset else ""
-        raise ValueError(f"{what} = {text!r} does not parse: {err.msg}{col}") from None
-    except (ValueError, RecursionError, MemoryError) as err:  # null bytes, deep nesting
-        raise ValueError(f"{what} = {text!r} does not parse: {err}") from None
-    functions = _sympy_functions()
-    constants = {"pi": sp.pi, "E": sp.E}
+    return text
 
-    def refuse(node, why: str | None = None):
-        raise ValueError(f"{what} = {text!r}: {why or _describe_node(node)} is not allowed; an "
-                         f"expression may use only {_allowed_words(symbols)}")
 
-    def number(node: ast.Constant):
+class _ToSympy:
+    """The walk from a parsed expression (``ast``) to sympy: the accepted nodes are built,
+    any other one is refused with a one-line ``ValueError`` that names it."""
+
+    def __init__(self, text: str, src: str, what: str, symbols: Mapping[str, Any],
+                 hint: Mapping[str, str] | None):
+        import sympy as sp
+
+        self.text, self.src, self.what = text, src, what
+        self.symbols, self.hint = symbols, hint
+        self.functions = _sympy_functions()
+        self.constants = {"pi": sp.pi, "E": sp.E}
+
+    def refuse(self, node, why: str | None = None):
+        raise ValueError(f"{self.what} = {self.text!r}: {why or _describe_node(node)} is not "
+                         f"allowed; an expression may use only {_allowed_words(self.symbols)}")
+
+    def conv(self, node):
+        if isinstance(node, ast.Expression):
+            return self.conv(node.body)
+        if isinstance(node, ast.Constant):
+            return self.number(node)
+        if isinstance(node, ast.Name):
+            return self.name(node)
+        if isinstance(node, ast.UnaryOp):
+            if isinstance(node.op, ast.USub):
+                return -self.conv(node.operand)
+            if isinstance(node.op, ast.UAdd):
+                return self.conv(node.operand)
+            self.refuse(node)
+        if isinstance(node, ast.BinOp):
+            return self.binop(node)
+        if isinstance(node, ast.Call):
+            return self.call(node)
+        self.refuse(node)
+
+    def number(self, node: ast.Constant):
+        import sympy as sp
+
         v = node.value
         if isinstance(v, bool) or not isinstance(v, (int, float)):
-            refuse(node)
+            self.refuse(node)
         if isinstance(v, int):
             return sp.Integer(v)
         if not math.isfinite(v):
-            refuse(node, f"the number {v!r}")
-        seg = ast.get_source_segment(src, node) or repr(v)
+            self.refuse(node, f"the number {v!r}")
+        seg = ast.get_source_segment(self.src, node) or repr(v)
         try:  # the decimal as written, exactly: 0.1 is 1/10
             return sp.Rational(Fraction(seg.replace("_", "")))
         except (ValueError, ZeroDivisionError):
             return sp.Rational(Fraction(v))
 
-    def conv(node):
-        if isinstance(node, ast.Expression):
-            return conv(node.body)
-        if isinstance(node, ast.Constant):
-            return number(node)
-        if isinstance(node, ast.Name):
-            if node.id in symbols:
-                return symbols[node.id]
-            if node.id in constants:
-                return constants[node.id]
-            if node.id in functions:
-                refuse(node, f"the function {node.id!r} without a call")
-            kinds = "; ".join(f"{k}s {v}" for k, v in (hint or {}).items())
-            raise ValueError(f"{what} = {text!r}: unknown symbol {node.id!r}; expected one of "
-                             f"{kinds + '; ' if kinds else ''}constants [{', '.join(CONSTANTS)}]"
-                             f" (a parameter must be given a value under params)")
-        if isinstance(node, ast.UnaryOp):
-            if isinstance(node.op, ast.USub):
-                return -conv(node.operand)
-            if isinstance(node.op, ast.UAdd):
-                return conv(node.operand)
-            refuse(node)
-        if isinstance(node, ast.BinOp):
-            if type(node.op) in _REFUSED_OPS:
-                refuse(node, _REFUSED_OPS[type(node.op)])
-            if type(node.op) not in _OPS:
-                refuse(node, type(node.op).__name__)
-            a, b = conv(node.left), conv(node.right)
-            if isinstance(node.op, ast.Add):
-                return a + b
-            if isinstance(node.op, ast.Sub):
-                return a - b
-            if isinstance(node.op, ast.Mult):
-                return a * b
-            if isinstance(node.op, ast.Div):
-                return a / b
-            if b.is_Number and abs(b) > MAX_EXPONENT:
-                refuse(node, f"the exponent {b} (|exponent| > {MAX_EXPONENT})")
-            if a.is_Number and b.is_Number and abs(b) * max(1.0, math.log2(abs(float(a)) + 1.0)) > 1e5:
-                refuse(node, f"the power {a}**{b} (too large)")
-            return a ** b
-        if isinstance(node, ast.Call):
-            fn = node.func
-            if not isinstance(fn, ast.Name):
-                refuse(fn)
-            if fn.id not in functions:
-                refuse(node, f"the function {fn.id!r}")
-            if node.keywords:
-                refuse(node, f"a keyword argument in {fn.id}()")
-            if len(node.args) != 1 or isinstance(node.args[0], ast.Starred):
-                refuse(node, f"{fn.id}() with {len(node.args)} arguments (it takes one)")
-            return functions[fn.id](conv(node.args[0]))
-        refuse(node)
+    def name(self, node: ast.Name):
+        if node.id in self.symbols:
+            return self.symbols[node.id]
+        if node.id in self.constants:
+            return self.constants[node.id]
+        if node.id in self.functions:
+            self.refuse(node, f"the function {node.id!r} without a call")
+        kinds = "; ".join(f"{k}s {v}" for k, v in (self.hint or {}).items())
+        raise ValueError(f"{self.what} = {self.text!r}: unknown symbol {node.id!r}; expected one "
+                         f"of {kinds + '; ' if kinds else ''}constants [{', '.join(CONSTANTS)}]"
+                         f" (a parameter must be given a value under params)")
 
-    try:
-        expr = sp.sympify(conv(tree))
-    except RecursionError:
-        raise ValueError(f"{what} = {text!r} is nested too deeply") from None
-    if expr.has(sp.zoo, sp.nan, sp.oo, -sp.oo):
-        raise ValueError(f"{what} = {text!r} is infinite or undefined somewhere by its form "
-                         f"(sympy: {expr}); e.g. a division by zero")
-    if expr.has(sp.I):
-        raise ValueError(f"{what} = {text!r} is complex-valued (sympy: {expr}); expected a real "
-                         "expression")
-    return expr
+    def binop(self, node: ast.BinOp):
+        if type(node.op) in _REFUSED_OPS:
+            self.refuse(node, _REFUSED_OPS[type(node.op)])
+        if type(node.op) not in _OPS:
+            self.refuse(node, type(node.op).__name__)
+        a, b = self.conv(node.left), self.conv(node.right)
+        if isinstance(node.op, ast.Add):
+            return a + b
+        if isinstance(node.op, ast.Sub):
+            return a - b
+        if isinstance(node.op, ast.Mult):
+            return a * b
+        if isinstance(node.op, ast.Div):
+            return a / b
+        if b.is_Number and abs(b) > MAX_EXPONENT:
+            self.refuse(node, f"the exponent {b} (|exponent| > {MAX_EXPONENT})")
+        if a.is_Number and b.is_Number and abs(b) * max(1.0, math.log2(abs(float(a)) + 1.0)) > 1e5:
+            self.refuse(node, f"the power {a}**{b} (too large)")
+        return a ** b
+
+    def call(self, node: ast.Call):
+        fn = node.func
+        if not isinstance(fn, ast.Name):
+            self.refuse(fn)
+        if fn.id not in self.functions:
+            self.refuse(node, f"the function {fn.id!r}")
+        if node.keywords:
+            self.refuse(node, f"a keyword argument in {fn.id}()")
+        if len(node.args) != 1 or isinstance(node.args[0], ast.Starred):
+            self.refuse(node, f"{fn.id}() with {len(node.args)} arguments (it takes one)")
+        return self.functions[fn.id](self.conv(node.args[0]))
 
 
 # ---- numeric evaluation: one closure per node, for numpy and torch alike -----------------
@@ -248,82 +277,103 @@ def compile_numeric(expr, states: Sequence, params: Mapping) -> Callable:
     """
     import sympy as sp
 
-    index = {s: i for i, s in enumerate(states)}
-    state_set = set(states)
+    return _NumericBuilder(states, params).build(sp.sympify(expr))
 
-    def const(e) -> float:
-        v = build(e, fold=False)([], np)
+
+class _NumericBuilder:
+    """Builds the closure of each node of a sympy expression (see :func:`compile_numeric`);
+    with ``fold``, a subtree without states becomes the float it evaluates to."""
+
+    def __init__(self, states: Sequence, params: Mapping):
+        self.index = {s: i for i, s in enumerate(states)}
+        self.state_set = set(states)
+        self.params = params
+
+    def const(self, e) -> float:
+        v = self.build(e, fold=False)([], np)
         return float(v)
 
-    def build(e, fold: bool = True):
-        if fold and not (e.free_symbols & state_set):
-            c = const(e)
+    def build(self, e, fold: bool = True):
+        import sympy as sp
+
+        if fold and not (e.free_symbols & self.state_set):
+            c = self.const(e)
             return lambda cols, xp: c
         if e.is_Symbol:
-            if e in index:
-                i = index[e]
+            if e in self.index:
+                i = self.index[e]
                 return lambda cols, xp: cols[i]
-            if e in params:
-                c = float(params[e])
+            if e in self.params:
+                c = float(self.params[e])
                 return lambda cols, xp: c
             raise ValueError(f"symbol {e} has no value")
         if e.is_Number or isinstance(e, sp.NumberSymbol):
             c = float(e)
             return lambda cols, xp: c
         if e.is_Add or e.is_Mul:
-            kids = list(e.args)
-            cst = [k for k in kids if not (k.free_symbols & state_set)] if fold else []
-            var = [build(k, fold) for k in kids if k not in cst] if fold else [build(k, fold) for k in kids]
-            if e.is_Add:
-                c = sum((const(k) for k in cst), 0.0)
-
-                def add(cols, xp, var=var, c=c):
-                    acc = var[0](cols, xp)
-                    for g in var[1:]:
-                        acc = acc + g(cols, xp)
-                    return acc + c if c != 0.0 else acc
-                return add
-            c = 1.0
-            for k in cst:
-                c *= const(k)
-
-            def mul(cols, xp, var=var, c=c):
-                acc = var[0](cols, xp)
-                for g in var[1:]:
-                    acc = acc * g(cols, xp)
-                if c == 1.0:
-                    return acc
-                return -acc if c == -1.0 else c * acc
-            return mul
+            return self.sum_or_product(e, fold)
         if e.is_Pow:
-            base, ex = e.args
-            b = build(base, fold)
-            if ex.is_Integer:
-                n = int(ex)
-                if n == 2:
-                    return lambda cols, xp: (lambda v: v * v)(b(cols, xp))
-                if n == 3:
-                    return lambda cols, xp: (lambda v: v * v * v)(b(cols, xp))
-                if n == -1:
-                    return lambda cols, xp: 1.0 / b(cols, xp)
-                if n == -2:
-                    return lambda cols, xp: (lambda v: 1.0 / (v * v))(b(cols, xp))
-                return lambda cols, xp: b(cols, xp) ** n
-            if ex == sp.Rational(1, 2):
-                return lambda cols, xp: xp.sqrt(b(cols, xp))
-            if ex == sp.Rational(-1, 2):
-                return lambda cols, xp: 1.0 / xp.sqrt(b(cols, xp))
-            x = build(ex, fold)
-            return lambda cols, xp: b(cols, xp) ** x(cols, xp)
+            return self.power(e, fold)
         name = type(e).__name__
         np_fns, torch_fns = _tables()
         if name in np_fns and len(e.args) == 1:
-            a = build(e.args[0], fold)
+            a = self.build(e.args[0], fold)
             npf, tf = np_fns[name], torch_fns[name]
             return lambda cols, xp: (npf if xp is np else tf)(a(cols, xp))
         raise ValueError(f"no numeric form for {name} in {e}")
 
-    return build(sp.sympify(expr))
+    def sum_or_product(self, e, fold: bool):
+        """An Add or Mul: its terms with states left to right, the constant ones folded into
+        one float added (multiplied) last."""
+        kids = list(e.args)
+        cst = [k for k in kids if not (k.free_symbols & self.state_set)] if fold else []
+        var = ([self.build(k, fold) for k in kids if k not in cst] if fold
+               else [self.build(k, fold) for k in kids])
+        if e.is_Add:
+            c = sum((self.const(k) for k in cst), 0.0)
+
+            def add(cols, xp, var=var, c=c):
+                acc = var[0](cols, xp)
+                for g in var[1:]:
+                    acc = acc + g(cols, xp)
+                return acc + c if c != 0.0 else acc
+            return add
+        c = 1.0
+        for k in cst:
+            c *= self.const(k)
+
+        def mul(cols, xp, var=var, c=c):
+            acc = var[0](cols, xp)
+            for g in var[1:]:
+                acc = acc * g(cols, xp)
+            if c == 1.0:
+                return acc
+            return -acc if c == -1.0 else c * acc
+        return mul
+
+    def power(self, e, fold: bool):
+        """A Pow: small integer powers as products, square roots as ``xp.sqrt``."""
+        import sympy as sp
+
+        base, ex = e.args
+        b = self.build(base, fold)
+        if ex.is_Integer:
+            n = int(ex)
+            if n == 2:
+                return lambda cols, xp: (lambda v: v * v)(b(cols, xp))
+            if n == 3:
+                return lambda cols, xp: (lambda v: v * v * v)(b(cols, xp))
+            if n == -1:
+                return lambda cols, xp: 1.0 / b(cols, xp)
+            if n == -2:
+                return lambda cols, xp: (lambda v: 1.0 / (v * v))(b(cols, xp))
+            return lambda cols, xp: b(cols, xp) ** n
+        if ex == sp.Rational(1, 2):
+            return lambda cols, xp: xp.sqrt(b(cols, xp))
+        if ex == sp.Rational(-1, 2):
+            return lambda cols, xp: 1.0 / xp.sqrt(b(cols, xp))
+        x = self.build(ex, fold)
+        return lambda cols, xp: b(cols, xp) ** x(cols, xp)
 
 
 def _full(value, like, xp):
@@ -392,26 +442,7 @@ class ExpressionSystem(System):
         who = f"system {self.name!r}"
         self.source = source or "equations (ExpressionSystem)"
         states = _names(states, "states", who)
-        params = {} if params is None else params
-        if not isinstance(params, Mapping):
-            raise ValueError(f"{who}: params must be a mapping name -> number, got {params!r}")
-        reserved = set(FUNCTIONS) | set(CONSTANTS)
-        for s in states:
-            if s in reserved:
-                raise ValueError(f"{who}: state name {s!r} is a function or constant name")
-        pvals: dict[str, float] = {}
-        for k, v in params.items():
-            k = str(k)
-            if not k.isidentifier() or keyword.iskeyword(k) or k in reserved:
-                raise ValueError(f"{who}: parameter name {k!r} is not a usable name")
-            if k in states:
-                raise ValueError(f"{who}: parameter {k!r} has the name of a state")
-            if v is None:
-                raise ValueError(f"{who}: parameter {k!r} has no value; give it a number")
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
-                    or not math.isfinite(float(v)):
-                raise ValueError(f"{who}: parameter {k!r} must be a finite number, got {v!r}")
-            pvals[k] = float(v)
+        pvals = _parameters(params, states, who)
         if isinstance(f, (str, bytes)) or not isinstance(f, Sequence):
             raise ValueError(f"{who}: f must be a list of {len(states)} expressions (one per state "
                              f"{list(states)}), got {f!r}")
@@ -439,10 +470,21 @@ class ExpressionSystem(System):
         self.params = pvals
         self.expressions = exprs
         self.W_expression = w_expr
-        sym_list = [syms[s] for s in states]
+        self._compile([syms[s] for s in states], psyms, x_e_exact)
+        self._check_equilibrium(who, box)
+        if self._w is not None:
+            self._check_W(who)
+
+    def _compile(self, sym_list: list, psyms: dict, x_e_exact) -> None:
+        """The numeric closures of f, W and the Jacobian, and the exact data
+        (:class:`SymbolicSystem`), from the parsed expressions."""
+        import sympy as sp
+
+        pvals, exprs = self.params, self.expressions
         pmap = {psyms[k]: v for k, v in pvals.items()}
         self._f = [compile_numeric(e, sym_list, pmap) for e in exprs]
-        self._w = None if w_expr is None else compile_numeric(w_expr, sym_list, pmap)
+        self._w = (None if self.W_expression is None
+                   else compile_numeric(self.W_expression, sym_list, pmap))
         self._numba: NumbaRhs | None = None
         jac = sp.Matrix(exprs).jacobian(sym_list)
         self._jac = [[compile_numeric(jac[i, j], sym_list, pmap) for j in range(self.dim)]
@@ -451,6 +493,8 @@ class ExpressionSystem(System):
             states=tuple(sym_list), params={psyms[k]: _exact(v) for k, v in pvals.items()},
             f=exprs, equilibrium=tuple(x_e_exact), jacobian=jac)
 
+    def _check_equilibrium(self, who: str, box: Box) -> None:
+        """``|f(x_e)| <= EQUILIBRIUM_TOL`` and ``x_e`` in the region; a one-line error otherwise."""
         with np.errstate(all="ignore"):
             f0 = np.asarray(self.f(self.equilibrium[None, :]))[0]
         if not np.all(np.isfinite(f0)) or np.abs(f0).max() > EQUILIBRIUM_TOL:
@@ -463,8 +507,6 @@ class ExpressionSystem(System):
                 f"{who}: region low={box.low.tolist()} high={box.high.tolist()} does not contain "
                 f"the equilibrium {self.equilibrium.tolist()} (coordinate {i}: "
                 f"{self.equilibrium[i]:g} not in [{box.low[i]:g}, {box.high[i]:g}])")
-        if self._w is not None:
-            self._check_W(who)
 
     def _check_W(self, who: str) -> None:
         with np.errstate(all="ignore"):
@@ -633,6 +675,33 @@ def _rhs_module(src: str):
         mod.rhs = njit(cache=True, error_model="numpy")(mod.rhs)
         _RHS_MODULES[tag] = mod
     return _RHS_MODULES[tag]
+
+
+def _parameters(params: Any, states: list[str], who: str) -> dict[str, float]:
+    """``params`` (name -> number, or None) as ``{name: float}``; a one-line error for a
+    name that is no identifier, a keyword, a function, constant or state name, or a value
+    that is no finite number."""
+    params = {} if params is None else params
+    if not isinstance(params, Mapping):
+        raise ValueError(f"{who}: params must be a mapping name -> number, got {params!r}")
+    reserved = set(FUNCTIONS) | set(CONSTANTS)
+    for s in states:
+        if s in reserved:
+            raise ValueError(f"{who}: state name {s!r} is a function or constant name")
+    pvals: dict[str, float] = {}
+    for k, v in params.items():
+        k = str(k)
+        if not k.isidentifier() or keyword.iskeyword(k) or k in reserved:
+            raise ValueError(f"{who}: parameter name {k!r} is not a usable name")
+        if k in states:
+            raise ValueError(f"{who}: parameter {k!r} has the name of a state")
+        if v is None:
+            raise ValueError(f"{who}: parameter {k!r} has no value; give it a number")
+        if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
+                or not math.isfinite(float(v)):
+            raise ValueError(f"{who}: parameter {k!r} must be a finite number, got {v!r}")
+        pvals[k] = float(v)
+    return pvals
 
 
 def _names(states: Any, what: str, who: str) -> list[str]:
