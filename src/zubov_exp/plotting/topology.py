@@ -62,19 +62,12 @@ def plot_grid_topology(system, path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
 
-    graph = nx.Graph()
-    graph.add_nodes_from(int(b) for b in net.bus_ids)
-    lines, trafos = [], []
-    for (a, b), is_tr in zip(net.branches.tolist(), net.is_transformer.tolist()):
-        graph.add_edge(a, b)
-        (trafos if is_tr else lines).append((a, b))
+    graph, lines, trafos = _graph(net)
     pos = _layout(graph)
 
     n = len(net.bus_ids)
     small = min(1.0, 39.0 / n)  # NE39's sizes up to 39 buses, smaller beyond
-    gens = list(dict.fromkeys(int(b) for b in net.gen_buses))  # a bus may hold two machines
-    loads = [int(b) for b, s in zip(net.bus_ids, net.S_load) if abs(s) > 0 and int(b) not in gens]
-    plain = [int(b) for b in net.bus_ids if int(b) not in gens and int(b) not in loads]
+    gens, loads, plain = _bus_kinds(net)
 
     labels = dict(getattr(system, "topology_labels", None) or {})
     title = labels.get("title") or (
@@ -93,18 +86,52 @@ def plot_grid_topology(system, path) -> Path:
     nx.draw_networkx_nodes(graph, pos, nodelist=gens, ax=ax, node_size=520 * small, node_shape="s",
                            node_color="salmon", edgecolors="darkred", linewidths=1.5)
     nx.draw_networkx_labels(graph, pos, ax=ax, font_size=8 if n <= 39 else 6)
+    _generator_tags(ax, pos, net.gen_buses, fontsize=10 if n <= 39 else 7)
+    _legend(ax, gen_label)
+    ax.set_title(title)
+    ax.set_axis_off()
+    ax.margins(0.08)
+    fig.tight_layout()
+    mark(fig)
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path
 
-    # "Gk" tags, pushed outward from the drawing's centre so they do not cover edges.
+
+def _graph(net) -> tuple[nx.Graph, list, list]:
+    """The network's buses and branches as a graph, and its lines and transformers apart."""
+    graph = nx.Graph()
+    graph.add_nodes_from(int(b) for b in net.bus_ids)
+    lines, trafos = [], []
+    for (a, b), is_tr in zip(net.branches.tolist(), net.is_transformer.tolist()):
+        graph.add_edge(a, b)
+        (trafos if is_tr else lines).append((a, b))
+    return graph, lines, trafos
+
+
+def _bus_kinds(net) -> tuple[list, list, list]:
+    """The generator buses (each once: a bus may hold two machines), the load buses without a
+    generator, and the other buses."""
+    gens = list(dict.fromkeys(int(b) for b in net.gen_buses))
+    loads = [int(b) for b, s in zip(net.bus_ids, net.S_load) if abs(s) > 0 and int(b) not in gens]
+    plain = [int(b) for b in net.bus_ids if int(b) not in gens and int(b) not in loads]
+    return gens, loads, plain
+
+
+def _generator_tags(ax, pos: dict, gen_buses, fontsize: float) -> None:
+    """The "Gk" tags, pushed outward from the drawing's centre so they do not cover edges."""
     cx = sum(p[0] for p in pos.values()) / len(pos)
     cy = sum(p[1] for p in pos.values()) / len(pos)
-    for k, b in enumerate((int(g) for g in net.gen_buses), start=1):
+    for k, b in enumerate((int(g) for g in gen_buses), start=1):
         x, y = pos[b]
         dx, dy = x - cx, y - cy
         norm = max((dx * dx + dy * dy) ** 0.5, 1e-9)
         ax.annotate(f"G{k}", (x, y), xytext=(x + 0.09 * dx / norm, y + 0.09 * dy / norm),
-                    ha="center", va="center", fontsize=10 if n <= 39 else 7, fontweight="bold",
+                    ha="center", va="center", fontsize=fontsize, fontweight="bold",
                     color="darkred")
 
+
+def _legend(ax, gen_label: str) -> None:
     handles = [
         Line2D([], [], marker="s", ls="", ms=10, mfc="salmon", mec="darkred",
                label=gen_label),
@@ -114,14 +141,6 @@ def plot_grid_topology(system, path) -> Path:
         Line2D([], [], color="tab:orange", lw=1.6, ls="--", label="transformer"),
     ]
     ax.legend(handles=handles, loc="lower left", fontsize=8, framealpha=0.9)
-    ax.set_title(title)
-    ax.set_axis_off()
-    ax.margins(0.08)
-    fig.tight_layout()
-    mark(fig)
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
-    return path
 
 
 #: The name from when only NE39 had a diagram.

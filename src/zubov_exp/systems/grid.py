@@ -325,6 +325,17 @@ def andes_case(case: str, base_mva: float = 100.0) -> tuple[dict, dict]:
     if not s["Bus"] or not s["Line"] or not s["Slack"]:
         raise ValueError(f"{what}: needs sheets Bus, Line and Slack with rows")
     Vb = {int(b["idx"]): _num(b, "Vn", 1.0) for b in s["Bus"]}
+    bus, row = _andes_buses(s, Vb, base_mva)
+    branch = _andes_branches(s["Line"], Vb, base_mva, what)
+    gen, table = _andes_machines(s, bus, row, Vb, base_mva, what)
+    ppc = {"version": "2", "baseMVA": float(base_mva), "bus": bus, "gen": gen, "branch": branch}
+    return ppc, table
+
+
+def _andes_buses(s: dict, Vb: dict, base_mva: float) -> tuple[np.ndarray, dict]:
+    """The MATPOWER bus matrix of the case's sheets ``s`` (loads from PQ, shunts from Shunt;
+    every bus of type PQ until :func:`_andes_machines` marks the generator buses) and the
+    row of each bus number."""
     ids = list(Vb)
     bus = np.zeros((len(ids), 13))
     row = {b: k for k, b in enumerate(ids)}
@@ -342,9 +353,14 @@ def andes_case(case: str, base_mva: float = 100.0) -> tuple[dict, dict]:
                                   base_mva)
         bus[row[b], 4] += _num(sh, "g") * scale * base_mva
         bus[row[b], 5] += _num(sh, "b") * scale * base_mva
+    return bus, row
 
-    branch = np.zeros((len(s["Line"]), 13))
-    for k, ln in enumerate(s["Line"]):
+
+def _andes_branches(lines: list, Vb: dict, base_mva: float, what: str) -> np.ndarray:
+    """The MATPOWER branch matrix of the Line sheet's rows (system base; a line with
+    conductances ``g``, ``b1``, ``b2``, ``g1``, ``g2`` is refused)."""
+    branch = np.zeros((len(lines), 13))
+    for k, ln in enumerate(lines):
         for key in ("g", "b1", "b2", "g1", "g2"):
             if _num(ln, key) != 0.0:
                 raise ValueError(f"{what}: line {ln.get('idx')!r} has {key} = {ln[key]}; only "
@@ -358,7 +374,14 @@ def andes_case(case: str, base_mva: float = 100.0) -> tuple[dict, dict]:
                           (_num(ln, "x") + ANDES_LINE_OFFSET) * z, _num(ln, "b") / z, 0, 0, 0,
                           tap if transformer else 0.0, np.rad2deg(phi), 1]
         branch[k, 11:] = [-360, 360]
+    return branch
 
+
+def _andes_machines(s: dict, bus: np.ndarray, row: dict, Vb: dict, base_mva: float,
+                    what: str) -> tuple[np.ndarray, dict]:
+    """The MATPOWER gen matrix of the static generators (Slack, PV; by ``idx``) and the
+    machine table of their GENCLS/GENROU machines (system base); marks the slack bus (type
+    3, its voltage) and the PV buses (type 2) in ``bus``."""
     dyn = [("GENCLS", r) for r in s["GENCLS"]] + [("GENROU", r) for r in s["GENROU"]]
     by_gen = {}
     for model, r in dyn:
@@ -395,8 +418,7 @@ def andes_case(case: str, base_mva: float = 100.0) -> tuple[dict, dict]:
         table["frequency"].append(_num(r, "fn", 60.0))
         table["model"].append(model)
         table["idx"].append(r.get("idx"))
-    ppc = {"version": "2", "baseMVA": float(base_mva), "bus": bus, "gen": gen, "branch": branch}
-    return ppc, table
+    return gen, table
 
 
 def _order_key(idx):
