@@ -92,38 +92,55 @@ def _first_step(y, k0, k1, h0, d1, rtol, atol, inv_q1, h_max):  # pragma: no cov
 
 @njit(cache=True)
 def _stage_state(y, K, A, r, h, yt):  # pragma: no cover - compiled
-    """``yt = y + h sum_q A[r, q] K[q]``: where stage ``r`` evaluates f."""
-    for j in range(y.size):
-        acc = 0.0
-        for q in range(r):
-            acc += A[r, q] * K[q, j]
-        yt[j] = y[j] + h * acc
+    """``yt = y + h sum_q A[r, q] K[q]``: where stage ``r`` evaluates f.
+
+    The sum runs over ``q`` outside and the components inside: each component still adds
+    its terms in the order ``q = 0, 1, ...`` (the same bits as one sum per component), but
+    the inner loop is over contiguous, independent components, which the compiler
+    vectorises, instead of one chain of dependent additions per component."""
+    n = y.size
+    for j in range(n):
+        yt[j] = 0.0
+    for q in range(r):
+        a = A[r, q]
+        for j in range(n):
+            yt[j] += a * K[q, j]
+    for j in range(n):
+        yt[j] = y[j] + h * yt[j]
 
 
 @njit(cache=True)
-def _propose(y, K, B, E, E3, has_e3, h, rtol, atol, yn):  # pragma: no cover - compiled
+def _propose(y, K, B, E, E3, has_e3, h, rtol, atol, yn, ea, e3a):  # pragma: no cover - compiled
     """``yn = y + h sum_q B[q] K[q]`` and the RMS error norm of the step (accept where
     <= 1): of ``h sum_q E[q] K[q]`` alone, or with ``has_e3`` DOP853's combination with
-    the second estimate ``E3`` (:func:`zubov_exp.solvers.tableau.error_norm`)."""
+    the second estimate ``E3`` (:func:`zubov_exp.solvers.tableau.error_norm`). ``ea`` and
+    ``e3a`` are scratch arrays of ``y``'s size; the sums are ordered as in
+    :func:`_stage_state`."""
     n = y.size
     s = B.size
+    for j in range(n):
+        yn[j] = 0.0
+        ea[j] = 0.0
+        e3a[j] = 0.0
+    for q in range(s):
+        b = B[q]
+        e = E[q]
+        for j in range(n):
+            yn[j] += b * K[q, j]
+            ea[j] += e * K[q, j]
+        if has_e3:
+            e3 = E3[q]
+            for j in range(n):
+                e3a[j] += e3 * K[q, j]
     err = 0.0
     err3 = 0.0
     for j in range(n):
-        acc = 0.0
-        ea = 0.0
-        for q in range(s):
-            acc += B[q] * K[q, j]
-            ea += E[q] * K[q, j]
-        yn[j] = y[j] + h * acc
+        yn[j] = y[j] + h * yn[j]
         sc = max(abs(y[j]), abs(yn[j])) * rtol + atol
-        e = h * ea / sc
+        e = h * ea[j] / sc
         err += e * e
         if has_e3:
-            e3 = 0.0
-            for q in range(s):
-                e3 += E3[q] * K[q, j]
-            e3 = h * e3 / sc
+            e3 = h * e3a[j] / sc
             err3 += e3 * e3
     if has_e3:
         return error_norm_nb(err, err3, n)
@@ -153,6 +170,8 @@ def _march_template(P, X0, xe, A, B, E, E3, has_e3, fsal, rtol, atol, expo, inv_
         y = np.zeros(n)
         yn = np.empty(n)
         yt = np.empty(n)
+        ea = np.empty(n)
+        e3a = np.empty(n)
         K = np.empty((s, n))
         work = np.empty(max(nwork, 1))
         for j in range(d):
@@ -172,7 +191,7 @@ def _march_template(P, X0, xe, A, B, E, E3, has_e3, fsal, rtol, atol, expo, inv_
             for r in range(1, s):
                 _stage_state(y, K, A, r, h_try, yt)
                 _fn(yt, P, K[r], work)
-            err = _propose(y, K, B, E, E3, has_e3, h_try, rtol, atol, yn)
+            err = _propose(y, K, B, E, E3, has_e3, h_try, rtol, atol, yn, ea, e3a)
             bad_eval = not np.isfinite(err)
             if bad_eval:
                 err = np.inf
