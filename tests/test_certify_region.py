@@ -69,3 +69,44 @@ def test_arb_recheck_refuses_a_region_too_large():
     lo, hi = np.stack([g[a], g[b]], 1), np.stack([g[a + 1], g[b + 1]], 1)
     with pytest.raises(ValueError, match=r"Arb re-check of dq/dt < 0 on the annulus .* failed"):
         _recheck_annulus(fld, taylor.P, taylor.center, taylor.r, 0.6, lo, hi)
+
+
+# ---- the inner level c0 as a fraction of V_NN's minimum on the region's boundary -------------
+
+def test_c0_fraction_sets_the_inner_level(monkeypatch):
+    """certify_formal's default c0 is c0_fraction times min V_NN on the boundary ellipse: the
+    branch and bound receives 0.9 / 0.7 times the c0 of the default fraction."""
+    from test_certify import _bowl
+
+    from zubov_exp.certify import CertificationError, certify_formal, formal
+
+    seen = []
+
+    def stop(*args, c0, **kwargs):
+        seen.append(c0)
+        raise CertificationError("stopped by the test")
+
+    monkeypatch.setattr(formal, "_lyapunov", stop)
+    system = zx.load_system("vdp")
+    for frac in (0.7, 0.9):
+        with pytest.raises(CertificationError, match="stopped by the test"):
+            certify_formal(_bowl(), system, c0_fraction=frac, recheck=False)
+    assert seen[0] > 0
+    assert seen[1] / seen[0] == pytest.approx(0.9 / 0.7, rel=1e-12)
+
+
+@pytest.mark.parametrize("bad", [0.0, 1.0, -0.5, float("nan")])
+def test_c0_fraction_outside_the_unit_interval_is_refused(bad, tmp_path, capsys):
+    from test_certify import _bowl
+
+    from zubov_exp.certify import certify_formal
+    from zubov_exp.certify.__main__ import main
+
+    with pytest.raises(ValueError, match=r"c0_fraction must lie in \(0, 1\), got"):
+        certify_formal(_bowl(), zx.load_system("vdp"), c0_fraction=bad)
+    out = tmp_path / "c.json"
+    rc = main(["--model", "models/vdp", "--system", "vdp", "--kind", "formal",
+               "--c0-fraction", str(bad), "--out", str(out)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and not out.exists()
+    assert len(err) == 1 and "c0_fraction must lie in (0, 1)" in err[0]

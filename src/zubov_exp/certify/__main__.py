@@ -88,6 +88,9 @@ def main(argv=None) -> int:
     p.add_argument("--level", type=float, default=None, help="formal: level to prove")
     p.add_argument("--min-width", type=float, default=None,
                    help="formal: smallest box side (default 2e-3, a composite 5e-4)")
+    p.add_argument("--c0-fraction", type=float, default=0.7,
+                   help="formal: inner level c0 as this fraction of min V_NN on the quadratic "
+                        "region's boundary, in (0, 1)")
     p.add_argument("--max-seconds", type=float, default=900.0, help="formal: time budget")
     p.add_argument("--domain", type=float, nargs=4, default=None,
                    metavar=("LOW1", "LOW2", "HIGH1", "HIGH2"),
@@ -113,7 +116,7 @@ def main(argv=None) -> int:
             extra = {} if dom is None else {"domain": dom}
             cert = certify_formal(model, system, level=args.level, min_width=args.min_width,
                                   max_seconds=args.max_seconds, recheck=not args.no_recheck,
-                                  **extra)
+                                  c0_fraction=args.c0_fraction, **extra)
         else:
             cert = certify_statistical(model, system, args.n, epsilon=args.epsilon,
                                        seed=args.seed)

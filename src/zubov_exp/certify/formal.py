@@ -97,7 +97,8 @@ def certify_formal(model, system, *, level: float | None = None, c0: float | Non
                    recheck: bool = True, progress: bool = False, domain=None,
                    domain_margin: float = 0.02, domain_grid: int = 601,
                    classifier_min_width: float | None = None, doa_grid: int = 401,
-                   doa_M: float | None = None, inflow: bool = True) -> FormalCertificate:
+                   doa_M: float | None = None, inflow: bool = True,
+                   c0_fraction: float = 0.7) -> FormalCertificate:
     """Prove ``{V_NN <= c} subset DOA`` by interval branch and bound; return the certificate.
 
     Parameters
@@ -112,8 +113,12 @@ def certify_formal(model, system, *, level: float | None = None, c0: float | Non
         The level to prove. ``None``: the largest the branch and bound reaches at
         ``min_width``. A given level that is not reached raises :class:`CertificationError`.
     c0 : float, optional
-        Inner level (``{V_NN <= c0}`` inside the quadratic region); default 0.7 times the
-        minimum of ``V_NN`` on the region's boundary ellipse.
+        Inner level (``{V_NN <= c0}`` inside the quadratic region); default ``c0_fraction``
+        times the minimum of ``V_NN`` on the region's boundary ellipse.
+    c0_fraction : float
+        In (0, 1); default 0.7. Nearer 1 puts ``c0`` above more of the network's error near the
+        equilibrium (boxes inside the region with ``V_NN < c0`` need no decrease), at the cost
+        of finer boxes along the region's boundary, where ``V_NN > c0`` must be proven.
     initial, min_width : int, float
         Initial grid of ``initial x initial`` boxes over the model's region; smallest side
         (default 2e-3 for a single network, 5e-4 for a composite, whose 4 x 64 regressor is
@@ -145,13 +150,15 @@ def certify_formal(model, system, *, level: float | None = None, c0: float | Non
         min_width = 5e-4 if is_composite(model) else 2e-3
     if not min_width > 0:
         raise ValueError(f"min_width must be > 0, got {min_width!r}")
+    if not 0 < c0_fraction < 1:
+        raise ValueError(f"c0_fraction must lie in (0, 1), got {c0_fraction!r}")
     if is_composite(model):
         return certify_composite(
             model, system, level=level, c0=c0, initial=initial, min_width=min_width,
             max_boxes=max_boxes, max_seconds=max_seconds, batch=batch, area_grid=area_grid,
             recheck=recheck, progress=progress, domain=domain, domain_margin=domain_margin,
             domain_grid=domain_grid, classifier_min_width=classifier_min_width,
-            doa_grid=doa_grid, doa_M=doa_M)
+            doa_grid=doa_grid, doa_M=doa_M, c0_fraction=c0_fraction)
     if domain is not None:
         raise ValueError("domain is for a classifier + regressor composite; this model is a "
                          "single network (its proof runs on its region box)")
@@ -161,7 +168,7 @@ def certify_formal(model, system, *, level: float | None = None, c0: float | Non
     region = fld.quadratic_region()
     R_lo, R_hi = np.asarray(model.region_low, float), np.asarray(model.region_high, float)
     if c0 is None:
-        c0 = _default_c0(net, region)
+        c0 = _default_c0(net, region, frac=c0_fraction)
     if not c0 > 0:
         raise CertificationError(f"V_NN is not positive on the quadratic region's boundary "
                                  f"(c0 = {c0:.4g}): no inner level to start from")
@@ -445,7 +452,7 @@ def certify_composite(model, system, *, level=None, c0=None, initial=32, min_wid
                       max_boxes=3_000_000, max_seconds=900.0, batch=8192, area_grid=1201,
                       recheck=True, progress=False, domain=None, domain_margin=0.02,
                       domain_grid=601, classifier_min_width=None, doa_grid=401,
-                      doa_M=200.0) -> FormalCertificate:
+                      doa_M=200.0, c0_fraction=0.7) -> FormalCertificate:
     """Formal certificate of a composite ``V_NN = 1 if p > theta else clip(r, 0, 1)``.
 
     The proof (``R`` the regressor's region box, ``D = [D_lo, D_hi]`` a box inside ``R``):
@@ -492,7 +499,7 @@ def certify_composite(model, system, *, level=None, c0=None, initial=32, min_wid
                                batch=batch, t0=t0, progress=progress)
     # B. the Lyapunov proof for r on D
     if c0 is None:
-        c0 = _default_c0(net, region)
+        c0 = _default_c0(net, region, frac=c0_fraction)
     if not c0 > 0:
         raise CertificationError(f"the regressor r is not positive on the quadratic region's "
                                  f"boundary (c0 = {c0:.4g}): no inner level to start from "
