@@ -242,3 +242,22 @@ def test_dop853_kernel_meets_the_bar_on_vdp(vdp):
     ref = zubov_values(vdp, x0[rows], M=200, alpha=0.1, solver="scipy")
     assert np.abs(fast.V[rows] - ref.V)[:20].max() <= 1e-6
     np.testing.assert_array_equal(fast.status[rows], ref.status)
+
+
+@pytest.mark.slow  # a fresh interpreter importing torch and zubov_exp: 4-15 s here
+def test_the_kernel_leaves_torch_thread_count_as_it_found_it():
+    """Starting numba's OpenMP threads raises the thread count that torch reads (with
+    OMP_NUM_THREADS=1: 1 -> numba's count); the kernel restores it, so torch work after
+    Algorithm 1 runs on the threads it was given. Once per process, hence a fresh one."""
+    import os
+    import subprocess
+    import sys
+
+    code = ("import torch, numpy as np, zubov_exp as zx\n"
+            "before = torch.get_num_threads()\n"
+            "zx.zubov_values(zx.load_system('vdp'), np.array([[0.5, 0.5], [1.0, 0.2]]), M=200.0)\n"
+            "print(before, torch.get_num_threads())\n")
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "NUMBA_NUM_THREADS": "2"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         check=True).stdout.split()
+    assert out == ["1", "1"], out

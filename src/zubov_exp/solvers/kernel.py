@@ -25,8 +25,10 @@ machine. Here each sample is marched on its own, start to stop, in compiled scal
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import marshal
+import sys
 import time
 import types
 
@@ -46,6 +48,22 @@ error_norm_nb = njit(cache=True)(error_norm)
 
 #: samples per chunk handed to a free thread (small: a busy core holds back one chunk only)
 CHUNK = 8
+
+
+@contextlib.contextmanager
+def torch_threads_kept():
+    """Restore torch's thread count after the block. The kernel runs on numba's OpenMP
+    threads, and starting them raises the OpenMP thread count that torch reads too (with
+    ``OMP_NUM_THREADS=1``: 1 -> numba's thread count), so that torch work after Algorithm 1
+    (V_NN of small batches, training) would run on more threads than it was given. Nothing
+    to keep where torch is not imported."""
+    torch = sys.modules.get("torch")
+    threads = None if torch is None else torch.get_num_threads()
+    try:
+        yield
+    finally:
+        if threads is not None and torch.get_num_threads() != threads:
+            torch.set_num_threads(threads)
 
 
 @njit(cache=True)
@@ -305,7 +323,7 @@ def integrate_kernel(system: System, x0: np.ndarray, params: ZubovParams, *,
     expo = 1.0 / (min(tab.order, tab.error_order) + 1)
     xe = np.ascontiguousarray(system.equilibrium, dtype=np.float64)
     step = N if progress is None else max(chunk, -(-N // 20))
-    with numba.parallel_chunksize(chunk):
+    with torch_threads_kept(), numba.parallel_chunksize(chunk):
         for i in range(0, N, step):
             sl = slice(i, min(i + step, N))
             kern(hook.params, x0[sl], xe, A, B, E, E3, tab.e3 is not None, bool(tab.fsal),

@@ -36,7 +36,6 @@ Every method looks for the first stable-to-unstable switch; ``zubov`` and ``nn``
 
 from __future__ import annotations
 
-import contextlib
 import numbers
 import time
 from dataclasses import asdict, dataclass, field
@@ -371,22 +370,6 @@ def _grid_search_many(judge, n_cases, lo, hi, tol, n_grid, n_refine=None):
     return [((a[i], b[i]), found[i], n_points[i], levels[i]) for i in range(n_cases)]
 
 
-@contextlib.contextmanager
-def _torch_threads_kept():
-    """Restore torch's thread count after the block. Algorithm 1's compiled kernel runs on
-    numba's OpenMP threads, and starting them raises the OpenMP thread count that torch
-    reads too (1 -> the core count): a later ``nn`` search of tiny V_NN batches then runs
-    on threads that cost more than they share out, the more so on a loaded machine."""
-    import torch
-
-    threads = torch.get_num_threads()
-    try:
-        yield
-    finally:
-        if torch.get_num_threads() != threads:
-            torch.set_num_threads(threads)
-
-
 def _zubov(case: FaultCase, lo, hi, tol, n_grid, n_refine, zkw):
     from zubov_exp.solvers import Status, zubov_values
 
@@ -396,8 +379,7 @@ def _zubov(case: FaultCase, lo, hi, tol, n_grid, n_refine, zkw):
     t_fault = time.perf_counter() - t0
 
     def judge(t):
-        with _torch_threads_kept():
-            res = zubov_values(post, FaultCase.cleared(post, traj(t), t), **zkw)
+        res = zubov_values(post, FaultCase.cleared(post, traj(t), t), **zkw)
         status = np.asarray(res.status)
         return status == Status.CONVERGED, {
             "V": np.asarray(res.V).tolist(), "status": [Status(int(v)).name for v in status]}

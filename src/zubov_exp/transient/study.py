@@ -176,16 +176,14 @@ def warm_up_zubov(system, bus: int, line, settings: dict) -> float:
     ``zubov`` seconds do not carry the one-off cost of loading (or, after a change of the
     solver code, compiling) its kernel for this grid. Returns its seconds."""
     from zubov_exp.solvers import zubov_values
-    from zubov_exp.transient.cct import _torch_threads_kept
     from zubov_exp.transient.faults import FaultCase, fault_case
 
     start = time.perf_counter()
     case = fault_case(system, bus, line)
     post = case.post("no_slip")
     t = np.asarray(settings["t_range"], dtype=np.float64)
-    with _torch_threads_kept():
-        zubov_values(post, FaultCase.cleared(post, case.fault_on(t[1])(t), t),
-                     M=DEFAULT_M, alpha=DEFAULT_ALPHA)
+    zubov_values(post, FaultCase.cleared(post, case.fault_on(t[1])(t), t),
+                 M=DEFAULT_M, alpha=DEFAULT_ALPHA)
     return time.perf_counter() - start
 
 
