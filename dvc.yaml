@@ -1375,6 +1375,36 @@ stages:
       - paper_figures/metrics/vdp_mu3/evaluate.json:
           cache: false
 
+  # Formal certificate of vdp_mu3 from its equations (issue 24): interval branch and bound with
+  # the quadratic region grown on its annulus (certify.fields.grow_quadratic_region), the
+  # classifier part re-checked in Arb as for vdp. ~75 s.
+  certify_vdp_mu3_formal:
+    cmd: .venv/bin/python -m zubov_exp.certify --model models/vdp_mu3 --system vdp_mu3 --kind formal --c0-fraction 0.9 --max-seconds 900 --out paper_figures/metrics/vdp_mu3/certificate.json --figure paper_figures/vdp_mu3_certificate.png --attach
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/certify
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
+      - src/zubov_exp/metrics
+      - src/zubov_exp/models
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers
+      - src/zubov_exp/systems
+      - models/vdp_mu3
+    params:
+      - conf/system/vdp_mu3.yaml:
+    outs:
+      - paper_figures/metrics/vdp_mu3/certificate.json:
+          cache: false
+      - paper_figures/vdp_mu3_certificate.png:
+          cache: false
+      - models/vdp_mu3.certificate.json:
+          cache: false
+
   # The headline numbers, one small file per result with shared keys, for `dvc metrics show`.
   # < 1 s.
   headline:
