@@ -126,12 +126,12 @@ trainer:
   batch_size: 1024
   max_epochs: 150
   schedule: cosine
-  lbfgs_steps: 6
+  lbfgs_steps: 0
   lbfgs_max_iter: 20
   early_stopping_patience: 40
   seed: 0
   loss: mse
-  pde_weight: 0.0
+  pde_weight: 1.0
   num_threads: 1
   log_every_n_steps: 50
   accelerator: cpu
@@ -144,8 +144,58 @@ cct:
   - 0.01
   - 2.0
   model: models/ne39_transient
+  fault_cases:
+  - - 30
+    - null
+  - - 31
+    - null
+  - - 32
+    - null
+  - - 33
+    - null
+  - - 34
+    - null
+  - - 35
+    - null
+  - - 36
+    - null
+  - - 37
+    - null
+  - - 38
+    - null
+  - - 39
+    - null
+  - - 16
+    - - 16
+      - 17
+  - - 4
+    - - 4
+      - 14
+  - - 21
+    - - 21
+      - 22
+  - - 26
+    - - 26
+      - 29
+  - - 15
+    - - 15
+      - 16
+  - - 2
+    - - 2
+      - 3
+  figure_cases:
+  - - 31
+    - null
+  - - 34
+    - null
+  - - 38
+    - null
+  - - 16
+    - - 16
+      - 17
   cases: null
   curve_points: 40
+  andes: null
 tracking:
   enabled: true
   uri: null
