@@ -4,7 +4,7 @@ defaults:
   - app_schema
   - system: vdp
   - sampler: uniform
-  - solver: batched
+  - solver: auto              # the compiled kernel where the system has one (conf/solver/auto.yaml)
   - network: paper
   - trainer: paper
   - executor: serial          # where Algorithm 1's shards run: serial | dask (conf/executor/)
