@@ -13,5 +13,7 @@ early_stopping_patience: null
 seed: 0
 loss: mse
 pde_weight: 0.0
+pde_finetune_epochs: 0   # > 0: data loss first, then these epochs of data + PDE loss
+pde_finetune_lr: 1.0e-4  # at this constant learning rate
 log_every_n_steps: 10
 accelerator: cpu

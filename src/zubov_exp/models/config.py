@@ -165,7 +165,19 @@ class TrainerConfig:
         Data term: ``mse`` (the paper) or ``l1``.
     pde_weight : float
         Weight of the Zubov-residual term ``(grad V . f + alpha W (1 - V^2))^2`` on the
-        points with label ``V < 1`` (0 = pure regression, the paper).
+        points with label ``V < 1`` (0 = pure regression, the paper). With
+        ``pde_finetune_epochs > 0`` it applies in the fine-tuning phase only.
+    pde_finetune_epochs : int
+        0 (default): the PDE term (if any) is part of the loss from the start. ``n > 0``: a
+        second phase. Adam (and L-BFGS, if any) then fit the data loss alone, and ``n``
+        epochs of Adam at the constant rate ``pde_finetune_lr`` follow on the data loss plus
+        ``pde_weight`` times the PDE term, keeping the last weights (the PDE term trades
+        some data fit for ``grad V . f < 0``, so the best-on-validation choice would undo
+        it). Starting the PDE term from a well-fitted network at a low rate leaves the fit
+        nearly as it is while it pushes ``grad V . f`` below 0 where the data loss alone
+        left it near 0; needs ``pde_weight > 0``.
+    pde_finetune_lr : float
+        Learning rate of that phase (Adam, no schedule); must be below ``lr``.
     num_threads : int
         ``torch.set_num_threads`` during training (restored afterwards). 1 (the conf/trainer
         files leave it to this default): the training runs beside other processes on a shared
@@ -191,6 +203,8 @@ class TrainerConfig:
     seed: int = 0
     loss: str = "mse"
     pde_weight: float = 0.0
+    pde_finetune_epochs: int = 0
+    pde_finetune_lr: float = 1.0e-4
     num_threads: int = 1
     log_every_n_steps: int = 50
     accelerator: str = "cpu"
@@ -209,6 +223,16 @@ class TrainerConfig:
             )
         _real(own, "weight_decay", self.weight_decay, positive=False)
         _real(own, "pde_weight", self.pde_weight, positive=False)
+        _int_at_least(own, "pde_finetune_epochs", self.pde_finetune_epochs, 0)
+        _real(own, "pde_finetune_lr", self.pde_finetune_lr, positive=True)
+        if self.pde_finetune_lr >= self.lr:
+            raise ConfigError(
+                f"trainer.pde_finetune_lr must be below trainer.lr={self.lr}, "
+                f"got {self.pde_finetune_lr!r}")
+        if self.pde_finetune_epochs > 0 and self.pde_weight <= 0:
+            raise ConfigError(
+                f"trainer.pde_finetune_epochs={self.pde_finetune_epochs} needs "
+                f"trainer.pde_weight > 0, got {self.pde_weight!r}")
         _int_at_least(own, "batch_size", self.batch_size, 1)
         _int_at_least(own, "max_epochs", self.max_epochs, 1)
         _int_at_least(own, "lbfgs_steps", self.lbfgs_steps, 0)

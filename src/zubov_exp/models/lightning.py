@@ -99,6 +99,11 @@ class ZubovRegressor(pl.LightningModule):
     alpha : float, optional
         Scale of ``V = tanh(alpha I)``; required when ``cfg.pde_weight > 0``.
 
+    The weight of the PDE term in :meth:`total_loss` is the attribute ``pde_weight``:
+    ``cfg.pde_weight``, or 0 when ``cfg.pde_finetune_epochs > 0`` (the data loss alone
+    first; the fine-tuning phase of :func:`~zubov_exp.models.train.train_model` sets it to
+    ``cfg.pde_weight``).
+
     Logged once per epoch: ``train_loss`` (total), ``train_data`` and ``train_pde`` (with
     the PDE term only), ``val_loss`` (data MSE on the validation set, whatever
     ``cfg.loss``) and ``val_rmse``.
@@ -116,6 +121,7 @@ class ZubovRegressor(pl.LightningModule):
         self.cfg = cfg
         self.f_and_W = f_and_W
         self.alpha = None if alpha is None else float(alpha)
+        self.pde_weight = 0.0 if cfg.pde_finetune_epochs > 0 else float(cfg.pde_weight)
         self._val_sse = 0.0
         self._val_n = 0
 
@@ -135,14 +141,14 @@ class ZubovRegressor(pl.LightningModule):
         return (r * r).mean()
 
     def total_loss(self, x: torch.Tensor, v: torch.Tensor) -> tuple[torch.Tensor, dict]:
-        """Data loss plus ``pde_weight`` times the residual term; also the parts."""
+        """Data loss plus ``self.pde_weight`` times the residual term; also the parts."""
         data = self.data_loss(self.net(x), v)
         parts: dict = {}
         loss = data
-        if self.cfg.pde_weight > 0:
+        if self.pde_weight > 0:
             pde = self.pde_loss(x, v)
             parts = {"train_data": data.detach(), "train_pde": pde.detach()}
-            loss = loss + self.cfg.pde_weight * pde
+            loss = loss + self.pde_weight * pde
         return loss, parts
 
     def training_step(self, batch, batch_idx):

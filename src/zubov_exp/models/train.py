@@ -2,7 +2,9 @@
 
 :func:`train_model` runs Adam (+ cosine decay) under ``lightning.Trainer`` with a checkpoint
 of the best validation loss and early stopping, then an optional full-batch L-BFGS
-refinement that keeps the best-on-validation weights, and saves the result with
+refinement that keeps the best-on-validation weights, then an optional PDE fine-tuning phase
+(``trainer.pde_finetune_epochs``: data + Zubov-PDE loss at a low learning rate, starting
+from the network fitted by the data loss alone), and saves the result with
 :func:`~zubov_exp.models.io.save_model`. :func:`train_composite` trains the classifier +
 regressor pair with it and calibrates the pair's threshold. Neither logs to MLflow: the
 caller gets the learning curves in ``history`` and logs what it wants.
@@ -201,6 +203,52 @@ def _lbfgs(module: ZubovRegressor, xt, vt, xv, vv, cfg: TrainerConfig, best_val:
     return out
 
 
+def _pde_finetune(module: ZubovRegressor, xt, vt, xv, vv, cfg: TrainerConfig,
+                  progress: bool) -> dict:
+    """``cfg.pde_finetune_epochs`` epochs of Adam at the constant rate ``cfg.pde_finetune_lr``
+    on the data loss plus ``cfg.pde_weight`` times the PDE term (mini-batches of
+    ``cfg.batch_size``, shuffled by a generator seeded with ``cfg.seed``); the last weights
+    are kept, and ``module.pde_weight`` stays at ``cfg.pde_weight``."""
+    net = module.net
+    module.pde_weight = float(cfg.pde_weight)
+    opt_cls = torch.optim.Adam if cfg.optimizer == "adam" else torch.optim.AdamW
+    opt = opt_cls(net.parameters(), lr=cfg.pde_finetune_lr, weight_decay=cfg.weight_decay)
+    gen = torch.Generator().manual_seed(cfg.seed)
+    out: dict = {k: [] for k in ("finetune_epoch", "finetune_train_loss", "finetune_train_data",
+                                 "finetune_train_pde", "finetune_val_loss")}
+    epochs = range(1, cfg.pde_finetune_epochs + 1)
+    if progress:
+        from tqdm.auto import tqdm
+
+        epochs = tqdm(epochs, desc="PDE fine-tuning", leave=False)
+    n = xt.shape[0]
+    net.train()
+    for k in epochs:
+        order = torch.randperm(n, generator=gen).to(xt.device)
+        sums = {"loss": 0.0, "data": 0.0, "pde": 0.0}
+        for s in range(0, n, cfg.batch_size):
+            idx = order[s:s + cfg.batch_size]
+            loss, parts = module.total_loss(xt[idx], vt[idx])
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            m = int(idx.shape[0])
+            sums["loss"] += float(loss.detach()) * m
+            sums["data"] += float(parts["train_data"]) * m
+            sums["pde"] += float(parts["train_pde"]) * m
+        val = _mse(net, xv, vv)
+        out["finetune_epoch"].append(k)
+        out["finetune_train_loss"].append(sums["loss"] / n)
+        out["finetune_train_data"].append(sums["data"] / n)
+        out["finetune_train_pde"].append(sums["pde"] / n)
+        out["finetune_val_loss"].append(val)
+        if not math.isfinite(val):
+            raise FloatingPointError(
+                f"PDE fine-tuning diverged at epoch {k} (validation loss {val}); lower "
+                f"trainer.pde_finetune_lr={cfg.pde_finetune_lr}")
+    return out
+
+
 def train_model(
     train: dict,
     val: dict,
@@ -248,9 +296,12 @@ def train_model(
     history : dict
         ``epoch``, ``train_loss``, ``val_loss``, ``val_rmse``, ``lr`` (lists, one entry per
         Adam epoch), ``lbfgs_step``, ``lbfgs_train_loss``, ``lbfgs_val_loss`` (per outer
-        L-BFGS step), and scalars ``initial_val_loss`` (untrained network),
+        L-BFGS step), with ``trainer.pde_finetune_epochs > 0`` ``finetune_epoch``,
+        ``finetune_train_loss``, ``finetune_train_data``, ``finetune_train_pde``,
+        ``finetune_val_loss`` (per fine-tuning epoch), and scalars ``initial_val_loss`` (untrained network),
         ``best_val_loss`` (validation MSE of the returned model), ``best_epoch`` (best
-        epoch of the Adam phase), ``epochs_run``, ``seconds_adam``, ``seconds_lbfgs``.
+        epoch of the Adam phase), ``epochs_run``, ``seconds_adam``, ``seconds_lbfgs``,
+        ``seconds_finetune``.
     """
     dim, (xt, vt), (xv, vv) = _checked_data(train, val, network, trainer)
     out_dir = Path(out_dir)
@@ -277,6 +328,14 @@ def train_model(
         else:
             history.update({"lbfgs_step": [], "lbfgs_train_loss": [], "lbfgs_val_loss": []})
         seconds_lbfgs = time.perf_counter() - t1
+        t2 = time.perf_counter()
+        if trainer.pde_finetune_epochs > 0:
+            device = torch.device("cuda") if accel == "gpu" else torch.device("cpu")
+            module.to(device)
+            tensors = [torch.as_tensor(a, device=device) for a in (xt, vt, xv, vv)]
+            history.update(_pde_finetune(module, *tensors, cfg=trainer, progress=progress))
+            module.to("cpu")
+        seconds_finetune = time.perf_counter() - t2
 
     net = module.net.cpu().eval()
     final_val = _mse(net, xv_t, vv_t)
@@ -287,9 +346,11 @@ def train_model(
         "epochs_run": len(history["epoch"]),
         "seconds_adam": float(adam.seconds),
         "seconds_lbfgs": float(seconds_lbfgs),
+        "seconds_finetune": float(seconds_finetune),
     })
     extra = {k: history[k] for k in ("initial_val_loss", "best_val_loss", "best_epoch",
-                                     "epochs_run", "seconds_adam", "seconds_lbfgs")}
+                                     "epochs_run", "seconds_adam", "seconds_lbfgs",
+                                     "seconds_finetune")}
     extra["val_rmse"] = math.sqrt(final_val)
     extra["n_train"], extra["n_val"] = int(xt.shape[0]), int(xv.shape[0])
     model = ZubovModel(net, region_low, region_high, state_names=state_names, trainer=trainer,
