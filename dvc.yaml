@@ -38,6 +38,7 @@ stages:
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
@@ -48,7 +49,7 @@ stages:
       - conf/experiment/vdp.yaml:
       - conf/system/vdp.yaml:
       - conf/sampler/uniform.yaml:
-      - conf/solver/batched.yaml:
+      - conf/solver/auto.yaml:
     outs:
       - paper_figures/tanh.png:
           cache: false
@@ -83,6 +84,7 @@ stages:
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
@@ -94,7 +96,7 @@ stages:
       - conf/experiment/vdp.yaml:
       - conf/system/vdp.yaml:
       - conf/sampler/uniform.yaml:
-      - conf/solver/batched.yaml:
+      - conf/solver/auto.yaml:
       - conf/network/vdp_4x64.yaml:
       - conf/trainer/large.yaml:
     outs:
@@ -138,6 +140,7 @@ stages:
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
@@ -148,7 +151,7 @@ stages:
       - conf/experiment/ne39_ivalues.yaml:
       - conf/system/ne39.yaml:
       - conf/sampler/uniform.yaml:
-      - conf/solver/batched.yaml:
+      - conf/solver/auto.yaml:
     outs:
       - paper_figures/ne39_topology.png:
           cache: false
@@ -181,6 +184,7 @@ stages:
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers
       - src/zubov_exp/studies
@@ -193,7 +197,7 @@ stages:
       - conf/experiment/ne39_ivalues.yaml:
       - conf/system/ne39.yaml:
       - conf/sampler/uniform.yaml:
-      - conf/solver/batched.yaml:
+      - conf/solver/auto.yaml:
     outs:
       - paper_figures/ne39_stable_fraction_vs_D.png:
           cache: false
@@ -248,6 +252,7 @@ stages:
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
@@ -259,7 +264,7 @@ stages:
       - conf/experiment/ne39_ivalues.yaml:
       - conf/system/ne39.yaml:
       - conf/sampler/uniform.yaml:
-      - conf/solver/batched.yaml:
+      - conf/solver/auto.yaml:
       - conf/network/paper.yaml:
       - conf/trainer/paper.yaml:
     outs:
@@ -301,6 +306,7 @@ stages:
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
@@ -312,7 +318,7 @@ stages:
       - conf/experiment/ne39_ivalues.yaml:
       - conf/system/ne39.yaml:
       - conf/sampler/uniform.yaml:
-      - conf/solver/batched.yaml:
+      - conf/solver/auto.yaml:
       - conf/network/trig_4x80.yaml:
       - conf/network/trig.yaml:
       - conf/trainer/large.yaml:
@@ -358,6 +364,7 @@ stages:
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
@@ -370,7 +377,7 @@ stages:
       - conf/experiment/ne39_ivalues.yaml:
       - conf/system/ne39.yaml:
       - conf/sampler/uniform.yaml:
-      - conf/solver/batched.yaml:
+      - conf/solver/auto.yaml:
       - conf/network/trig_4x80.yaml:
       - conf/network/trig_3x128.yaml:
       - conf/trainer/large.yaml:
@@ -415,6 +422,7 @@ stages:
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
@@ -428,7 +436,7 @@ stages:
       - conf/experiment/ne39_ivalues.yaml:
       - conf/system/ne39.yaml:
       - conf/sampler/uniform.yaml:
-      - conf/solver/batched.yaml:
+      - conf/solver/auto.yaml:
       - conf/network/trig_4x80.yaml:
       - conf/network/trig_3x128.yaml:
       - conf/trainer/large.yaml:
@@ -474,6 +482,7 @@ stages:
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
@@ -488,7 +497,7 @@ stages:
       - conf/experiment/ne39_ivalues.yaml:
       - conf/system/ne39.yaml:
       - conf/sampler/uniform.yaml:
-      - conf/solver/batched.yaml:
+      - conf/solver/auto.yaml:
       - conf/network/trig_4x80.yaml:
       - conf/network/trig_3x128.yaml:
       - conf/trainer/large.yaml:
@@ -531,6 +540,7 @@ stages:
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
+      - src/zubov_exp/profile.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
@@ -562,6 +572,7 @@ stages:
       - src/zubov_exp/analysis.py
       - src/zubov_exp/app
       - src/zubov_exp/checks.py
+      - src/zubov_exp/cli.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data
       - src/zubov_exp/errors.py
@@ -572,6 +583,7 @@ stages:
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
@@ -585,7 +597,7 @@ stages:
       - conf/experiment/ne39_ivalues.yaml:
       - conf/system/ne39.yaml:
       - conf/sampler/uniform.yaml:
-      - conf/solver/batched.yaml:
+      - conf/solver/auto.yaml:
       - conf/network/trig.yaml:
       - conf/trainer/ablation.yaml:
     outs:
@@ -614,6 +626,7 @@ stages:
       - src/zubov_exp/analysis.py
       - src/zubov_exp/app
       - src/zubov_exp/checks.py
+      - src/zubov_exp/cli.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data
       - src/zubov_exp/errors.py
@@ -624,6 +637,7 @@ stages:
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
@@ -637,7 +651,7 @@ stages:
       - conf/experiment/ne39_ivalues.yaml:
       - conf/system/ne39.yaml:
       - conf/sampler/uniform.yaml:
-      - conf/solver/batched.yaml:
+      - conf/solver/auto.yaml:
       - conf/network/trig.yaml:
       - conf/trainer/ablation.yaml:
     outs:
@@ -676,6 +690,7 @@ stages:
       - src/zubov_exp/analysis.py
       - src/zubov_exp/app
       - src/zubov_exp/checks.py
+      - src/zubov_exp/cli.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data
       - src/zubov_exp/errors.py
@@ -686,6 +701,7 @@ stages:
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
@@ -699,7 +715,7 @@ stages:
       - conf/experiment/ne39_ivalues.yaml:
       - conf/system/ne39.yaml:
       - conf/sampler/uniform.yaml:
-      - conf/solver/batched.yaml:
+      - conf/solver/auto.yaml:
       - conf/network/trig.yaml:
       - conf/trainer/ablation.yaml:
     outs:
@@ -750,6 +766,7 @@ stages:
       - src/zubov_exp/analysis.py
       - src/zubov_exp/app
       - src/zubov_exp/checks.py
+      - src/zubov_exp/cli.py
       - src/zubov_exp/config.py
       - src/zubov_exp/data
       - src/zubov_exp/errors.py
@@ -760,6 +777,7 @@ stages:
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
@@ -773,7 +791,7 @@ stages:
       - conf/experiment/ne39_ivalues.yaml:
       - conf/system/ne39.yaml:
       - conf/sampler/uniform.yaml:
-      - conf/solver/batched.yaml:
+      - conf/solver/auto.yaml:
       - conf/network/trig.yaml:
       - conf/trainer/ablation.yaml:
     outs:
@@ -800,6 +818,7 @@ stages:
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
+      - src/zubov_exp/profile.py
       - src/zubov_exp/solvers
       - src/zubov_exp/studies
       - src/zubov_exp/systems
@@ -1005,6 +1024,7 @@ stages:
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
+      - src/zubov_exp/profile.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
@@ -1042,6 +1062,7 @@ stages:
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
+      - src/zubov_exp/profile.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
@@ -1194,6 +1215,7 @@ stages:
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
@@ -1206,7 +1228,7 @@ stages:
       - conf/experiment/vdp.yaml:
       - conf/system/two_machine.yaml:
       - conf/sampler/uniform.yaml:
-      - conf/solver/batched.yaml:
+      - conf/solver/auto.yaml:
       - conf/network/vdp_4x64.yaml:
       - conf/trainer/large.yaml:
     outs:
@@ -1239,6 +1261,7 @@ stages:
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
@@ -1251,7 +1274,7 @@ stages:
       - conf/experiment/vdp.yaml:
       - conf/system/two_machine.yaml:
       - conf/sampler/uniform.yaml:
-      - conf/solver/batched.yaml:
+      - conf/solver/auto.yaml:
       - conf/network/vdp_4x64.yaml:
       - conf/trainer/large.yaml:
     outs:
@@ -1293,6 +1316,7 @@ stages:
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
@@ -1305,7 +1329,7 @@ stages:
       - conf/experiment/vdp.yaml:
       - conf/system/vdp_mu3.yaml:
       - conf/sampler/uniform.yaml:
-      - conf/solver/batched.yaml:
+      - conf/solver/auto.yaml:
       - conf/network/vdp_4x64.yaml:
       - conf/trainer/large.yaml:
     outs:
@@ -1338,6 +1362,7 @@ stages:
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers
       - src/zubov_exp/sweeps.py
@@ -1350,7 +1375,7 @@ stages:
       - conf/experiment/vdp.yaml:
       - conf/system/vdp_mu3.yaml:
       - conf/sampler/uniform.yaml:
-      - conf/solver/batched.yaml:
+      - conf/solver/auto.yaml:
       - conf/network/vdp_4x64.yaml:
       - conf/trainer/large.yaml:
     outs:
@@ -1473,6 +1498,7 @@ stages:
       - src/zubov_exp/__init__.py
       - src/zubov_exp/analysis.py
       - src/zubov_exp/checks.py
+      - src/zubov_exp/config.py
       - src/zubov_exp/data
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
@@ -1481,6 +1507,7 @@ stages:
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/samplers.py
       - src/zubov_exp/solvers
       - src/zubov_exp/studies
@@ -1569,6 +1596,7 @@ stages:
       - paper_figures/metrics/vdp_mu3/evaluate.json
       - paper_figures/metrics/vdp_mu3/ivalues.json
       - paper_figures/metrics/wecc/certificate.json
+      - paper_figures/metrics/wecc_cct/cct.json
     outs:
       - paper_figures/RESULTS.md:
           cache: false
@@ -1591,6 +1619,46 @@ stages:
       - conf/system/wecc.yaml
     outs:
       - paper_figures/metrics/wecc/andes_cct.json:
+          cache: false
+
+  # The CCT study on wecc, all three methods (nn: models/wecc), beside ANDES's seconds per CCT
+  # from wecc_andes_check's JSON (ANDES is not rerun).
+  wecc_cct:
+    cmd: .venv/bin/python -m zubov_exp +experiment=wecc_cct paths.publish=true
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/__main__.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/app
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/config.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
+      - src/zubov_exp/interrupts.py
+      - src/zubov_exp/models
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/plotting
+      - src/zubov_exp/profile.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers
+      - src/zubov_exp/sweeps.py
+      - src/zubov_exp/systems
+      - src/zubov_exp/tracking.py
+      - src/zubov_exp/transient
+      - models/wecc
+      - paper_figures/metrics/wecc/andes_cct.json
+    params:
+      - conf/config.yaml:
+      - conf/experiment/wecc_cct.yaml:
+      - conf/system/wecc.yaml:
+    outs:
+      - paper_figures/metrics/wecc_cct/cct.json:
+          cache: false
+      - paper_figures/metrics/wecc_cct/cct_cases.json:
+          cache: false
+      - paper_figures/wecc_cct_V.png:
+          cache: false
+      - paper_figures/wecc_cct_bars.png:
           cache: false
 
 # `dvc metrics show`: the headline numbers, one row per result (columns value and what); every
