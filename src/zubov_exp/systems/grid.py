@@ -20,7 +20,7 @@ How a case becomes that system (:func:`build_network`, :func:`kron_reduce`):
    One solver for all grids because NE39's shipped numbers come from exactly that code
    (so they stay bit for bit), because pypower is pure Python and loads in a fraction of
    a second (ANDES's first ``load`` in a process generates and compiles its equations,
-   about 8 s), and because ANDES's static data map onto MATPOWER's: its ``Line`` is the
+   seconds), and because ANDES's static data map onto MATPOWER's: its ``Line`` is the
    MATPOWER branch with series impedance ``(r + 1e-8) + j (x + 1e-8)`` (the offset of
    ``andes/models/line/line.py``, added here), its ``PV``/``Slack`` are generators with
    voltage set points, its ``PQ`` loads (constant power in the power flow) and ``Shunt``
