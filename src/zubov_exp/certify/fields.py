@@ -187,14 +187,7 @@ class ExpressionField:
         from zubov_exp.certify.symbolic import arb_function, arb_number
 
         sym, name = self.sym, self.system.name
-        at = dict(zip(sym.states, sym.equilibrium))
-        for i, e in enumerate(sym.f):
-            v = sp.simplify(e.subs(sym.params).subs(at))
-            if v != 0:
-                raise ValueError(
-                    f"system {name!r}: the formal certificate needs f(x_e) = 0 exactly, but "
-                    f"f[{i}](x_e) simplifies to {v} (~{float(sp.N(v)):.3g}); give the "
-                    "equilibrium exactly (its entries may be expressions such as 'pi/3')")
+        _require_exact_equilibrium(sym, name)
         xe = [arb_number(e) for e in sym.equilibrium]
         A = [[arb_function(sym.jacobian[i, j], sym.states, sym.params)(xe) for j in range(2)]
              for i in range(2)]
@@ -224,31 +217,6 @@ class ExpressionField:
         def halfwidths(r):
             return [float(flint.arb(r * pinv[i]).sqrt().upper()) for i in range(2)]
 
-        def K_on(r):
-            w = halfwidths(r)
-            edges = [np.linspace(self.center[0][i] - w[i], self.center[1][i] + w[i], n_sub + 1)
-                     for i in range(2)]
-            edges = [(down_(e[0]),) + tuple(e[1:-1]) + (up_(e[-1]),) for e in edges]
-            top = np.zeros((2, 2, 2))
-            for a in range(n_sub):
-                for b in range(n_sub):
-                    X = [flint.arb(edges[0][a]).union(flint.arb(edges[0][a + 1])),
-                         flint.arb(edges[1][b]).union(flint.arb(edges[1][b + 1]))]
-                    for i in range(2):
-                        for j in range(2):
-                            for k in range(j, 2):
-                                h = abs(hess[i][j][k](X))
-                                u = float(h.upper()) if h.is_finite() else np.inf
-                                top[i, j, k] = top[i, k, j] = max(top[i, j, k], u)
-            if not np.all(np.isfinite(top)):
-                return np.inf
-            # sum_i |row i of P| |H_i|_2, |H_i|_2 <= the spectral norm of its entries' bounds
-            S = flint.arb(0)
-            for i in range(2):
-                m = [flint.arb(float(v)) for v in (top[i, 0, 0], top[i, 0, 1], top[i, 1, 1])]
-                S += prow[i] * _lambda_max(*m)
-            return float(S.upper())
-
         def r_max(K):
             if K == 0:
                 return np.inf
@@ -257,32 +225,10 @@ class ExpressionField:
             return float((lam_P * (lam_Q / K) ** 2).lower())
 
         def ok(r):
-            K = K_on(r)
+            K = _hessian_bound(hess, prow, self.center, halfwidths(r), n_sub)
             return r <= r_max(K), K
 
-        good, bad, K_good = 0.0, r_cap, None
-        passed, K = ok(r_cap)
-        if passed:
-            good, K_good = r_cap, K
-        else:
-            r = r_cap
-            for _ in range(60):  # shrink until one passes
-                r = min(0.98 * r_max(K), 0.5 * r) if np.isfinite(K) else 0.5 * r
-                passed, K = ok(r)
-                if passed:
-                    good, K_good = r, K
-                    break
-                bad = r
-            if not good:
-                raise ValueError(f"system {name!r}: no quadratic Lyapunov region found (the "
-                                 f"Hessian bound stays too large down to r = {r:.3g})")
-            for _ in range(steps):  # between the largest r that passed and the least that failed
-                mid = float(np.sqrt(good * bad))
-                passed, K = ok(mid)
-                if passed:
-                    good, K_good = mid, K
-                else:
-                    bad = mid
+        good, K_good = _largest_taylor_r(ok, r_max, r_cap, steps, name)
         lo = lambda x: float(x.lower())  # noqa: E731
         hi = lambda x: float(x.upper())  # noqa: E731
         region = QuadraticRegion(P, float(good), {
@@ -303,6 +249,76 @@ class ExpressionField:
         if not r_fit > region.r:
             return region
         return grow_quadratic_region(self, region, r_fit, halfwidths)
+
+
+def _require_exact_equilibrium(sym, name: str) -> None:
+    """The formal certificate's Taylor bound needs ``f(x_e) = 0`` exactly (sympy)."""
+    import sympy as sp
+
+    at = dict(zip(sym.states, sym.equilibrium))
+    for i, e in enumerate(sym.f):
+        v = sp.simplify(e.subs(sym.params).subs(at))
+        if v != 0:
+            raise ValueError(
+                f"system {name!r}: the formal certificate needs f(x_e) = 0 exactly, but "
+                f"f[{i}](x_e) simplifies to {v} (~{float(sp.N(v)):.3g}); give the "
+                "equilibrium exactly (its entries may be expressions such as 'pi/3')")
+
+
+def _hessian_bound(hess, prow, center, w, n_sub: int) -> float:
+    """``K = sum_i |p_i| |H_i|_2`` on the box ``center +- w``: each Hessian entry enclosed in
+    Arb on an ``n_sub x n_sub`` grid of it, ``|H_i|_2`` at most the spectral norm of the
+    entries' bounds; ``inf`` where an enclosure is not finite."""
+    import flint
+
+    edges = [np.linspace(center[0][i] - w[i], center[1][i] + w[i], n_sub + 1) for i in range(2)]
+    edges = [(down_(e[0]),) + tuple(e[1:-1]) + (up_(e[-1]),) for e in edges]
+    top = np.zeros((2, 2, 2))
+    for a in range(n_sub):
+        for b in range(n_sub):
+            X = [flint.arb(edges[0][a]).union(flint.arb(edges[0][a + 1])),
+                 flint.arb(edges[1][b]).union(flint.arb(edges[1][b + 1]))]
+            for i in range(2):
+                for j in range(2):
+                    for k in range(j, 2):
+                        h = abs(hess[i][j][k](X))
+                        u = float(h.upper()) if h.is_finite() else np.inf
+                        top[i, j, k] = top[i, k, j] = max(top[i, j, k], u)
+    if not np.all(np.isfinite(top)):
+        return np.inf
+    S = flint.arb(0)
+    for i in range(2):
+        m = [flint.arb(float(v)) for v in (top[i, 0, 0], top[i, 0, 1], top[i, 1, 1])]
+        S += prow[i] * _lambda_max(*m)
+    return float(S.upper())
+
+
+def _largest_taylor_r(ok, r_max, r_cap: float, steps: int, name: str) -> tuple[float, float]:
+    """The largest r (and its K) for which ``ok(r)`` holds: ``r_cap`` if it does, else shrink
+    until one passes, then bisect ``steps`` times between it and the least that failed."""
+    good, bad, K_good = 0.0, r_cap, None
+    passed, K = ok(r_cap)
+    if passed:
+        return r_cap, K
+    r = r_cap
+    for _ in range(60):  # shrink until one passes
+        r = min(0.98 * r_max(K), 0.5 * r) if np.isfinite(K) else 0.5 * r
+        passed, K = ok(r)
+        if passed:
+            good, K_good = r, K
+            break
+        bad = r
+    if not good:
+        raise ValueError(f"system {name!r}: no quadratic Lyapunov region found (the "
+                         f"Hessian bound stays too large down to r = {r:.3g})")
+    for _ in range(steps):  # between the largest r that passed and the least that failed
+        mid = float(np.sqrt(good * bad))
+        passed, K = ok(mid)
+        if passed:
+            good, K_good = mid, K
+        else:
+            bad = mid
+    return good, K_good
 
 
 def _quadratic_intervals(P, center, lo, hi, fld=None):
