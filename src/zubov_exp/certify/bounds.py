@@ -85,14 +85,18 @@ class TanhMLP:
         Returns ``(V_lo, V_hi)`` of shape (B,) and ``(G_lo, G_hi)`` of shape (B, dim).
         """
         V_nat, G = self._forward((lo, hi), with_grad=True)
+        return self._with_mean_value(lo, hi, V_nat, G), G
+
+    def _with_mean_value(self, lo, hi, V, G):
+        """``V`` intersected with the mean-value form ``V(m) + G . (box - m)`` (m the box
+        centres), which is tighter on small boxes."""
         m = 0.5 * (lo + hi)
         Vm, _ = self._forward((m, m.copy()), with_grad=False)
         d = (ia.down(lo - m), ia.up(hi - m))  # box - m, covering the rounding of lo - m
         V_mv = Vm
         for i in range(lo.shape[1]):
             V_mv = ia.add(V_mv, ia.mul((G[0][:, i], G[1][:, i]), (d[0][:, i], d[1][:, i])))
-        V = (np.maximum(V_nat[0], V_mv[0]), np.minimum(V_nat[1], V_mv[1]))
-        return V, G
+        return (np.maximum(V[0], V_mv[0]), np.minimum(V[1], V_mv[1]))
 
     def enclose_affine(self, lo: np.ndarray, hi: np.ndarray):
         """Tighter enclosures of ``V``, ``grad V`` (same returns as :meth:`enclose`).
@@ -111,9 +115,30 @@ class TanhMLP:
         The value is intersected with the mean-value form, as in :meth:`enclose`.
         """
         B, dim = lo.shape
+        c, A, r = self._affine_input(lo, hi)
+        # the Jacobian d h / d u (u the normalised input) as affine forms too, one column per
+        # input: Jc (B, n, dim), JA (B, n, dim, dim) (last axis: the symbols e), Jr (B, n, dim)
+        Jc = np.broadcast_to(np.eye(dim), (B, dim, dim)).copy()
+        JA = np.zeros((B, dim, dim, dim))
+        Jr = np.zeros((B, dim, dim))
+        for W, b in zip(self.weights[:-1], self.biases[:-1]):
+            (c, A, r), (Jc, JA, Jr) = _tanh_layer_affine(W, b, c, A, r, Jc, JA, Jr)
+        c, A, r = _affine(self.weights[-1], self.biases[-1], c, A, r)
+        s, v = _span(c, A, r)
+        v = (v[0][:, 0], v[1][:, 0])
+        gc, gA, gr = _jac_affine(self.weights[-1], Jc, JA, Jr)  # (B, 1, dim), ...
+        gs = _inflate(np.abs(gA).sum(3) + gr)[:, 0, :]
+        Gu = (ia.down(gc[:, 0, :] - gs), ia.up(gc[:, 0, :] + gs))
+        inv = (ia.down(1.0 / self.halfwidth), ia.up(1.0 / self.halfwidth))
+        G = ia.mul(Gu, (np.broadcast_to(inv[0], Gu[0].shape), np.broadcast_to(inv[1], Gu[0].shape)))
+        return self._with_mean_value(lo, hi, v, G), G
+
+    def _affine_input(self, lo: np.ndarray, hi: np.ndarray):
+        """The normalised input ``(x - center) / halfwidth`` on the boxes as affine forms
+        ``c + A e + [-r, r]`` (``A`` diagonal), every rounding in ``r``."""
+        B, dim = lo.shape
         m = 0.5 * (lo + hi)
         rad = ia.up(np.maximum(ia.up(hi - m), ia.up(m - lo)))  # box = m + rad * e
-        # normalised input (x - center) / halfwidth = c + A e + [-r, r]
         cz = ia.sub(ia.point(m), ia.point(self.center))
         cz = (ia.down(np.minimum(cz[0] / self.halfwidth, cz[1] / self.halfwidth)),
               ia.up(np.maximum(cz[0] / self.halfwidth, cz[1] / self.halfwidth)))
@@ -124,79 +149,7 @@ class TanhMLP:
         for i in range(dim):
             A[:, i, i] = rad[:, i] / self.halfwidth[i]
         r = ia.up(r + ia.up(a_hi - np.diagonal(A, axis1=1, axis2=2)))  # A's rounding
-
-        def affine(W, b, c, A, r):
-            """``W h + b`` on the form ``h = c + A e +- r``: exact in the reals; the float
-            products' errors (Higham's a priori bound) go into the radius."""
-            c2, e1 = _point_matvec(W, c, b)
-            A2, e2 = _point_matvec(W, A)  # A (B, n, dim) on its axis 1
-            Wr = _nonneg_matvec(np.abs(W), r)
-            return c2, A2, _inflate(e1 + e2.sum(2) + Wr)
-
-        def span(c, A, r):
-            s = _inflate(np.abs(A).sum(2) + r)  # |A e| + r <= s
-            return s, (ia.down(c - s), ia.up(c + s))
-
-        # the Jacobian d h / d u (u the normalised input) as affine forms too, one column per
-        # input: Jc (B, n, dim), JA (B, n, dim, dim) (last axis: the symbols e), Jr (B, n, dim)
-        Jc = np.broadcast_to(np.eye(dim), (B, dim, dim)).copy()
-        JA = np.zeros((B, dim, dim, dim))
-        Jr = np.zeros((B, dim, dim))
-
-        def jac_affine(W, Jc, JA, Jr):
-            out = [affine(W, None, Jc[:, :, j], JA[:, :, j, :], Jr[:, :, j]) for j in range(dim)]
-            return (np.stack([o[0] for o in out], 2), np.stack([o[1] for o in out], 2),
-                    np.stack([o[2] for o in out], 2))
-
-        for W, b in zip(self.weights[:-1], self.biases[:-1]):
-            c, A, r = affine(W, b, c, A, r)
-            s, z = span(c, A, r)
-            t_box = ia.tanh(z)
-            d = ia.dtanh(z, t_box)
-            # tanh'(z) = tanh'(c) + mu (z - c) + g2, mu the midpoint of an enclosure of
-            # tanh'' = -2 tanh tanh' on [l, u], |g2| <= its half-width * max|z - c|
-            dd = ia.scale(-2.0, ia.mul(t_box, d))
-            mu = 0.5 * (dd[0] + dd[1])
-            sc = ia.dtanh((c, c), ia.tanh((c, c)))
-            dc = 0.5 * (sc[0] + sc[1])
-            dA = mu[..., None] * A
-            dr = _inflate(np.maximum(ia.up(sc[1] - dc), ia.up(dc - sc[0]))
-                          + np.abs(mu) * r + ia.up(dd[1] - dd[0]) * 0.5 * s
-                          + (np.abs(dA) * 2.0 ** -52).sum(2))
-            # Jh = d * Jz, entrywise (d broadcast over the Jacobian's columns)
-            jc, jA, jr = jac_affine(W, Jc, JA, Jr)
-            dc_, dA_, dr_ = dc[:, :, None], dA[:, :, None, :], dr[:, :, None]
-            nc = dc_ * jc
-            p1, p2 = dc_[..., None] * jA, jc[..., None] * dA_
-            nA = p1 + p2
-            a1, j1 = np.abs(dA_).sum(3), np.abs(jA).sum(3)  # |dA|_1, |jA|_1
-            Jr = _inflate(a1 * j1  # the quadratic term (dA e)(jA e)
-                          + dr_ * (np.abs(jc) + j1 + jr) + (np.abs(dc_) + a1) * jr
-                          + np.abs(nc) * 2.0 ** -52
-                          + ((np.abs(p1) + np.abs(p2)) * 2.0 ** -51).sum(3))
-            Jc, JA = nc, nA
-            # the value: tanh linearised at c, tanh(z) = tanh(c) + lam (z - c) + g
-            lam = 0.5 * (d[0] + d[1])
-            t = np.tanh(c)
-            lamA = lam[..., None] * A
-            r = _inflate(lam * r + ia.up(d[1] - d[0]) * 0.5 * s + np.abs(t) * ia.TANH_REL
-                         + (np.abs(lamA) * 2.0 ** -52).sum(2))
-            c, A = t, lamA
-        c, A, r = affine(self.weights[-1], self.biases[-1], c, A, r)
-        s, v = span(c, A, r)
-        v = (v[0][:, 0], v[1][:, 0])
-        gc, gA, gr = jac_affine(self.weights[-1], Jc, JA, Jr)  # (B, 1, dim), ...
-        gs = _inflate(np.abs(gA).sum(3) + gr)[:, 0, :]
-        Gu = (ia.down(gc[:, 0, :] - gs), ia.up(gc[:, 0, :] + gs))
-        inv = (ia.down(1.0 / self.halfwidth), ia.up(1.0 / self.halfwidth))
-        G = ia.mul(Gu, (np.broadcast_to(inv[0], Gu[0].shape), np.broadcast_to(inv[1], Gu[0].shape)))
-        Vm, _ = self._forward((m, m.copy()), with_grad=False)
-        d = (ia.down(lo - m), ia.up(hi - m))
-        V_mv = Vm
-        for i in range(dim):
-            V_mv = ia.add(V_mv, ia.mul((G[0][:, i], G[1][:, i]), (d[0][:, i], d[1][:, i])))
-        V = (np.maximum(v[0], V_mv[0]), np.minimum(v[1], V_mv[1]))
-        return V, G
+        return c, A, r
 
     def _forward(self, box, with_grad: bool):
         dim = box[0].shape[1]
@@ -279,3 +232,62 @@ def quarter(lo, hi):
             out_lo.append(l)
             out_hi.append(h)
     return np.concatenate(out_lo), np.concatenate(out_hi)
+
+
+def _affine(W, b, c, A, r):
+    """``W h + b`` on the form ``h = c + A e +- r``: exact in the reals; the float products'
+    errors (Higham's a priori bound) go into the radius."""
+    c2, e1 = _point_matvec(W, c, b)
+    A2, e2 = _point_matvec(W, A)  # A (B, n, dim) on its axis 1
+    Wr = _nonneg_matvec(np.abs(W), r)
+    return c2, A2, _inflate(e1 + e2.sum(2) + Wr)
+
+
+def _span(c, A, r):
+    """``s >= |A e| + r`` and the interval ``c +- s`` of the form."""
+    s = _inflate(np.abs(A).sum(2) + r)  # |A e| + r <= s
+    return s, (ia.down(c - s), ia.up(c + s))
+
+
+def _jac_affine(W, Jc, JA, Jr):
+    """:func:`_affine` (no bias) on each Jacobian column's form."""
+    out = [_affine(W, None, Jc[:, :, j], JA[:, :, j, :], Jr[:, :, j]) for j in range(Jc.shape[2])]
+    return (np.stack([o[0] for o in out], 2), np.stack([o[1] for o in out], 2),
+            np.stack([o[2] for o in out], 2))
+
+
+def _tanh_layer_affine(W, b, c, A, r, Jc, JA, Jr):
+    """One hidden layer ``tanh(W h + b)`` on the value's and the Jacobian's affine forms (see
+    :meth:`TanhMLP.enclose_affine`); returns both new forms."""
+    c, A, r = _affine(W, b, c, A, r)
+    s, z = _span(c, A, r)
+    t_box = ia.tanh(z)
+    d = ia.dtanh(z, t_box)
+    # tanh'(z) = tanh'(c) + mu (z - c) + g2, mu the midpoint of an enclosure of
+    # tanh'' = -2 tanh tanh' on [l, u], |g2| <= its half-width * max|z - c|
+    dd = ia.scale(-2.0, ia.mul(t_box, d))
+    mu = 0.5 * (dd[0] + dd[1])
+    sc = ia.dtanh((c, c), ia.tanh((c, c)))
+    dc = 0.5 * (sc[0] + sc[1])
+    dA = mu[..., None] * A
+    dr = _inflate(np.maximum(ia.up(sc[1] - dc), ia.up(dc - sc[0]))
+                  + np.abs(mu) * r + ia.up(dd[1] - dd[0]) * 0.5 * s
+                  + (np.abs(dA) * 2.0 ** -52).sum(2))
+    # Jh = d * Jz, entrywise (d broadcast over the Jacobian's columns)
+    jc, jA, jr = _jac_affine(W, Jc, JA, Jr)
+    dc_, dA_, dr_ = dc[:, :, None], dA[:, :, None, :], dr[:, :, None]
+    nc = dc_ * jc
+    p1, p2 = dc_[..., None] * jA, jc[..., None] * dA_
+    nA = p1 + p2
+    a1, j1 = np.abs(dA_).sum(3), np.abs(jA).sum(3)  # |dA|_1, |jA|_1
+    Jr = _inflate(a1 * j1  # the quadratic term (dA e)(jA e)
+                  + dr_ * (np.abs(jc) + j1 + jr) + (np.abs(dc_) + a1) * jr
+                  + np.abs(nc) * 2.0 ** -52
+                  + ((np.abs(p1) + np.abs(p2)) * 2.0 ** -51).sum(3))
+    # the value: tanh linearised at c, tanh(z) = tanh(c) + lam (z - c) + g
+    lam = 0.5 * (d[0] + d[1])
+    t = np.tanh(c)
+    lamA = lam[..., None] * A
+    r = _inflate(lam * r + ia.up(d[1] - d[0]) * 0.5 * s + np.abs(t) * ia.TANH_REL
+                 + (np.abs(lamA) * 2.0 ** -52).sum(2))
+    return (t, lamA, r), (nc, nA, Jr)
