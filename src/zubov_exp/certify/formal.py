@@ -215,6 +215,37 @@ def inflow_boxes(fld, lo, hi, R_lo, R_hi) -> np.ndarray:
     return ok.all(1)
 
 
+def _initial_boxes(R_lo, R_hi, initial: int):
+    """The branch and bound's first ``initial x initial`` boxes over ``[R_lo, R_hi]``."""
+    if initial & (initial - 1):
+        return _grid_boxes(R_lo, R_hi, initial, initial)
+    # the grid of before, bit for bit; k / initial + 1 / initial is exact for a power of
+    # two, so neighbouring boxes share their edge exactly
+    g = np.linspace(0.0, 1.0, initial + 1)
+    a, b = np.meshgrid(g[:-1], g[:-1], indexing="ij")
+    span = R_hi - R_lo
+    lo = np.stack([R_lo[0] + a.ravel() * span[0], R_lo[1] + b.ravel() * span[1]], 1)
+    hi = np.stack([R_lo[0] + (a.ravel() + 1 / initial) * span[0],
+                   R_lo[1] + (b.ravel() + 1 / initial) * span[1]], 1)
+    hi[np.isclose(hi, R_hi)] = np.broadcast_to(R_hi, hi.shape)[np.isclose(hi, R_hi)]
+    return lo, hi
+
+
+def _level_reached(cap, stuck_lo, *, level, c0, min_width, name, n_boxes) -> float:
+    """The proven level ``c`` (rounded down) once no open box lies below it; raises
+    :class:`CertificationError` where it misses a given ``level`` or is not above ``c0``."""
+    c = float(down(np.array(min(cap, stuck_lo))))
+    if level is not None and c < level:
+        raise CertificationError(
+            f"could not prove level {level:g}: boxes of width {min_width:g} where grad {name} . f "
+            f"< 0 is not proven have {name} down to {stuck_lo:.4g} ({n_boxes} boxes)")
+    if c <= c0:
+        raise CertificationError(
+            f"the level reached ({c:.4g}) is not above the inner level c0 = {c0:.4g}: "
+            f"grad {name} . f < 0 is not proven near {{{name} = c0}} ({n_boxes} boxes)")
+    return c
+
+
 def _lyapunov(net: TanhMLP, fld, region, R_lo, R_hi, *, level, c0, initial, min_width,
               max_boxes, max_seconds, batch, progress, t0, name: str = "V_NN",
               affine: bool = False, return_cap: bool = False, inflow: bool = False):
@@ -224,19 +255,7 @@ def _lyapunov(net: TanhMLP, fld, region, R_lo, R_hi, *, level, c0, initial, min_
     Returns ``(c, counts, n_boxes, closed)``: the level reached, the closing reasons, the boxes
     evaluated and the closed boxes (for the Arb re-check). Raises :class:`CertificationError`.
     """
-    if initial & (initial - 1) == 0:
-        # the grid of before, bit for bit; k / initial + 1 / initial is exact for a power of
-        # two, so neighbouring boxes share their edge exactly
-        g = np.linspace(0.0, 1.0, initial + 1)
-        a, b = np.meshgrid(g[:-1], g[:-1], indexing="ij")
-        span = R_hi - R_lo
-        lo = np.stack([R_lo[0] + a.ravel() * span[0], R_lo[1] + b.ravel() * span[1]], 1)
-        hi = np.stack([R_lo[0] + (a.ravel() + 1 / initial) * span[0],
-                       R_lo[1] + (b.ravel() + 1 / initial) * span[1]], 1)
-        hi[np.isclose(hi, R_hi)] = np.broadcast_to(R_hi, hi.shape)[np.isclose(hi, R_hi)]
-    else:
-        lo, hi = _grid_boxes(R_lo, R_hi, initial, initial)
-
+    lo, hi = _initial_boxes(R_lo, R_hi, initial)
     cap = 1.0 if level is None else float(level)  # levels at or above cap are not sought
     stuck_lo = np.inf  # min V_lo over stuck boxes: c must stay below it
     capped_by = None  # the stuck box with that V_lo
@@ -306,15 +325,8 @@ def _lyapunov(net: TanhMLP, fld, region, R_lo, R_hi, *, level, c0, initial, min_
                   f"{min(float(np.min(pool['V_lo'], initial=limit)), float(V_lo_taken)):.5f}",
                   flush=True)
 
-    c = float(down(np.array(min(cap, stuck_lo))))
-    if level is not None and c < level:
-        raise CertificationError(
-            f"could not prove level {level:g}: boxes of width {min_width:g} where grad {name} . f "
-            f"< 0 is not proven have {name} down to {stuck_lo:.4g} ({n_boxes} boxes)")
-    if c <= c0:
-        raise CertificationError(
-            f"the level reached ({c:.4g}) is not above the inner level c0 = {c0:.4g}: "
-            f"grad {name} . f < 0 is not proven near {{{name} = c0}} ({n_boxes} boxes)")
+    c = _level_reached(cap, stuck_lo, level=level, c0=c0, min_width=min_width, name=name,
+                       n_boxes=n_boxes)
     counts["above_level"] = int(len(pool["V_lo"]))
     closed.append((pool["lo"], pool["hi"], np.zeros(len(pool["V_lo"]), bool)))
     if return_cap:
