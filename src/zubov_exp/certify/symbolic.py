@@ -49,79 +49,91 @@ def _number_interval(e) -> ia.Interval:
     raise ValueError(f"no interval enclosure for the number {e}")
 
 
-def interval_function(expr, states: Sequence, params: Mapping) -> Callable:
-    """``F(X)``: enclosure of ``expr`` on the boxes ``X = [(lo_i, hi_i) per state]``.
-
-    ``params``: Symbol -> exact sympy number (substituted as enclosures). Returns an interval
-    of arrays shaped like the states' ends.
-    """
+def _walk(expr, states: Sequence, params: Mapping, ops) -> Callable:
+    """The one tree walker: ``expr`` (sympy) to ``F(X)`` in the arithmetic of ``ops``
+    (:class:`_IntervalOps` or :class:`_ArbOps`), ``X`` one value per state, ``params``
+    Symbol -> exact number; a node ``ops`` has no rule for raises ``ValueError`` naming it."""
     import sympy as sp
 
     index = {s: i for i, s in enumerate(states)}
+    consts = {s: ops.const(sp.Rational(v)) for s, v in params.items()}
 
     def build(e):
         if e.is_Symbol:
             if e in index:
                 i = index[e]
                 return lambda X: X[i]
-            if e in params:
-                c = _number_interval(sp.Rational(params[e]))
+            if e in consts:
+                c = consts[e]
                 return lambda X: c
             raise ValueError(f"symbol {e} has no value")
         if e.is_Number or isinstance(e, sp.NumberSymbol):
-            c = _number_interval(e)
+            c = ops.const(e)
             return lambda X: c
         if e.is_Add or e.is_Mul:
-            kids = [build(k) for k in e.args]
-            op = ia.add if e.is_Add else ia.mul
-            if e.is_Mul and e.args[0] == -1:  # a sign: exact
-                rest = kids[1:]
-
-                def neg(X):
-                    acc = rest[0](X)
-                    for g in rest[1:]:
-                        acc = ia.mul(acc, g(X))
-                    return ia.neg(acc)
-                return neg
+            op = ops.add if e.is_Add else ops.mul
+            negate = ops.neg is not None and e.is_Mul and e.args[0] == -1  # a sign: exact
+            kids = [build(k) for k in (e.args[1:] if negate else e.args)]
 
             def fold(X):
                 acc = kids[0](X)
                 for g in kids[1:]:
                     acc = op(acc, g(X))
-                return acc
+                return ops.neg(acc) if negate else acc
             return fold
         if e.is_Pow:
             base, ex = e.args
-            b = build(base)
-            if ex.is_Integer:
-                n = int(ex)
-                return lambda X: ia.power_int(b(X), n)
-            if ex == sp.Rational(1, 2):
-                return lambda X: ia.sqrt(b(X))
-            if ex == sp.Rational(-1, 2):
-                return lambda X: ia.reciprocal(ia.sqrt(b(X)))
-            if ex.is_Rational and not ex.free_symbols:
-                # x ** (p/q) = exp((p/q) log x): monotone on x > 0; the rational exponent's
-                # rounding is covered by evaluating at both of its enclosure's ends
-                elo, ehi = _number_interval(ex)
-
-                def rpow(X):
-                    a = b(X)
-                    u, v = ia.power(a, float(elo)), ia.power(a, float(ehi))
-                    return np.minimum(u[0], v[0]), np.maximum(u[1], v[1])
-                return rpow
-            x = build(ex)
-
-            def gpow(X):  # a ** x = exp(x log a), a > 0
-                return ia.exp(ia.mul(x(X), ia.log(b(X))))
-            return gpow
+            return ops.power(build(base), ex, build)
         name = type(e).__name__
-        if name in _IA_FUNCS and len(e.args) == 1:
-            fn, a = _IA_FUNCS[name], build(e.args[0])
-            return lambda X: fn(a(X))
-        raise ValueError(f"no interval enclosure for {name} (in {e})")
+        fn = ops.funcs.get(name) if len(e.args) == 1 else None
+        if fn is None:
+            raise ValueError(f"no {ops.what} for {name} (in {e})")
+        a = build(e.args[0])
+        return lambda X: fn(a(X))
 
-    built = build(sp.sympify(expr))
+    return build(sp.sympify(expr))
+
+
+class _IntervalOps:
+    """Outward-rounded float64 intervals of arrays (:mod:`.interval`)."""
+
+    what = "interval enclosure"
+    const = staticmethod(_number_interval)
+    add, mul, neg = staticmethod(ia.add), staticmethod(ia.mul), staticmethod(ia.neg)
+    funcs = _IA_FUNCS
+
+    @staticmethod
+    def power(b, ex, build):
+        import sympy as sp
+
+        if ex.is_Integer:
+            n = int(ex)
+            return lambda X: ia.power_int(b(X), n)
+        if ex == sp.Rational(1, 2):
+            return lambda X: ia.sqrt(b(X))
+        if ex == sp.Rational(-1, 2):
+            return lambda X: ia.reciprocal(ia.sqrt(b(X)))
+        if ex.is_Rational and not ex.free_symbols:
+            # x ** (p/q) = exp((p/q) log x): monotone on x > 0; the rational exponent's
+            # rounding is covered by evaluating at both of its enclosure's ends
+            elo, ehi = _number_interval(ex)
+
+            def rpow(X):
+                a = b(X)
+                u, v = ia.power(a, float(elo)), ia.power(a, float(ehi))
+                return np.minimum(u[0], v[0]), np.maximum(u[1], v[1])
+            return rpow
+        x = build(ex)
+        return lambda X: ia.exp(ia.mul(x(X), ia.log(b(X))))  # a ** x = exp(x log a), a > 0
+
+
+def interval_function(expr, states: Sequence, params: Mapping) -> Callable:
+    """``F(X)``: enclosure of ``expr`` on the boxes ``X = [(lo_i, hi_i) per state]``.
+
+    ``params``: Symbol -> exact sympy number (substituted as enclosures). Returns an interval
+    of arrays shaped like the states' ends.
+    """
+    built = _walk(expr, states, params, _IntervalOps)
 
     def F(X):
         lo, hi = built(X)
@@ -153,69 +165,51 @@ def _arb_atom(e, flint):
     raise ValueError(f"no Arb ball for the number {e}")
 
 
-_ARB_FUNCS = {"sin": "sin", "cos": "cos", "tan": "tan", "exp": "exp", "log": "log",
-              "tanh": "tanh", "sinh": "sinh", "cosh": "cosh", "atan": "atan", "asin": "asin",
-              "acos": "acos"}
+def _arb_sign(v):
+    import flint
+
+    if v > 0:
+        return flint.arb(1)
+    if v < 0:
+        return flint.arb(-1)
+    return flint.arb(0, 1)
+
+
+def _arb_method(name: str):
+    return lambda v: getattr(v, name)()
+
+
+class _ArbOps:
+    """python-flint ``arb`` balls (the Arb re-check and the quadratic region's algebra)."""
+
+    what = "Arb enclosure"
+    funcs = {**{n: _arb_method(n) for n in ("sin", "cos", "tan", "exp", "log", "tanh", "sinh",
+                                            "cosh", "atan", "asin", "acos")},
+             "Abs": abs, "sign": _arb_sign}
+
+    @staticmethod
+    def const(e):
+        import flint
+
+        return _arb_atom(e, flint)
+
+    add = staticmethod(lambda a, b: a + b)
+    mul = staticmethod(lambda a, b: a * b)
+    neg = None  # a product's sign stays the factor -1, exact in Arb
+
+    @staticmethod
+    def power(b, ex, build):
+        import sympy as sp
+
+        if ex.is_Integer:
+            n = int(ex)
+            return lambda X: b(X) ** n
+        if ex == sp.Rational(1, 2):
+            return lambda X: b(X).sqrt()
+        x = build(ex)
+        return lambda X: b(X) ** x(X)
 
 
 def arb_function(expr, states: Sequence, params: Mapping) -> Callable:
     """``F(X)``: ``expr`` on Arb balls ``X`` (one per state), ``params`` as exact numbers."""
-    import flint
-    import sympy as sp
-
-    index = {s: i for i, s in enumerate(states)}
-    pballs = {s: _arb_atom(sp.Rational(v), flint) for s, v in params.items()}
-
-    def build(e):
-        if e.is_Symbol:
-            if e in index:
-                i = index[e]
-                return lambda X: X[i]
-            if e in pballs:
-                c = pballs[e]
-                return lambda X: c
-            raise ValueError(f"symbol {e} has no value")
-        if e.is_Number or isinstance(e, sp.NumberSymbol):
-            c = _arb_atom(e, flint)
-            return lambda X: c
-        if e.is_Add or e.is_Mul:
-            kids = [build(k) for k in e.args]
-            add = e.is_Add
-
-            def fold(X):
-                acc = kids[0](X)
-                for g in kids[1:]:
-                    acc = acc + g(X) if add else acc * g(X)
-                return acc
-            return fold
-        if e.is_Pow:
-            base, ex = e.args
-            b = build(base)
-            if ex.is_Integer:
-                n = int(ex)
-                return lambda X: b(X) ** n
-            if ex == sp.Rational(1, 2):
-                return lambda X: b(X).sqrt()
-            x = build(ex)
-            return lambda X: b(X) ** x(X)
-        name = type(e).__name__
-        if name == "Abs" and len(e.args) == 1:
-            a = build(e.args[0])
-            return lambda X: abs(a(X))
-        if name == "sign" and len(e.args) == 1:
-            a = build(e.args[0])
-
-            def sgn(X):
-                v = a(X)
-                if v > 0:
-                    return flint.arb(1)
-                if v < 0:
-                    return flint.arb(-1)
-                return flint.arb(0, 1)
-            return sgn
-        if name in _ARB_FUNCS and len(e.args) == 1:
-            meth, a = _ARB_FUNCS[name], build(e.args[0])
-            return lambda X: getattr(a(X), meth)()
-        raise ValueError(f"no Arb enclosure for {name} (in {e})")
-
-    return build(sp.sympify(expr))
+    return _walk(expr, states, params, _ArbOps)
