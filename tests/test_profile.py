@@ -302,3 +302,26 @@ def test_clean_checks_every_pattern_before_removing(monkeypatch, tmp_repo, capsy
     assert profile.clean(["paper_figures/abl_M_*.png", "models/*"]) == 2
     assert (tmp_repo / "paper_figures/abl_M_40_x.png").exists()
     assert profile.clean([]) == 2 and "usage: zubov-exp clean" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("module", profile.NO_SMALL_FORM)
+def test_a_study_without_a_small_form_refuses_the_profile(module, small_env, monkeypatch, capsys):
+    """Run by hand as ``python -m MODULE`` under the profile, a study of the shipped models
+    stops before it reads or writes anything (it would write paper_figures/)."""
+    import importlib
+
+    main = SimpleNamespace(__spec__=SimpleNamespace(name=module))
+    monkeypatch.setitem(sys.modules, "__main__", main)
+    with pytest.raises(SystemExit) as exc:
+        importlib.import_module(module).main([])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert module in err and profile.ENV in err and len(err.splitlines()) == 1
+
+
+def test_without_the_profile_a_study_is_not_refused(monkeypatch):
+    monkeypatch.delenv(profile.ENV, raising=False)
+    monkeypatch.setitem(sys.modules, "__main__", SimpleNamespace(
+        __spec__=SimpleNamespace(name="zubov_exp.studies.threshold")))
+    profile.refuse_without_small_form()  # returns: nothing to refuse
+    assert profile.active() is None

@@ -108,6 +108,18 @@ def output_path(path: str | os.PathLike) -> Path:
     return path
 
 
+def refuse_without_small_form() -> None:
+    """Under the small profile, end a command of :data:`NO_SMALL_FORM` (run as
+    ``python -m MODULE``) with one line and exit code 2 before it writes anything: it has no
+    toy size and would write the committed results (run.py skips these)."""
+    spec = getattr(sys.modules.get("__main__"), "__spec__", None)
+    module = getattr(spec, "name", None)
+    if module in NO_SMALL_FORM and active():
+        print(f"zubov_exp: error: {module} has no small form; it studies the shipped models and "
+              f"writes paper_figures/: run it without {ENV}", file=sys.stderr)
+        raise SystemExit(2)
+
+
 def cap(n: int, small: int) -> int:
     """``n``, at most ``small`` under the small profile."""
     return min(n, small) if is_small() else n

@@ -236,6 +236,9 @@ def check(buses=DEFAULT_BUSES, *, tol: float = 1e-3, t_range=(0.01, 1.0), system
 
 def main(argv=None) -> int:
     from zubov_exp.paths import REPO_ROOT
+    from zubov_exp.profile import refuse_without_small_form
+
+    refuse_without_small_form()
 
     ap = argparse.ArgumentParser(prog="python -m zubov_exp.studies.andes_check",
                                  description=__doc__.splitlines()[0])

@@ -32,6 +32,9 @@ WITHOUT_TRAINING_SET = ["data.n_traj_train=100", "data.boundary_pairs=0"]
 
 def parser(doc: str) -> argparse.ArgumentParser:
     """An argument parser with the roots every study takes (the small profile moves them)."""
+    from zubov_exp.profile import refuse_without_small_form
+
+    refuse_without_small_form()
     ap = argparse.ArgumentParser(description=doc.strip().splitlines()[0])
     ap.add_argument("--figures", type=Path, default=REPO_ROOT / "paper_figures",
                     help="the app's paths.figures: metrics are read from and written to <figures>/metrics")

@@ -68,6 +68,9 @@ def headline(metrics: Path) -> dict[str, dict]:
 
 
 def main(argv: list[str] | None = None) -> dict:
+    from zubov_exp.profile import refuse_without_small_form
+
+    refuse_without_small_form()
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--figures", type=Path, default=REPO_ROOT / "paper_figures",
                     help="the app's paths.figures (metrics in <figures>/metrics)")

@@ -517,6 +517,9 @@ def _render(metrics: Metrics) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from zubov_exp.profile import refuse_without_small_form
+
+    refuse_without_small_form()
     ap = argparse.ArgumentParser(prog="python -m zubov_exp.studies.results",
                                  description=__doc__.split("\n\n")[0])
     ap.add_argument("--metrics", type=Path, default=REPO_ROOT / "paper_figures" / "metrics")
