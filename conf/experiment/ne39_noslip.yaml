@@ -17,18 +17,27 @@ defaults:
 name: ne39_noslip
 system:
   stability: no_slip
+# Issue 26: 10x the training set of the first no-slip model (480,000 trajectories, 160,000
+# boundary pairs; 3.8e6 points), where the data-size curve of classifier_scaling_ne39_noslip
+# put a false-stable rate of 1 %. That curve held the number of optimiser steps fixed, so the
+# epochs are cut about as the data grow (classifier 60 -> 10, regressor 40 -> 6).
 data:
-  n_traj_train: 48000
+  n_traj_train: 480000
   k_train: 4
-  boundary_pairs: 16000
+  boundary_pairs: 160000
 trainer:
-  max_epochs: 40
+  max_epochs: 6
 model:
-  threshold: null               # calibrated instead: at most 1.5 % of the calibration set's
-  false_unstable_target: 0.015  # stable samples called unstable (the acceptance bar is 2 %)
+  threshold: null               # calibrated instead: at most 1.8 % of the calibration set's
+  false_unstable_target: 0.018  # stable samples called unstable (the acceptance bar is 2 %;
+                                # 5,334 stable calibration samples: +-0.2 % sampling error)
   classifier_trainer:
-    max_epochs: 60
+    max_epochs: 10
 evaluate:
   export: models/ne39_noslip
+solver:
+  method: dop853   # pinned: this model's labels do not move when the auto default does
+  rtol: 1.0e-8
+  atol: 1.0e-10
 tracking:
   experiment: ne39_noslip

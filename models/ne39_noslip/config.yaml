@@ -15,8 +15,8 @@ sampler:
   low: null
   high: null
 solver:
-  name: batched
-  method: dopri5
+  name: auto
+  method: dop853
   rtol: 1.0e-08
   atol: 1.0e-10
   device: cpu
@@ -38,7 +38,7 @@ levelcurves:
   boundary_margin: 0.02
 data:
   n_traj: 6000
-  n_traj_train: 48000
+  n_traj_train: 480000
   k: 4
   k_train: 4
   unstable_points_train: 0
@@ -51,7 +51,7 @@ data:
   calib: true
   record_n: 241
   record_t: 60.0
-  boundary_pairs: 16000
+  boundary_pairs: 160000
   boundary_steps: 10
   boundary_pairs_max: null
   fault_on: null
@@ -107,7 +107,7 @@ model:
     lr_min: 1.0e-05
     weight_decay: 0.0
     batch_size: 1024
-    max_epochs: 60
+    max_epochs: 10
     schedule: cosine
     lbfgs_steps: 0
     lbfgs_max_iter: 20
@@ -115,10 +115,12 @@ model:
     seed: 0
     loss: mse
     pde_weight: 0.0
+    pde_finetune_epochs: 0
+    pde_finetune_lr: 0.0001
     num_threads: 1
     log_every_n_steps: 50
     accelerator: cpu
-  false_unstable_target: 0.015
+  false_unstable_target: 0.018
 trainer:
   name: large
   optimizer: adam
@@ -126,7 +128,7 @@ trainer:
   lr_min: 1.0e-05
   weight_decay: 0.0
   batch_size: 1024
-  max_epochs: 40
+  max_epochs: 6
   schedule: cosine
   lbfgs_steps: 0
   lbfgs_max_iter: 20
@@ -134,6 +136,8 @@ trainer:
   seed: 0
   loss: mse
   pde_weight: 0.0
+  pde_finetune_epochs: 0
+  pde_finetune_lr: 0.0001
   num_threads: 1
   log_every_n_steps: 50
   accelerator: cpu
@@ -145,9 +149,59 @@ cct:
   t_range:
   - 0.01
   - 2.0
-  model: models/ne39
+  model: models/ne39_transient
+  fault_cases:
+  - - 30
+    - null
+  - - 31
+    - null
+  - - 32
+    - null
+  - - 33
+    - null
+  - - 34
+    - null
+  - - 35
+    - null
+  - - 36
+    - null
+  - - 37
+    - null
+  - - 38
+    - null
+  - - 39
+    - null
+  - - 16
+    - - 16
+      - 17
+  - - 4
+    - - 4
+      - 14
+  - - 21
+    - - 21
+      - 22
+  - - 26
+    - - 26
+      - 29
+  - - 15
+    - - 15
+      - 16
+  - - 2
+    - - 2
+      - 3
+  figure_cases:
+  - - 31
+    - null
+  - - 34
+    - null
+  - - 38
+    - null
+  - - 16
+    - - 16
+      - 17
   cases: null
   curve_points: 40
+  andes: null
 tracking:
   enabled: true
   uri: null
