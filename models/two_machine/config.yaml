@@ -33,8 +33,8 @@ sampler:
   low: null
   high: null
 solver:
-  name: batched
-  method: dopri5
+  name: auto
+  method: dop853
   rtol: 1.0e-08
   atol: 1.0e-10
   device: cpu
@@ -113,6 +113,8 @@ model:
     seed: 0
     loss: mse
     pde_weight: 0.0
+    pde_finetune_epochs: 0
+    pde_finetune_lr: 0.0001
     num_threads: 1
     log_every_n_steps: 50
     accelerator: cpu
@@ -132,6 +134,8 @@ trainer:
   seed: 0
   loss: mse
   pde_weight: 1.0
+  pde_finetune_epochs: 0
+  pde_finetune_lr: 0.0001
   num_threads: 1
   log_every_n_steps: 50
   accelerator: cpu
