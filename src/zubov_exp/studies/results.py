@@ -287,6 +287,8 @@ def _eval_rows(name: str, stage: str, paper: bool = False) -> tuple[Row, ...]:
             ".2%"),
         Row(f"`{name}` false unstable at the verdict level", f,
             "val_verdict_false_unstable_rate", ".2%"),
+        Row("... validation states outside the model's region (called unstable) / all", f,
+            "val_verdict_n_outside_region|val_verdict_n"),
     )
 
 
