@@ -886,6 +886,7 @@ stages:
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/solvers
       - src/zubov_exp/studies
       - src/zubov_exp/systems
@@ -907,6 +908,7 @@ stages:
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/solvers
       - src/zubov_exp/studies
       - src/zubov_exp/systems
@@ -929,6 +931,7 @@ stages:
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/solvers
       - src/zubov_exp/studies
       - src/zubov_exp/systems
@@ -951,6 +954,7 @@ stages:
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/solvers
       - src/zubov_exp/studies
       - src/zubov_exp/systems
@@ -974,6 +978,7 @@ stages:
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/solvers
       - src/zubov_exp/studies
       - src/zubov_exp/systems
@@ -997,6 +1002,7 @@ stages:
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/solvers
       - src/zubov_exp/studies
       - src/zubov_exp/systems
@@ -1442,6 +1448,7 @@ stages:
       - src/zubov_exp/executors.py
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/solvers
       - src/zubov_exp/studies
       - src/zubov_exp/systems
@@ -1567,6 +1574,7 @@ stages:
       - src/zubov_exp/executors.py
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/solvers
       - src/zubov_exp/studies
       - src/zubov_exp/systems
@@ -1593,6 +1601,7 @@ stages:
       - paper_figures/metrics/vdp/evaluate.json
       - paper_figures/metrics/vdp/ivalues.json
       - paper_figures/metrics/vdp/levelcurves.json
+      - paper_figures/metrics/vdp_mu3/certificate.json
       - paper_figures/metrics/vdp_mu3/evaluate.json
       - paper_figures/metrics/vdp_mu3/ivalues.json
       - paper_figures/metrics/wecc/certificate.json
@@ -1613,6 +1622,7 @@ stages:
       - src/zubov_exp/executors.py
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
+      - src/zubov_exp/profile.py
       - src/zubov_exp/solvers
       - src/zubov_exp/studies
       - src/zubov_exp/systems
