@@ -67,11 +67,12 @@ class SamplerConfig:
 @dataclass
 class SolverConfig:
     """Algorithm 1 solver: ``name`` is one of :data:`zubov_exp.solvers.choices.SOLVERS`
-    (``batched``: ours, torch; ``scipy``: solve_ivp per sample); ``method``, ``rtol`` and
+    (``auto``, the default: the compiled kernel where the system has one, else ``batched``;
+    ``batched``: ours, torch; ``scipy``: solve_ivp per sample); ``method``, ``rtol`` and
     ``atol`` default to that solver's (``conf/solver/*.yaml`` reads them with the
     ``solver_default`` resolver)."""
 
-    name: str = "batched"
+    name: str = "auto"  # as conf/config.yaml's defaults list
     method: Optional[str] = None
     rtol: Optional[float] = None
     atol: Optional[float] = None
