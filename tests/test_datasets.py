@@ -15,15 +15,17 @@ from zubov_exp.systems.base import Box
 #: computed them before the data-set identity moved from app/learning.py to data/datasets.py.
 #: File names are a stored contract (the committed DVC outputs refer to them), so a change of
 #: what enters the hash must show up here. Change these only together with the data sets.
+#: The solver is pinned to the one they were labelled with (the app's default is auto since):
+#: a different solver setting gives other names, which the test below checks.
 STORED_NAMES = {
-    ("vdp", ()): {
+    ("vdp", ("solver=batched",)): {
         "train": "vdp-train-88719f107418.npz", "train_base": "vdp-train-88719f107418.npz",
         "val": "vdp-val-e4791e43ab2b.npz", "val_base": "vdp-val-e4791e43ab2b.npz"},
-    ("vdp", ("data.boundary_pairs=20", "data.calib=true")): {
+    ("vdp", ("solver=batched", "data.boundary_pairs=20", "data.calib=true")): {
         "train": "vdp-train-7919571a9835.npz", "train_base": "vdp-train-88719f107418.npz",
         "val": "vdp-val-e4791e43ab2b.npz", "val_base": "vdp-val-e4791e43ab2b.npz",
         "calib": "vdp-calib-52d29a18b9fb.npz", "calib_base": "vdp-calib-52d29a18b9fb.npz"},
-    ("ne39_transient", ()): {
+    ("ne39_transient", ("solver=batched",)): {
         "train": "ne39-train-7e70a732fddd.npz", "train_base": "ne39-train-133bb6d402f6.npz",
         "train_fo": "ne39-train-fault_on-68639bb31fcb.npz",
         "val": "ne39-val-86290aa3a1f4.npz", "val_base": "ne39-val-86290aa3a1f4.npz",
@@ -58,9 +60,10 @@ def test_file_names_are_the_stored_ones(app_cfg, experiment, overrides):
 def test_the_hash_ignores_the_batch_size_not_the_tolerance(app_cfg):
     """``label_options`` leaves out ``alpha`` (its value enters as ``alpha``) and the batch
     size (neither changes a label); any other solver setting renames the file."""
-    base = STORED_NAMES[("vdp", ())]["train"]
-    assert _datasets(app_cfg, "vdp", "solver.batch_size=7").path("train").name == base
-    assert _datasets(app_cfg, "vdp", "solver.rtol=1e-5").path("train").name != base
+    base = STORED_NAMES[("vdp", ("solver=batched",))]["train"]
+    assert _datasets(app_cfg, "vdp", "solver=batched", "solver.batch_size=7").path("train").name == base
+    assert _datasets(app_cfg, "vdp", "solver=batched", "solver.rtol=1e-5").path("train").name != base
+    assert _datasets(app_cfg, "vdp").path("train").name != base  # the default engine relabels
     assert label_options({"alpha": 0.1, "batch_size": 8, "M": 200.0}) == {"M": 200.0}
 
 

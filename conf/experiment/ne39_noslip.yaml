@@ -35,9 +35,5 @@ model:
     max_epochs: 10
 evaluate:
   export: models/ne39_noslip
-solver:
-  method: dop853   # pinned: this model's labels do not move when the auto default does
-  rtol: 1.0e-8
-  atol: 1.0e-10
 tracking:
   experiment: ne39_noslip

@@ -12,7 +12,11 @@ defaults:
   - ne39_noslip
 
 name: ne39_transient
+# The box part keeps the sizes and training of ne39_noslip before it grew 10x (issue 26):
+# this recipe was built and measured with them.
 data:
+  n_traj_train: 48000
+  boundary_pairs: 16000
   fault_on:
     buses: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22,
             23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39]
@@ -23,6 +27,12 @@ data:
     start_omega: 0.3
     start_delta: 0.03
     clean_fraction: 0.0
+trainer:
+  max_epochs: 40
+model:
+  false_unstable_target: 0.015
+  classifier_trainer:
+    max_epochs: 60
 evaluate:
   export: models/ne39_transient
 tracking:
