@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
+import logging
+import sys
+
 import numpy as np
 import pytest
 from hydra import compose, initialize_config_dir
@@ -102,3 +106,25 @@ def small():
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
+
+
+@contextlib.contextmanager
+def app_command_line(monkeypatch, args):
+    """``python -m zubov_exp ARGS`` for a ``main()`` called in the block: ``sys.argv`` set,
+    Hydra's global state cleared and the root logger's handlers and level restored after it
+    (Hydra configures logging for its run)."""
+    from hydra.core.global_hydra import GlobalHydra
+
+    monkeypatch.setattr(sys, "argv", ["zubov_exp", *args])
+    monkeypatch.setenv("HYDRA_FULL_ERROR", "0")
+    root = logging.getLogger()
+    handlers, level = root.handlers[:], root.level
+    try:
+        yield
+    finally:
+        GlobalHydra.instance().clear()
+        for h in root.handlers[:]:
+            if h not in handlers:
+                root.removeHandler(h)
+                h.close()
+        root.setLevel(level)

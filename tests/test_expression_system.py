@@ -5,7 +5,6 @@ needs (interval extension, Arb f, quadratic Lyapunov region)."""
 
 from __future__ import annotations
 
-import logging
 import os
 import subprocess
 import sys
@@ -17,6 +16,7 @@ import torch
 import yaml
 
 import zubov_exp as zx
+from tests.conftest import app_command_line
 from zubov_exp.paths import REPO_ROOT
 from zubov_exp.systems import ExpressionSystem
 
@@ -224,25 +224,11 @@ def _assert_one_line_nothing_run(stderr, marker, tmp_path):
 def test_cli_bad_system_file_in_process(tmp_path, monkeypatch, capsys):
     """``python -m zubov_exp --config-dir ...`` run in this process (the subprocess twin below
     is slow): exit 2, one line naming the culprit, no results written."""
-    from hydra.core.global_hydra import GlobalHydra
-
     from zubov_exp.__main__ import main
 
     marker, args = _evil_conf(tmp_path)
-    monkeypatch.setattr(sys, "argv", ["zubov_exp", *args])
-    monkeypatch.setenv("HYDRA_FULL_ERROR", "0")
-    root = logging.getLogger()
-    handlers, level = root.handlers[:], root.level  # Hydra configures logging for its run
-    try:
-        with pytest.raises(SystemExit) as exit_:
-            main()
-    finally:
-        GlobalHydra.instance().clear()
-        for h in root.handlers[:]:
-            if h not in handlers:
-                root.removeHandler(h)
-                h.close()
-        root.setLevel(level)
+    with app_command_line(monkeypatch, args), pytest.raises(SystemExit) as exit_:
+        main()
     assert exit_.value.code == 2
     _assert_one_line_nothing_run(capsys.readouterr().err, marker, tmp_path)
 

@@ -5,13 +5,12 @@ faults and a time-domain CCT, through the API and through the Hydra app's ``--co
 from __future__ import annotations
 
 import json
-import logging
-import sys
 
 import numpy as np
 import pytest
 
 import zubov_exp as zx
+from tests.conftest import app_command_line
 from zubov_exp.paths import CONF_DIR
 
 #: wscc9's config under another name and with another damping (D = 2 H * 2 1/s, so that
@@ -66,8 +65,6 @@ def test_the_app_runs_the_cct_stage_on_a_grid_from_a_user_config_folder(conf, tm
     """``python -m zubov_exp --config-dir my_conf system=mygrid ...`` (in this process): the
     cct stage runs time_domain and zubov on it and writes the grid's table and figures under
     the experiment's name."""
-    from hydra.core.global_hydra import GlobalHydra
-
     from zubov_exp.__main__ import main
 
     out = tmp_path / "fig"
@@ -76,19 +73,8 @@ def test_the_app_runs_the_cct_stage_on_a_grid_from_a_user_config_folder(conf, tm
             f"cct.tol={KW['tol']}", "cct.t_range=[0.01,1.0]", "cct.curve_points=3",
             f"paths.outputs={tmp_path}/out", f"paths.figures={out}", "tracking.enabled=false",
             "progress=false"]
-    monkeypatch.setattr(sys, "argv", ["zubov_exp", *args])
-    monkeypatch.setenv("HYDRA_FULL_ERROR", "0")
-    root = logging.getLogger()
-    handlers, level = root.handlers[:], root.level  # Hydra configures logging for its run
-    try:
+    with app_command_line(monkeypatch, args):
         main()
-    finally:
-        GlobalHydra.instance().clear()
-        for h in root.handlers[:]:
-            if h not in handlers:
-                root.removeHandler(h)
-                h.close()
-        root.setLevel(level)
     table = json.loads((out / "metrics" / "mygrid_cct" / "cct_cases.json").read_text())
     (row,) = table["cases"]
     assert row["case"] == str(BUS) and row["nn"] is None and row["time_domain"]["status"] == "ok"
