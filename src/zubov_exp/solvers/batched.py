@@ -68,7 +68,7 @@ def integrate_batched(
     nsteps = torch.zeros(N, dtype=torch.int64, device=dev)
     idx = torch.arange(N, device=dev)
 
-    out = _Outputs(N, dev)
+    out = Outputs(N, dev)
     rec = None if t_eval is None else _Recorder(t_eval, y, dev)
 
     while idx.numel():
@@ -142,8 +142,9 @@ def _attempt_step(rk: BatchedRK, y, k1, t, h, t_break):
     return y, k1, t, h, accept, arrived, bad_eval
 
 
-class _Outputs:
-    """The result arrays, indexed by the original sample number, filled as samples stop."""
+class Outputs:
+    """The result arrays, indexed by the original sample number, filled as samples stop
+    (also the fused path's, :mod:`zubov_exp.solvers.compiled`)."""
 
     def __init__(self, n: int, dev: torch.device):
         self.z = torch.zeros(n, dtype=torch.float64, device=dev)

@@ -28,6 +28,7 @@ import warnings
 import numpy as np
 import torch
 
+from zubov_exp.solvers.batched import Outputs
 from zubov_exp.solvers.choices import SOLVERS
 from zubov_exp.solvers.result import ZubovParams, ZubovResult
 from zubov_exp.solvers.rk import StepController
@@ -234,14 +235,8 @@ def _initial_state(rhs, tab: Tableau, x0: np.ndarray, params: ZubovParams, rtol:
     return (y, k1, t, h, chunk_end, nsteps, active, z_r, t_r, st_r, n_r)
 
 
-class _Outputs:
-    """The result arrays, indexed by the original sample number."""
-
-    def __init__(self, n: int, dev: torch.device):
-        self.z = torch.zeros(n, dtype=torch.float64, device=dev)
-        self.t = torch.zeros(n, dtype=torch.float64, device=dev)
-        self.status = torch.full((n,), -1, dtype=torch.int8, device=dev)
-        self.steps = torch.zeros(n, dtype=torch.int64, device=dev)
+class _Outputs(Outputs):
+    """The batched path's result arrays, filled from the fused step's record tensors."""
 
     def flush(self, idx: torch.Tensor, rows: torch.Tensor, state: tuple) -> None:
         """Copy the records (``state[7:]``) of these rows of the batch (original numbers
