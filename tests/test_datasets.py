@@ -3,6 +3,8 @@ parts are read back together, and the model's region box."""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -25,13 +27,15 @@ STORED_NAMES = {
         "train": "vdp-train-7919571a9835.npz", "train_base": "vdp-train-88719f107418.npz",
         "val": "vdp-val-e4791e43ab2b.npz", "val_base": "vdp-val-e4791e43ab2b.npz",
         "calib": "vdp-calib-52d29a18b9fb.npz", "calib_base": "vdp-calib-52d29a18b9fb.npz"},
+    # renamed once when System.describe() began rounding computed floats (key_floats): the
+    # old names hashed NE39's Pm bit for bit, which the CPU's BLAS kernel changes
     ("ne39_transient", ("solver=batched",)): {
-        "train": "ne39-train-7e70a732fddd.npz", "train_base": "ne39-train-133bb6d402f6.npz",
-        "train_fo": "ne39-train-fault_on-68639bb31fcb.npz",
-        "val": "ne39-val-86290aa3a1f4.npz", "val_base": "ne39-val-86290aa3a1f4.npz",
-        "val_fo": "ne39-val-fault_on-be995e89d7de.npz",
-        "calib": "ne39-calib-cdf29ff7bd9a.npz", "calib_base": "ne39-calib-cdf29ff7bd9a.npz",
-        "calib_fo": "ne39-calib-fault_on-3a96d06cb469.npz"},
+        "train": "ne39-train-f91e409c99d3.npz", "train_base": "ne39-train-80b454b34d70.npz",
+        "train_fo": "ne39-train-fault_on-b6f56525278f.npz",
+        "val": "ne39-val-602d96792fcd.npz", "val_base": "ne39-val-602d96792fcd.npz",
+        "val_fo": "ne39-val-fault_on-bb3bbf932bc9.npz",
+        "calib": "ne39-calib-bfad2ea824ba.npz", "calib_base": "ne39-calib-bfad2ea824ba.npz",
+        "calib_fo": "ne39-calib-fault_on-1b8c2c7f5cd0.npz"},
 }
 
 
@@ -65,6 +69,51 @@ def test_the_hash_ignores_the_batch_size_not_the_tolerance(app_cfg):
     assert _datasets(app_cfg, "vdp", "solver=batched", "solver.rtol=1e-5").path("train").name != base
     assert _datasets(app_cfg, "vdp").path("train").name != base  # the default engine relabels
     assert label_options({"alpha": 0.1, "batch_size": 8, "M": 200.0}) == {"M": 200.0}
+
+
+def test_keys_ignore_the_last_digits_of_computed_floats():
+    """A grid's computed floats (Pm, E, the equilibrium) enter data-set keys rounded to
+    KEY_DIGITS = 9 significant digits: a change of a few ulps, what another CPU's BLAS gives
+    (1e-15 relative on NE39's Pm), keeps the key; a change in the 8th digit changes it."""
+    import copy
+    import json
+
+    from zubov_exp import load_system
+    from zubov_exp.systems.base import key_floats
+
+    ne39 = load_system("ne39")
+    assert key_floats([0.0, -3.0, 0.1, 2.499999999999847]) == [0.0, -3.0, 0.1, 2.5]
+    assert key_floats(np.float64(1.0 / 3.0)) == 0.333333333
+    base = json.dumps(ne39.describe(), sort_keys=True)
+    for scale, same in ((1.0 + 4e-16, True), (1.0 - 8e-16, True), (1.0 + 1e-7, False)):
+        other = copy.copy(ne39)
+        other.Pm = ne39.Pm * scale
+        assert (json.dumps(other.describe(), sort_keys=True) == base) is same, scale
+
+
+@pytest.mark.slow  # four fresh interpreters building NE39: ~40 s
+def test_data_set_keys_are_the_same_with_every_blas_kernel():
+    """OpenBLAS picks its kernels by CPU; OPENBLAS_CORETYPE forces another CPU's, which moves
+    the last digits of NE39's Pm (checked here, so that the test keeps meaning something).
+    The data-set keys of NE39 and of a post-fault NE39 must not move with them."""
+    import os
+    import subprocess
+    import sys
+
+    code = ("import json, zubov_exp as zx\n"
+            "from zubov_exp.data.shards import config_key\n"
+            "from zubov_exp.transient.postfault import post_fault_system\n"
+            "s = zx.load_system('ne39')\n"
+            "print(json.dumps([repr(float(s.Pm[1])), config_key(s.describe()),\n"
+            "                  config_key(post_fault_system(s, (16, 17)).describe())]))\n")
+    seen = []
+    for core in ("", "Haswell", "Sandybridge", "Prescott"):
+        env = {**os.environ, "OPENBLAS_CORETYPE": core}
+        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                             text=True, check=True).stdout
+        seen.append(json.loads(out.strip().splitlines()[-1]))
+    assert len({pm for pm, _, _ in seen}) > 1, seen  # the kernels do differ in Pm's last digits
+    assert len({(a, b) for _, a, b in seen}) == 1, seen
 
 
 def _rows(n: int, dim: int, offset: float) -> dict:

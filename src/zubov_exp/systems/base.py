@@ -53,6 +53,26 @@ class NumbaRhs:
     work: int = 0
 
 
+#: significant digits of the computed floats in :meth:`System.describe`
+KEY_DIGITS = 9
+
+
+def key_floats(values) -> list | float:
+    """``values`` (a number or an array) rounded to :data:`KEY_DIGITS` significant digits,
+    as JSON-ready Python floats, for :meth:`System.describe`.
+
+    Why: a grid's ``Pm`` and the post-fault equilibria come from linear algebra whose last
+    digits depend on the BLAS kernel the CPU gets (NE39's ``Pm``: 2.499999999999847 here,
+    2.4999999999998477 with ``OPENBLAS_CORETYPE=Sandybridge``, 2.49999999999985 with
+    ``Prescott``: ~1e-15 relative), and even on OpenBLAS's thread count. Hashed bit for bit,
+    they gave every NE39 data set another name on another CPU. At 9 digits the rounding
+    boundary lies ~1e6 such differences away; exact inputs (0.0, -3.0, 0.1) keep their JSON
+    form, so keys of systems without computed floats are unchanged."""
+    arr = np.asarray(values, dtype=np.float64)
+    out = [float(f"{v:.{KEY_DIGITS}g}") for v in arr.reshape(-1)]
+    return out[0] if arr.ndim == 0 else np.reshape(out, arr.shape).tolist()
+
+
 @dataclass(frozen=True)
 class Box:
     """An axis-aligned box ``{x : low <= x <= high}`` in state space."""
@@ -174,13 +194,15 @@ class System(ABC):
         return state_batch(x, self.dim, self.state_names, what, f"system '{self.name}'")
 
     def describe(self) -> dict:
+        """What identifies the system in data-set and cache keys (JSON). Computed floats
+        enter as :func:`key_floats`, so that the keys do not depend on the CPU."""
         return {
             "name": self.name,
             "dim": self.dim,
             "state_names": self.state_names,
-            "equilibrium": self.equilibrium.tolist(),
-            "region_low": self.region.low.tolist(),
-            "region_high": self.region.high.tolist(),
+            "equilibrium": key_floats(self.equilibrium),
+            "region_low": key_floats(self.region.low),
+            "region_high": key_floats(self.region.high),
             "source": self.source,
         }
 

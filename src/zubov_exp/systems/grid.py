@@ -60,7 +60,7 @@ from typing import Any
 
 import numpy as np
 
-from zubov_exp.systems.base import Box, System, xp_of
+from zubov_exp.systems.base import Box, System, key_floats, xp_of
 
 #: Stability notions: "resync" (the paper's: any equilibrium of the line counts, 2 pi
 #: copies included) and "no_slip" (loss of synchronism at the first pole slip).
@@ -869,8 +869,8 @@ class SwingGrid(System):
 
     def describe(self) -> dict:
         out = super().describe()
-        out.update(D=self.D.tolist(), equilibrium_choice=self.equilibrium_choice,
-                   H=self.H.tolist(), Pm=self.Pm.tolist(), E=self.E.tolist())
+        out.update(D=key_floats(self.D), equilibrium_choice=self.equilibrium_choice,
+                   H=key_floats(self.H), Pm=key_floats(self.Pm), E=key_floats(self.E))
         if self._describe_case:
             out.update(network=self.network_spec, frequency=self.frequency)
         if self.stability != "resync":  # the default keeps every existing data-set key

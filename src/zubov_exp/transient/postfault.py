@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from zubov_exp.systems.base import Box
+from zubov_exp.systems.base import Box, key_floats
 from zubov_exp.systems.grid import SwingGrid, check_no_island, electrical_power, find_branch, require_grid, swing_params
 
 
@@ -114,8 +114,8 @@ class PostFaultGrid(SwingGrid):
 
     def describe(self) -> dict:
         out = super().describe()
-        out.update(tripped_line=list(self.tripped_line), freq_offset=self.freq_offset,
-                   Pm_fixed=self.Pm_fixed.tolist())
+        out.update(tripped_line=list(self.tripped_line), freq_offset=key_floats(self.freq_offset),
+                   Pm_fixed=key_floats(self.Pm_fixed))
         return out
 
 
