@@ -152,17 +152,22 @@ def test_progress_counts_every_sample_once(vdp):
     np.testing.assert_array_equal(res.status, zubov_values(vdp, x0, M=200).status)
 
 
-def test_swing_hook_is_ne39s_f_w_and_pole_slip():
+@pytest.mark.parametrize("grid", ["ne39", "wecc"])
+def test_swing_hook_is_the_grids_f_w_and_pole_slip(grid):
+    """The numba hook against the system's own (numpy) f and W: NE39's 10 machines take the
+    per-machine sums, WECC's 29 the column-wise ones (swing_numba.COLUMNWISE_FROM)."""
     from zubov_exp.systems import ne39, swing_numba
 
     assert swing_numba.OMEGA0 == ne39.OMEGA0
     rng = np.random.default_rng(0)
     for stab in ("resync", "no_slip"):
-        s = load_system("ne39", stability=stab)
+        s = load_system(grid, stability=stab)
+        m = s.dim // 2
+        assert (m >= swing_numba.COLUMNWISE_FROM) == (grid == "wecc")
         hook = s.numba_rhs()
         reach = np.where(np.arange(30) % 2, 12.0, 2.0)[:, None]  # angles: half slip, half not
-        x = s.equilibrium + rng.uniform(-1, 1, (30, s.dim)) * np.tile([1.5, 1.0], 10)
-        x[:, 1::2] = s.equilibrium[1::2] + rng.uniform(-1, 1, (30, 10)) * reach
+        x = s.equilibrium + rng.uniform(-1, 1, (30, s.dim)) * np.tile([1.5, 1.0], m)
+        x[:, 1::2] = s.equilibrium[1::2] + rng.uniform(-1, 1, (30, m)) * reach
         F, W = s.f_and_W(x)
         out, work = np.empty(s.dim + 1), np.empty(hook.work)
         for k in range(len(x)):

@@ -33,7 +33,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from zubov_exp.systems.swing_numba import swing_rhs_one  # noqa: F401 - re-exported
+from zubov_exp.systems.swing_numba import SCRATCH_PER_STATE, swing_rhs_one  # noqa: F401 - re-exported
 
 
 @njit(cache=True, fastmath=False)
@@ -66,7 +66,7 @@ def dopri5_many(Y0, T0, t1, H, E, Pm, c, Dn, Ks, rtol, atol, h_max, A, B, ERR, D
     SLIPPED = np.zeros(n_cases, dtype=np.bool_)
     k = np.empty((s, d))
     yi = np.empty(d)
-    cs = np.empty(d)
+    cs = np.empty(SCRATCH_PER_STATE * d)
     for ic in range(n_cases):
         K = Ks[ic]
         ts, ys, fs, rs = TS[ic], YS[ic], FS[ic], RS[ic]
