@@ -127,15 +127,13 @@ def test_default_picks_the_kernel_only_where_it_applies(vdp, spiral):
     x0 = sample_box(vdp.region, 8, seed=2)
     assert zubov_values(vdp, x0, M=200).solver.startswith("compiled")
     assert zubov_values(vdp, x0, M=200, solver="auto").solver.startswith("compiled")
-    assert zubov_values(vdp, x0, M=200, t_eval=[0.0, 1.0]).solver.startswith("batched")
+    assert zubov_values(vdp, x0, M=200, t_eval=[0.0, 1.0]).solver.startswith("compiled")
     assert zubov_values(spiral, x0, M=200).solver.startswith("batched")  # no numba_rhs
     assert zubov_values(vdp, x0, M=200, solver="batched").solver.startswith("batched")
 
 
 def test_compiled_refuses_what_it_cannot_do(vdp, spiral):
     x0 = np.zeros((1, 2))
-    with pytest.raises(ValueError, match="t_eval"):
-        zubov_values(vdp, x0, M=200, solver="compiled", t_eval=[0.0, 1.0])
     with pytest.raises(ValueError, match="device='cuda'"):
         zubov_values(vdp, x0, M=200, solver="compiled", device="cuda")
     with pytest.raises(ValueError, match="no numba right-hand side"):
@@ -200,7 +198,7 @@ def test_ne39_kernel_matches_the_dop853_reference(stability):
 
 def test_default_picks_the_kernel_for_a_system_from_equations(tmp_path):
     """An ExpressionSystem has numba_rhs (generated from its equations), so the default path
-    is the kernel; t_eval and solver='batched' still take the torch path."""
+    is the kernel, with t_eval too; solver='batched' takes the torch path."""
     from zubov_exp.systems import ExpressionSystem
 
     s = ExpressionSystem(states=["a", "b"], params={"mu": 1.0},
@@ -209,7 +207,7 @@ def test_default_picks_the_kernel_for_a_system_from_equations(tmp_path):
     assert s.numba_rhs() is not None
     x0 = sample_box(s.region, 8, seed=2)
     assert zubov_values(s, x0, M=200).solver.startswith("compiled")
-    assert zubov_values(s, x0, M=200, t_eval=[0.0, 1.0]).solver.startswith("batched")
+    assert zubov_values(s, x0, M=200, t_eval=[0.0, 1.0]).solver.startswith("compiled")
     assert zubov_values(s, x0, M=200, solver="batched").solver.startswith("batched")
 
 
@@ -228,6 +226,33 @@ def test_dop853_in_the_kernel_equals_the_torch_path_and_the_exact_integral():
     np.testing.assert_array_equal(res.n_steps, tb.n_steps)
     d5 = zubov_values(s, x0, M=200, solver="compiled", method="dopri5")
     assert res.n_steps.mean() < 0.7 * d5.n_steps.mean()
+
+
+@pytest.mark.parametrize("method", ["dop853", "dopri5"])
+def test_kernel_records_trajectories_at_t_eval(method):
+    """``t_eval`` in the kernel: on the spiral sink the recorded (x, z) equal the exact
+    solution x(t) = e^-t R(wt) x0, z(t) = |x0|^2 (1 - e^-2t) / 2 to the tolerances' error
+    (rtol 1e-8: a bar of 1e-7); NaN after a sample stopped; and the torch path's recorder
+    gives the same steps and values to round-off (a few ulps of the states, 1e-12)."""
+    s = _hooked(SpiralSink, 0, 2.0)()
+    x0 = sample_box(s.region, 16, seed=3)
+    te = np.concatenate([[0.0], np.linspace(0.05, 5.0, 60), [500.0]])  # the last: after the stop
+    res = zubov_values(s, x0, M=200, solver="compiled", method=method, t_eval=te)
+    assert res.solver == f"compiled-{method}" and res.x_eval.shape == (16, te.size, 2)
+    live = te <= res.t_final.min()
+    assert live.sum() >= 40 and np.isnan(res.x_eval[:, -1]).all() and np.isnan(res.z_eval[:, -1]).all()
+    t = te[live]
+    c, sn, decay = np.cos(2.0 * t), np.sin(2.0 * t), np.exp(-t)
+    exact = decay[None, :, None] * np.stack([c * x0[:, :1] + sn * x0[:, 1:],
+                                             -sn * x0[:, :1] + c * x0[:, 1:]], -1)
+    np.testing.assert_allclose(res.x_eval[:, live], exact, rtol=0, atol=1e-7)
+    z_exact = 0.5 * (x0 ** 2).sum(1)[:, None] * (1.0 - np.exp(-2.0 * t))[None]
+    np.testing.assert_allclose(res.z_eval[:, live], z_exact, rtol=0, atol=1e-7)
+    tb = zubov_values(s, x0, M=200, solver="batched", method=method, t_eval=te)
+    np.testing.assert_array_equal(res.n_steps, tb.n_steps)
+    np.testing.assert_array_equal(np.isnan(res.x_eval), np.isnan(tb.x_eval))
+    np.testing.assert_allclose(res.x_eval[:, live], tb.x_eval[:, live], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(res.V, tb.V, rtol=0, atol=1e-12)
 
 
 def test_dop853_reaches_every_status():

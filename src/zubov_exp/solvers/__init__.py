@@ -46,8 +46,8 @@ def zubov_values(
         convergence threshold on ``dz/dt``.
     solver : {"auto", "compiled", "batched", "scipy"}
         ``auto`` (default): ``compiled`` where the system has a numba right-hand side
-        (:meth:`System.numba_rhs`), ``device`` is "cpu", no ``t_eval`` is asked and
-        ``compile`` is off; ``batched`` otherwise (a GPU, trajectories, the fused step).
+        (:meth:`System.numba_rhs`), ``device`` is "cpu" and ``compile`` is off (with or
+        without ``t_eval``); ``batched`` otherwise (a GPU, the fused step).
         ``compiled``: each sample marched start to stop by the numba kernel of
         :mod:`zubov_exp.solvers.kernel`, samples spread over numba's threads
         (``NUMBA_NUM_THREADS``); the first call in a checkout compiles it for the system
@@ -68,7 +68,8 @@ def zubov_values(
     batch_size : int, optional
         Split ``x0`` into batches of this many rows (bounds memory).
     t_eval : array_like, optional
-        Sorted times >= 0 at which to record ``(x, z)`` along each trajectory.
+        Sorted times >= 0 at which to record ``(x, z)`` along each trajectory (every
+        solver; each steps onto these times as onto its chunk ends).
     progress : bool or callable
         ``True`` shows a progress bar (points per second, ETA); a callable is called with
         the number of samples that just finished (to drive an outer bar).
@@ -154,12 +155,12 @@ def _pick_solver(system: System, solver: str, method, compile, t_eval, device: s
         # the fused step (solvers/compiled.py) knows one error estimate only
         raise ValueError(f"compile has no fused step for method={method!r} (two error "
                          "estimates); use method='dopri5' or 'tsit5', or compile=False")
-    if solver == "compiled" and (t_eval is not None or device != "cpu"):
-        raise ValueError(f"solver='compiled' runs on the CPU without t_eval, got device={device!r}"
-                         f"{'' if t_eval is None else ' and a t_eval'}; use solver='batched'")
+    if solver == "compiled" and device != "cpu":
+        raise ValueError(f"solver='compiled' runs on the CPU, got device={device!r}; "
+                         "use solver='batched'")
     if solver == "auto":
         solver = "batched"
-        if not compile and t_eval is None and device == "cpu" and system.numba_rhs() is not None:
+        if not compile and device == "cpu" and system.numba_rhs() is not None:
             solver = "compiled"
     return solver
 
@@ -179,7 +180,7 @@ def _runner(system: System, params: ZubovParams, solver: str, method: str, rtol:
 
         def run(xb, cb):
             return integrate_kernel(system, xb, params, method=method, rtol=rtol, atol=atol,
-                                    progress=cb)
+                                    progress=cb, t_eval=t_eval)
     elif solver == "batched":
         from zubov_exp.solvers.batched import integrate_batched
 

@@ -179,11 +179,17 @@ def _deviation(y, xe):  # pragma: no cover - compiled
 
 
 def _march_template(P, X0, xe, A, B, E, E3, has_e3, fsal, rtol, atol, expo, inv_q1, safety,
-                    fmin, fmax, M, delta_I, dT, t_max, x_max, nwork, has_event,
-                    Z, T, S, NS):  # pragma: no cover - compiled (cloned by _kernel_for)
+                    fmin, fmax, M, delta_I, dT, t_max, x_max, nwork, has_event, TE,
+                    Z, T, S, NS, REC):  # pragma: no cover - compiled (cloned by _kernel_for)
+    """Algorithm 1 on each row of ``X0``. ``TE``: the output times ``t_eval`` followed by
+    ``inf`` (just ``[inf]`` without them); each sample steps onto its next output time as
+    onto a chunk end and stores its augmented state in ``REC[i, ptr]`` (``(N, len(TE) - 1,
+    d + 1)``, NaN-filled by the caller: NaN stays where a sample stopped before), as the
+    torch path's recorder does."""
     N, d = X0.shape
     n = d + 1
     s = B.size
+    n_out = TE.size - 1
     for i in prange(N):
         y = np.zeros(n)
         yn = np.empty(n)
@@ -202,8 +208,14 @@ def _march_template(P, X0, xe, A, B, E, E3, has_e3, fsal, rtol, atol, expo, inv_
         t = 0.0
         chunk_end = dT
         nsteps = 0
+        ptr = 0
+        if n_out > 0 and TE[0] == 0.0:
+            for j in range(n):
+                REC[i, 0, j] = y[j]
+            ptr = 1
         while True:
-            remaining = chunk_end - t
+            t_break = min(chunk_end, TE[ptr])
+            remaining = t_break - t
             hits = h >= remaining
             h_try = remaining if hits else h
             for r in range(1, s):
@@ -222,11 +234,15 @@ def _march_template(P, X0, xe, A, B, E, E3, has_e3, fsal, rtol, atol, expo, inv_
                         K[0, j] = K[s - 1, j]
                 else:
                     _fn(y, P, K[0], work)
-                t = chunk_end if hits else t + h_try
+                t = t_break if hits else t + h_try
                 nsteps += 1
             fac = min(max(safety * max(err, 1e-300) ** (-expo), fmin), fmax)
             arrived = accept and hits
             h = max(h, h_try * fac) if arrived else h_try * fac
+            if arrived and t_break == TE[ptr]:
+                for j in range(n):
+                    REC[i, ptr, j] = y[j]
+                ptr += 1
 
             failed = step_failed_nb(h, t)
             at_chunk = arrived and t == chunk_end
@@ -292,13 +308,16 @@ def integrate_kernel(system: System, x0: np.ndarray, params: ZubovParams, *,
                      rtol: float = SOLVERS["compiled"].rtol,
                      atol: float = SOLVERS["compiled"].atol,
                      progress=None, hook: NumbaRhs | None = None,
-                     chunk: int = CHUNK) -> ZubovResult:
+                     chunk: int = CHUNK, t_eval: np.ndarray | None = None) -> ZubovResult:
     """Run Algorithm 1 on the rows of ``x0`` (validated, ``(N, dim)``) with the compiled kernel.
 
     ``hook`` defaults to ``system.numba_rhs()`` (a ``ValueError`` if the system has none).
     ``progress``, if given, is called with the number of samples that just finished (the
     batch then runs in about 20 parts). ``n_steps`` counts accepted steps, as in the torch
-    path.
+    path. ``t_eval`` (validated: finite, >= 0, increasing) records the trajectories at those
+    times into ``x_eval`` and ``z_eval`` (NaN after a sample stopped), each sample stepping
+    onto them as the torch path does, so that the steps, and the values to round-off, are
+    that path's.
     """
     start = time.perf_counter()
     hook = system.numba_rhs() if hook is None else hook
@@ -322,6 +341,9 @@ def integrate_kernel(system: System, x0: np.ndarray, params: ZubovParams, *,
     E3 = np.zeros_like(E) if tab.e3 is None else np.ascontiguousarray(tab.e3, dtype=np.float64)
     expo = 1.0 / (min(tab.order, tab.error_order) + 1)
     xe = np.ascontiguousarray(system.equilibrium, dtype=np.float64)
+    te = np.zeros(0) if t_eval is None else np.asarray(t_eval, dtype=np.float64).reshape(-1)
+    TE = np.concatenate([te, [np.inf]])
+    REC = np.full((N, te.size, x0.shape[1] + 1), np.nan)
     step = N if progress is None else max(chunk, -(-N // 20))
     with torch_threads_kept(), numba.parallel_chunksize(chunk):
         for i in range(0, N, step):
@@ -329,9 +351,10 @@ def integrate_kernel(system: System, x0: np.ndarray, params: ZubovParams, *,
             kern(hook.params, x0[sl], xe, A, B, E, E3, tab.e3 is not None, bool(tab.fsal),
                  float(rtol), float(atol), expo, 1.0 / (tab.order + 1), ctl.safety, ctl.factor_min, ctl.factor_max,
                  float(params.M), float(params.delta_I), float(params.dT), float(params.t_max),
-                 float(params.x_max), int(hook.work), hook.event is not None,
-                 Z[sl], T[sl], S[sl], NS[sl])
+                 float(params.x_max), int(hook.work), hook.event is not None, TE,
+                 Z[sl], T[sl], S[sl], NS[sl], REC[sl])
             if progress is not None:
                 progress(sl.stop - sl.start)
+    extra = {} if t_eval is None else dict(t_eval=te, x_eval=REC[:, :, :-1], z_eval=REC[:, :, -1])
     return ZubovResult.from_arrays(Z, S, T, NS, params, solver=f"compiled-{method}",
-                                   wall_time=time.perf_counter() - start)
+                                   wall_time=time.perf_counter() - start, **extra)
