@@ -116,6 +116,21 @@ def test_data_set_keys_are_the_same_with_every_blas_kernel():
     assert len({(a, b) for _, a, b in seen}) == 1, seen
 
 
+def test_the_calibration_split_can_be_larger_than_validation(app_cfg):
+    """``data.n_traj_calib`` sizes the calibration split alone (ne39_noslip: 60,000 against
+    6,000 for validation); unset, it is ``n_traj``; below 1, a ConfigError naming the key."""
+    from zubov_exp.config import ConfigError
+
+    d = _datasets(app_cfg, "vdp", "data.calib=true", "data.n_traj_calib=50")
+    sizes = {split: d.split_options(split)["n_traj"] for split in ("train", "val", "calib")}
+    assert sizes["calib"] == 50 and sizes["val"] == d.data.n_traj != 50
+    plain = _datasets(app_cfg, "vdp", "data.calib=true")
+    assert plain.split_options("calib")["n_traj"] == plain.data.n_traj
+    assert d.path("calib") != plain.path("calib") and d.path("val") == plain.path("val")
+    with pytest.raises(ConfigError, match="data.n_traj_calib must be >= 1, got 0"):
+        _datasets(app_cfg, "vdp", "data.calib=true", "data.n_traj_calib=0")
+
+
 def _rows(n: int, dim: int, offset: float) -> dict:
     return {"x": np.full((n, dim), offset), "V": np.linspace(0, 1, n), "kind": np.zeros(n, np.int8),
             "traj": np.arange(n), "t": np.zeros(n), "status": np.zeros(n, np.int8)}

@@ -17,6 +17,7 @@ name: ne39_transient
 data:
   n_traj_train: 48000
   boundary_pairs: 16000
+  n_traj_calib: null   # as n_traj (ne39_noslip's 60,000 came later)
   fault_on:
     buses: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22,
             23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39]

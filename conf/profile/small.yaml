@@ -17,6 +17,7 @@ levelcurves:
 data:
   n_traj: 150
   n_traj_train: 200
+  n_traj_calib: null   # calibration states as n_traj (ne39_noslip: 60,000 in full)
   record_n: 121
   boundary_pairs_max: 40  # bisection pairs, if the experiment has any (ne39: 8,000 in full)
   boundary_steps: 5

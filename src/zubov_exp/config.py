@@ -255,6 +255,9 @@ class DataConfig:
 
     n_traj: int = 6000
     n_traj_train: Optional[int] = None
+    #: states of the calibration split (default ``n_traj``): a classifier's threshold
+    #: calibrated on 6,000 states moves the false-unstable rate by ~0.2 % (its sampling error)
+    n_traj_calib: Optional[int] = None
     k: int = 4
     k_train: Optional[int] = None
     unstable_points_train: int = 0
@@ -283,8 +286,10 @@ class DataConfig:
     def __post_init__(self) -> None:
         if self.n_traj < 1:
             raise ConfigError(f"data.n_traj must be >= 1, got {self.n_traj}")
-        if self.n_traj_train is not None and self.n_traj_train < 1:
-            raise ConfigError(f"data.n_traj_train must be >= 1, got {self.n_traj_train}")
+        for key in ("n_traj_train", "n_traj_calib"):
+            v = getattr(self, key)
+            if v is not None and v < 1:
+                raise ConfigError(f"data.{key} must be >= 1, got {v}")
         for key in ("k", "k_train", "unstable_points_train"):
             v = getattr(self, key)
             if v is not None and v < 0:

@@ -63,8 +63,9 @@ class DataSets:
     def split_options(self, split: str) -> dict:
         """Everything that determines one split's box samples (its file is keyed by their hash)."""
         dc, train = self.data, split == "train"
+        n_traj = {"train": dc.n_traj_train, "calib": dc.n_traj_calib}.get(split)
         return dict(
-            n_traj=dc.n_traj_train if (train and dc.n_traj_train is not None) else dc.n_traj,
+            n_traj=dc.n_traj if n_traj is None else n_traj,
             seed=dc.splits()[split], alpha=self.alpha,
             k=dc.k_train if (train and dc.k_train is not None) else dc.k, sampler=dc.sampler,
             record_n=dc.record_n, record_t=dc.record_t,
