@@ -18,7 +18,7 @@ class SolverChoice:
 
 SOLVERS: dict[str, SolverChoice] = {
     # the default: "compiled" where the system has a numba right-hand side and the run is on
-    # the CPU without t_eval, else "batched" (zubov_exp.solvers.zubov_values)
+    # the CPU (with or without t_eval), else "batched" (zubov_exp.solvers.zubov_values)
     "auto": SolverChoice(method="dop853", rtol=1e-8, atol=1e-10),
     # compiled per-sample kernel (numba), the torch path's error control; DOP853 8(5,3):
     # fewer right-hand sides than dopri5 at these tolerances (benchmarks/README.md, issue 25)
