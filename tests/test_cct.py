@@ -310,7 +310,8 @@ def test_the_pipeline_stage_reads_its_config_and_resumes(app_cfg, monkeypatch, t
     run(app_cfg(*over, experiment="ne39_cct"))
     assert [(b, ln) for b, ln, _, _ in calls] == [(30, None), (31, None)]
     assert calls[0][2] == {"tol": 0.002, "t_range": [0.05, 1.5], "D": 80.0, "model": None,
-                           "method_defaults": "critical_clearing_time"}
+                           "method_defaults": "critical_clearing_time", "model_sha256": None,
+                           "zubov_engine": "dop853 rtol 1e-08 atol 1e-10"}
     assert calls[0][3] is None
     summary = json.loads((tmp_path / "figures/metrics/ne39_cct/cct.json").read_text())
     assert summary["zubov_cases"] == 2 and summary["zubov_within_3ms"] == 2

@@ -51,6 +51,26 @@ def test_study_defaults_are_the_ne39_cct_stage(app_cfg, monkeypatch):
     assert (REPO_ROOT / seen["settings"]["model"]).is_dir()
 
 
+def test_a_retrained_model_or_another_engine_starts_the_table_afresh(tmp_path, monkeypatch):
+    """The table's key holds the model's file hash and Algorithm 1's default engine: a
+    rerun after either changed recomputes every case instead of resuming stale ones."""
+    import shutil
+
+    from zubov_exp.solvers import choices
+
+    folder = tmp_path / "model"
+    shutil.copytree(REPO_ROOT / "models" / "vdp", folder)
+    key = study.study_settings(0.05, (0.9, 1.2), 100.0, str(folder))
+    assert key == study.study_settings(0.05, (0.9, 1.2), 100.0, str(folder))
+    pt = next(folder.rglob("model.pt"))
+    pt.write_bytes(pt.read_bytes() + b"\0")  # the same folder, other weights
+    assert study.study_settings(0.05, (0.9, 1.2), 100.0, str(folder)) != key
+    pt.write_bytes(pt.read_bytes()[:-1])
+    assert study.study_settings(0.05, (0.9, 1.2), 100.0, str(folder)) == key
+    monkeypatch.setitem(choices.SOLVERS, "auto", choices.SolverChoice("dopri5", 1e-8, 1e-10))
+    assert study.study_settings(0.05, (0.9, 1.2), 100.0, str(folder)) != key
+
+
 def test_study_model_option_still_overrides(monkeypatch):
     seen = _parsed(monkeypatch, "--model", "models/ne39")
     assert seen["settings"]["model"] == "models/ne39" and seen["model"] == ("model", "models/ne39")

@@ -503,11 +503,21 @@ def main(argv=None) -> dict:
 
 def study_settings(tol: float, t_range, D, model: str | None) -> dict:
     """What identifies a study's table (a rerun with other settings starts it afresh).
-    ``D``: one damping for all machines (a number or an array of equal values) or a list."""
+    ``D``: one damping for all machines (a number or an array of equal values) or a list.
+    ``model_sha256`` (the model's files, :func:`~zubov_exp.models.io.model_fingerprint`) and
+    ``zubov_engine`` (Algorithm 1's default pair and tolerances) are part of it: a retrained
+    model or another default engine gives other CCTs, so its rerun must not reuse the cases
+    of the table (it did, keyed by the model's folder alone)."""
+    from zubov_exp.models.io import model_fingerprint
+    from zubov_exp.solvers.choices import SOLVERS
+
     d = np.atleast_1d(np.asarray(D, dtype=np.float64))
+    auto = SOLVERS["auto"]
     return {"tol": float(tol), "t_range": [float(v) for v in t_range],
             "D": float(d[0]) if np.all(d == d[0]) else d.tolist(),
-            "model": model or None, "method_defaults": "critical_clearing_time"}
+            "model": model or None, "method_defaults": "critical_clearing_time",
+            "model_sha256": model_fingerprint(model)[:16] if model else None,
+            "zubov_engine": f"{auto.method} rtol {auto.rtol:g} atol {auto.atol:g}"}
 
 
 if __name__ == "__main__":
