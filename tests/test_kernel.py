@@ -140,6 +140,11 @@ def test_compiled_refuses_what_it_cannot_do(vdp, spiral):
         zubov_values(spiral, x0, M=200, solver="compiled")
     with pytest.raises(ValueError, match="method='dop853'"):  # the fused step has one estimate
         zubov_values(vdp, x0, M=200, solver="batched", method="dop853", compile=True)
+    from zubov_exp.solvers.compiled import integrate_fused
+    from zubov_exp.solvers.result import ZubovParams
+
+    with pytest.raises(ValueError, match="method='dop853'"):  # called directly, too
+        integrate_fused(vdp, x0, ZubovParams(M=200.0), method="dop853", compile=False)
 
 
 def test_progress_counts_every_sample_once(vdp):

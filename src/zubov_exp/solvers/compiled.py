@@ -146,6 +146,9 @@ def integrate_fused(system: System, x0: np.ndarray, params: ZubovParams, *,
     start = time.perf_counter()
     dev = torch.device(device)
     tab = get_tableau(method)
+    if tab.e3 is not None:  # the fused step knows one error estimate; it would ignore e3
+        raise ValueError(f"integrate_fused has no step for method={method!r} (two error "
+                         "estimates); use 'dopri5' or 'tsit5', or the kernel / torch path")
     N = x0.shape[0]
 
     key = (id(system), tab.name, rtol, atol, params, unroll, bool(compile), dev.type)
