@@ -89,6 +89,55 @@ def test_tanh_and_derivative_enclosures_hold_on_dense_points():
         assert np.all(ia.contains(d, 1 / np.cosh(p) ** 2))
 
 
+def _arb_points():
+    """Float64 points for the libm-free enclosures: random over several scales, the reduction
+    steps' neighbourhoods (multiples of pi / 4, ln 2), signed zeros, tiny and huge values."""
+    rng = np.random.default_rng(11)
+    x = np.concatenate([rng.uniform(-40, 40, 600), rng.uniform(-1, 1, 300) * 1e-3,
+                        np.pi / 4 * np.arange(-12, 13), math.log(2) * np.arange(-30, 31) / 2,
+                        [0.0, -0.0, 1e-300, -1e-300, 5e-324, 20.0, 400.0, -800.0, 1e5, -3e5]])
+    return np.nextafter(x, rng.choice([-np.inf, np.inf], x.size))  # off the round numbers
+
+
+def test_libm_free_tanh_sin_cos_enclose_arb_at_200_bits():
+    """``interval.tanh_point`` / ``sin_cos_point`` / ``exp_neg_point`` contain Arb's values
+    (200 bits, far tighter than float64) at every point, are at most ~1e-13 wide, and the
+    reduction constants' tails bracket ln 2 - LN2_HI and pi / 2 - PIO2_HI."""
+    flint.ctx.prec, prec = 200, flint.ctx.prec
+    try:
+        arb = flint.arb
+        lo, hi = ia.LN2_LO
+        assert arb(lo) < arb.const_log2() - ia.LN2_HI < arb(hi)
+        lo, hi = ia.PIO2_LO
+        assert arb(lo) < arb.pi() / 2 - ia.PIO2_HI < arb(hi)
+        x = _arb_points()
+        T = ia.tanh_point(x)
+        (S, C) = ia.sin_cos_point(x)
+        E = ia.exp_neg_point(-np.abs(x))
+        for i, v in enumerate(x.tolist()):
+            t = arb(v).tanh()
+            # a ball around +-1 may poke past it; tanh itself never reaches +-1
+            assert T[0][i] <= t.lower() or T[0][i] == -1.0
+            assert t.upper() <= T[1][i] or T[1][i] == 1.0
+            assert T[1][i] - T[0][i] < 1e-13
+            e = arb(-abs(v)).exp()
+            assert E[0][i] <= e.lower() and e.upper() <= E[1][i]
+            for got, ref in ((S, arb(v).sin()), (C, arb(v).cos())):
+                assert got[0][i] <= ref.lower() or got[0][i] == -1.0  # |sin|, |cos| <= 1
+                assert ref.upper() <= got[1][i] or got[1][i] == 1.0
+                if abs(v) < 2.0 ** 19:
+                    assert got[1][i] - got[0][i] < 1e-13
+    finally:
+        flint.ctx.prec = prec
+    # as intervals: ia.sin / ia.cos on boxes hold the dense points' values, ia.tanh is monotone
+    z = np.linspace(-7, 7, 301)
+    a = (z[:-1], z[1:])
+    for fn, ref in ((ia.sin, np.sin), (ia.cos, np.cos), (ia.tanh, np.tanh)):
+        b = fn(a)
+        for s in np.linspace(0, 1, 11):
+            assert np.all(ia.contains(b, ref(a[0] + s * (a[1] - a[0]))))
+
+
 # ---- network enclosures against dense grids --------------------------------------------------
 
 def assert_encloses_dense_grid(model, lo, hi, V, G, D):
@@ -252,6 +301,50 @@ def test_arb_recheck_confirms_closing_boxes_and_rejects_a_false_one():
     bad = recheck_boxes(net, fld, reg, [(np.array([[-0.01, -0.01]]), np.array([[0.01, 0.01]]),
                                          np.array([False]))], 0.0, c, *R, max_split=1)
     assert bad["n_failed"] > 0
+
+
+def _quadratic_bowl(scale: float = 0.5):
+    """A 1 x 4 network ``g(a_1 . x) + g(a_2 . x)`` with the bowl ``g`` of :func:`_bowl` and
+    ``a_k`` the rows of ``scale * L'`` (``P = L L'``, vdp's quadratic region): ``V_NN`` ~
+    ``kappa x'Px`` near 0, a Lyapunov function there, built without fitting."""
+    P = VanDerPolField(zx.load_system("vdp")).quadratic_region().P
+    W = np.repeat(3.0 * scale * np.linalg.cholesky(P).T, 2, axis=0)  # features are x / 3
+    net = ZubovNet(2, NetworkConfig(depth=1, width=4), [-3.0, -3.0], [3.0, 3.0])
+    with torch.no_grad():
+        net.hidden[0].weight.copy_(torch.tensor(W))
+        net.hidden[0].bias.copy_(torch.tensor([1.0, -1.0, 1.0, -1.0]))
+        net.out.weight.copy_(torch.tensor([[-1.0, 1.0, -1.0, 1.0]]))
+        net.out.bias.copy_(torch.tensor([4 * math.tanh(1.0)]))
+    return ZubovModel(net, [-3.0, -3.0], [3.0, 3.0], system="vdp", alpha=0.1, M=200.0)
+
+
+def test_formal_certificate_with_the_affine_enclosure():
+    """``enclosure="affine"`` on a single network: V_NN decreases along f on its set outside
+    ``{V_NN < c0}`` (finite differences, independent of the enclosures); it reaches at
+    least the interval run's level (up to rounding), records the re-check as skipped and the
+    box that caps the level, where grad V_NN . f >= 0 is not excluded by the float bounds."""
+    from zubov_exp.certify import certify_formal
+
+    system, model = zx.load_system("vdp"), _quadratic_bowl()
+    kw = dict(min_width=0.05, area_grid=0)
+    ref = certify_formal(model, system, recheck=False, **kw)
+    cert = certify_formal(model, system, recheck=True, enclosure="affine", **kw)
+    assert cert.level > cert.c0 > 0
+    assert cert.level >= ref.level * (1 - 1e-12)
+    g = np.linspace(-3, 3, 121)  # V_NN decreases on {c0 <= V_NN <= level} (the exact DOA's
+    pts = np.stack([a.ravel() for a in np.meshgrid(g, g)], 1)  # check: the slow test above)
+    v = model(pts)
+    ring = (v >= cert.c0) & (v <= cert.level)
+    assert ring.sum() > 100
+    assert np.all((_grad_fd(model, pts[ring]) * system.f(pts[ring])).sum(1) < 0)
+    d = cert.to_dict()
+    assert d["enclosure"] == "affine" and ref.to_dict()["enclosure"] == "interval"
+    assert d["recheck"]["skipped"] and d["recheck"]["n_closed_boxes"] > 0
+    cap = d["level_capped_by"]
+    assert cap["V_lo"] >= cert.level and cap["D_hi"] >= 0
+    assert np.all(np.array(cap["box_high"]) - np.array(cap["box_low"]) <= 0.05)
+    with pytest.raises(ValueError, match="enclosure"):
+        certify_formal(model, system, enclosure="taylor")
 
 
 def test_formal_certificate_fails_clearly():

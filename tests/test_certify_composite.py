@@ -65,6 +65,37 @@ def test_affine_enclosure_contains_dense_grid_and_is_tighter(width, scale):
     assert np.mean(G[1] - G[0]) <= np.mean(H[1] - H[0]) * (1 + 1e-9)
 
 
+@pytest.mark.parametrize("width,scale", [(0.2, 1.0), (0.01, 2.5)])
+def test_affine_lie_derivative_contains_dense_grid_and_is_tighter(width, scale):
+    """:func:`lie_derivative_affine` on a system from equations (two_machine's field, its
+    Jacobian's interval extension against the exact Jacobian): grad V . f at dense points of
+    each box (central differences times the exact f) lies in it, and on small boxes it is
+    narrower than the interval product :func:`lie_derivative`."""
+    from test_certify import _grad_fd
+
+    from zubov_exp.certify import interval as ia
+    from zubov_exp.certify.bounds import lie_derivative_affine
+    from zubov_exp.certify.fields import field_for
+
+    system = zx.load_system("two_machine")
+    fld = field_for(system)
+    model, net, _, lo, hi = random_boxes(width, scale)
+    _, G, g = net.enclose_affine(lo, hi, forms=True)
+    J = fld.jacobian_interval(ia.down(g.m - g.rad), ia.up(g.m + g.rad))
+    D = lie_derivative_affine(g, fld.interval(g.m, g.m), J)
+    Di = lie_derivative(G, fld.interval(lo, hi))
+    s = np.linspace(0, 1, 7)
+    for a in s:
+        for b in s:
+            x = lo + np.stack([a * (hi[:, 0] - lo[:, 0]), b * (hi[:, 1] - lo[:, 1])], 1)
+            dv = (_grad_fd(model, x) * system.f(x)).sum(1)
+            assert np.all((D[0] - 1e-5 <= dv) & (dv <= D[1] + 1e-5))
+            jx = np.asarray(system.jacobian(x))
+            assert np.all((J[0] <= jx) & (jx <= J[1]))
+    if width < 0.1:
+        assert np.median(D[1] - D[0]) < np.median(Di[1] - Di[0])
+
+
 def test_logits_of_a_classifier_are_its_pre_sigmoid_output():
     clf = _box_classifier(0.9)
     x = np.random.default_rng(5).uniform(-3, 3, (400, 2))

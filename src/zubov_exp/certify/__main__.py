@@ -92,13 +92,19 @@ def main(argv=None) -> int:
                    help="formal: inner level c0 as this fraction of min V_NN on the quadratic "
                         "region's boundary, in (0, 1)")
     p.add_argument("--max-seconds", type=float, default=900.0, help="formal: time budget")
+    p.add_argument("--max-boxes", type=int, default=3_000_000,
+                   help="formal: budget of boxes evaluated by the branch and bound")
+    p.add_argument("--enclosure", choices=["interval", "affine"], default="interval",
+                   help="formal, single network: the interval enclosure (re-checked in Arb), or "
+                        "the affine-form one (tighter, grad V_NN . f too; float64 outward-rounded "
+                        "bounds only, as a composite's regressor)")
     p.add_argument("--domain", type=float, nargs=4, default=None,
                    metavar=("LOW1", "LOW2", "HIGH1", "HIGH2"),
                    help="formal, composite: the box D of the regressor's proof (default: chosen "
                         "from the classifier on a grid)")
     p.add_argument("--no-recheck", action="store_true",
                    help="formal: skip the Arb re-check of the closing boxes (float64 outward-"
-                        "rounded bounds only, libm's tanh assumed within 8 ulp)")
+                        "rounded bounds only)")
     args = p.parse_args(argv)
     small_profile(args)
 
@@ -114,8 +120,11 @@ def main(argv=None) -> int:
         if args.kind == "formal":
             dom = None if args.domain is None else (args.domain[:2], args.domain[2:])
             extra = {} if dom is None else {"domain": dom}
+            if args.enclosure != "interval":
+                extra["enclosure"] = args.enclosure
             cert = certify_formal(model, system, level=args.level, min_width=args.min_width,
-                                  max_seconds=args.max_seconds, recheck=not args.no_recheck,
+                                  max_seconds=args.max_seconds, max_boxes=args.max_boxes,
+                                  recheck=not args.no_recheck,
                                   c0_fraction=args.c0_fraction, **extra)
         else:
             cert = certify_statistical(model, system, args.n, epsilon=args.epsilon,

@@ -98,8 +98,9 @@ class TanhMLP:
             V_mv = ia.add(V_mv, ia.mul((G[0][:, i], G[1][:, i]), (d[0][:, i], d[1][:, i])))
         return (np.maximum(V[0], V_mv[0]), np.minimum(V[1], V_mv[1]))
 
-    def enclose_affine(self, lo: np.ndarray, hi: np.ndarray):
-        """Tighter enclosures of ``V``, ``grad V`` (same returns as :meth:`enclose`).
+    def enclose_affine(self, lo: np.ndarray, hi: np.ndarray, forms: bool = False):
+        """Tighter enclosures of ``V``, ``grad V`` (same returns as :meth:`enclose`; with
+        ``forms`` also the gradient's affine forms, see :func:`lie_derivative_affine`).
 
         Each layer's values are carried as affine forms in the box's normalised coordinates
         ``e in [-1, 1]^dim``: ``h = c + A e + [-r, r]`` (``c`` (B, n), ``A`` (B, n, dim), ``r``
@@ -131,7 +132,14 @@ class TanhMLP:
         Gu = (ia.down(gc[:, 0, :] - gs), ia.up(gc[:, 0, :] + gs))
         inv = (ia.down(1.0 / self.halfwidth), ia.up(1.0 / self.halfwidth))
         G = ia.mul(Gu, (np.broadcast_to(inv[0], Gu[0].shape), np.broadcast_to(inv[1], Gu[0].shape)))
-        return self._with_mean_value(lo, hi, v, G), G
+        if not forms:
+            return self._with_mean_value(lo, hi, v, G), G
+        # d V / d u_j = gc_j + gA_j . e +- gr_j for x = m + rad * e (e in [-1, 1]^dim), the
+        # centre m and half-widths rad of :meth:`_affine_input`; d V / d x_j = (1 / hw_j) d V / d u_j
+        m = 0.5 * (lo + hi)
+        rad = ia.up(np.maximum(ia.up(hi - m), ia.up(m - lo)))
+        grad_form = AffineGradient(m, rad, gc[:, 0, :], gA[:, 0, :, :], gr[:, 0, :], inv)
+        return self._with_mean_value(lo, hi, v, G), G, grad_form
 
     def _affine_input(self, lo: np.ndarray, hi: np.ndarray):
         """The normalised input ``(x - center) / halfwidth`` on the boxes as affine forms
@@ -221,6 +229,63 @@ def lie_derivative(G, F):
     return out
 
 
+@dataclass(frozen=True)
+class AffineGradient:
+    """The gradient of ``V_NN`` on boxes as affine forms (:meth:`TanhMLP.enclose_affine`):
+    for every ``e in [-1, 1]^dim`` and ``x = m + rad * e``, ``d V / d x_j`` lies in
+    ``inv_j * (c_j + A_j . e + [-r_j, r_j])`` (``inv`` an enclosure of ``1 / halfwidth``).
+    Shapes: ``m``, ``rad``, ``c``, ``r`` (B, dim); ``A`` (B, dim, dim) (last axis: ``e``)."""
+
+    m: np.ndarray
+    rad: np.ndarray
+    c: np.ndarray
+    A: np.ndarray
+    r: np.ndarray
+    inv: tuple
+
+
+def _mag(a):
+    """``max |x|`` over the interval ``a``."""
+    return np.maximum(np.abs(a[0]), np.abs(a[1]))
+
+
+def lie_derivative_affine(g: AffineGradient, F_m, J):
+    """Enclosure of ``grad V_NN . f`` on the boxes of ``g`` that keeps the correlation between
+    ``grad V_NN`` and ``f`` across the box (the interval product :func:`lie_derivative` loses
+    it: where ``|grad V| |f|`` is much larger than ``|grad V . f|``, as near a DOA's boundary,
+    it is far wider).
+
+    ``F_m``: an enclosure ``(lo, hi)`` (B, dim) of ``f(m)``; ``J``: an enclosure (B, dim, dim) of
+    the Jacobian ``d f_i / d x_k`` on the boxes ``[m - rad, m + rad]``. By the mean value theorem
+    ``f_i(x) = f_i(m) + sum_k l_ik e_k`` with ``l_ik in J_ik rad_k``. Each factor is a form
+    ``C + L . e + rho`` with interval coefficients (``|rho| <= R``) valid at every ``e``;
+    their product is ``C1 C2 + (C1 L2 + C2 L1) . e`` plus a remainder at most
+    ``|L1|_1 |L2|_1 + R1 (|C2| + |L2|_1) + R2 (|C1| + |L1|_1) + R1 R2``; over the box the sum
+    lies in ``C + sum_k |L_k| [-1, 1] + [-R, R]``. Every coefficient is an outward-rounded
+    interval, every remainder rounded up. Returns ``(D_lo, D_hi)`` (B,).
+    """
+    B, dim = g.c.shape
+    C = (np.zeros(B), np.zeros(B))
+    L = [(np.zeros(B), np.zeros(B)) for _ in range(dim)]
+    R = np.zeros(B)
+    for i in range(dim):
+        s = (np.full(B, g.inv[0][i]), np.full(B, g.inv[1][i]))
+        C1 = ia.mul(s, ia.point(g.c[:, i]))
+        L1 = [ia.mul(s, ia.point(g.A[:, i, k])) for k in range(dim)]
+        R1 = ia.up(_mag(s) * g.r[:, i])
+        C2 = (F_m[0][:, i], F_m[1][:, i])
+        L2 = [ia.mul((J[0][:, i, k], J[1][:, i, k]), ia.point(g.rad[:, k])) for k in range(dim)]
+        R2 = np.zeros(B)
+        C = ia.add(C, ia.mul(C1, C2))
+        for k in range(dim):
+            L[k] = ia.add(L[k], ia.add(ia.mul(C1, L2[k]), ia.mul(C2, L1[k])))
+        l1 = _inflate(sum(_mag(a) for a in L1))
+        l2 = _inflate(sum(_mag(a) for a in L2))
+        R = _inflate(R + l1 * l2 + R1 * (_mag(C2) + l2) + R2 * (_mag(C1) + l1) + R1 * R2)
+    span = _inflate(sum(_mag(a) for a in L) + R)
+    return ia.down(C[0] - span), ia.up(C[1] + span)
+
+
 def quarter(lo, hi):
     """Each box split into its four quadrants (2-D)."""
     m = 0.5 * (lo + hi)
@@ -267,7 +332,8 @@ def _tanh_layer_affine(W, b, c, A, r, Jc, JA, Jr):
     # tanh'' = -2 tanh tanh' on [l, u], |g2| <= its half-width * max|z - c|
     dd = ia.scale(-2.0, ia.mul(t_box, d))
     mu = 0.5 * (dd[0] + dd[1])
-    sc = ia.dtanh((c, c), ia.tanh((c, c)))
+    T = ia.tanh_point(c)  # tanh(c) enclosed (no libm)
+    sc = ia.dtanh((c, c), T)
     dc = 0.5 * (sc[0] + sc[1])
     dA = mu[..., None] * A
     dr = _inflate(np.maximum(ia.up(sc[1] - dc), ia.up(dc - sc[0]))
@@ -286,8 +352,9 @@ def _tanh_layer_affine(W, b, c, A, r, Jc, JA, Jr):
                   + ((np.abs(p1) + np.abs(p2)) * 2.0 ** -51).sum(3))
     # the value: tanh linearised at c, tanh(z) = tanh(c) + lam (z - c) + g
     lam = 0.5 * (d[0] + d[1])
-    t = np.tanh(c)
+    t = 0.5 * (T[0] + T[1])
+    t_err = ia.up(np.maximum(ia.up(T[1] - t), ia.up(t - T[0])))  # |t - tanh(c)|
     lamA = lam[..., None] * A
-    r = _inflate(lam * r + ia.up(d[1] - d[0]) * 0.5 * s + np.abs(t) * ia.TANH_REL
+    r = _inflate(lam * r + ia.up(d[1] - d[0]) * 0.5 * s + t_err
                  + (np.abs(lamA) * 2.0 ** -52).sum(2))
     return (t, lamA, r), (nc, nA, Jr)

@@ -147,6 +147,8 @@ class ExpressionField:
         self.system, self.sym = system, sym
         self._F = [interval_function(e, sym.states, sym.params) for e in sym.f]
         self._arb = [arb_function(e, sym.states, sym.params) for e in sym.f]
+        self._J = [[interval_function(sym.jacobian[i, j], sym.states, sym.params)
+                    for j in range(2)] for i in range(2)]
         enc = [interval_function(e, [], {})([]) for e in sym.equilibrium]
         self.center = (np.array([float(c[0]) for c in enc]), np.array([float(c[1]) for c in enc]))
 
@@ -157,6 +159,14 @@ class ExpressionField:
 
     def arb_f(self, X):
         return [g(X) for g in self._arb]
+
+    def jacobian_interval(self, lo: np.ndarray, hi: np.ndarray):
+        """Enclosure ``(J_lo, J_hi)`` (B, 2, 2) of ``d f_i / d x_j`` on the boxes (the sympy
+        Jacobian's interval extension)."""
+        X = [(lo[:, 0], hi[:, 0]), (lo[:, 1], hi[:, 1])]
+        out = [[F(X) for F in row] for row in self._J]
+        return (np.stack([np.stack([o[0] for o in row], 1) for row in out], 1),
+                np.stack([np.stack([o[1] for o in row], 1) for row in out], 1))
 
     def quadratic_region(self, n_sub: int = 8, steps: int = 24,
                          grow: bool = True) -> QuadraticRegion:

@@ -40,7 +40,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from zubov_exp.certify.bounds import TanhMLP, lie_derivative, quarter
+from zubov_exp.certify import interval as ia
+from zubov_exp.certify.bounds import TanhMLP, lie_derivative, lie_derivative_affine, quarter
 from zubov_exp.certify.fields import field_for
 from zubov_exp.certify.interval import down, up
 
@@ -67,22 +68,38 @@ class FormalCertificate:
     #: systems without a limit cycle: how the DOA's area inside the box was measured
     #: (:func:`doa_area`), the denominator of ``certified_fraction_of_doa``
     doa_area: dict | None = None
+    #: single networks: the enclosure that closed the boxes ("interval" or "affine")
+    enclosure: str | None = None
+    #: single networks: the box (lowest V_lo) left unresolved at min_width that caps the level
+    level_capped_by: dict | None = None
 
     def to_dict(self) -> dict:
         out = asdict(self)
-        for k in ("domain", "classifier", "doa_area", "boundary"):  # vdp: the dictionary of before
+        for k in ("domain", "classifier", "doa_area", "boundary", "enclosure",
+                  "level_capped_by"):  # vdp: the dictionary of before
             if out[k] is None:
                 del out[k]
         return out
 
 
-def _evaluate(net: TanhMLP, fld, region, lo, hi, c0, affine: bool = False):
+def _evaluate(net: TanhMLP, fld, region, lo, hi, c0, affine: bool = False,
+              lie_affine: bool = False):
     """Bounds and the 'needs work' flag of each box (independent of the target level c).
 
     ``affine``: the affine-form enclosure (:meth:`TanhMLP.enclose_affine`), else the interval
-    one (:meth:`TanhMLP.enclose`)."""
-    (V_lo, V_hi), G = (net.enclose_affine if affine else net.enclose)(lo, hi)
+    one (:meth:`TanhMLP.enclose`). ``lie_affine`` (with ``affine``, a field with
+    ``jacobian_interval``): ``grad V_NN . f`` also by :func:`lie_derivative_affine`, the
+    tighter of the two upper bounds kept (both are enclosures)."""
+    if affine and lie_affine:
+        (V_lo, V_hi), G, g = net.enclose_affine(lo, hi, forms=True)
+    else:
+        (V_lo, V_hi), G = (net.enclose_affine if affine else net.enclose)(lo, hi)
     D = lie_derivative(G, fld.interval(lo, hi))
+    if affine and lie_affine:
+        F_m = fld.interval(g.m, g.m)
+        J = fld.jacobian_interval(ia.down(g.m - g.rad), ia.up(g.m + g.rad))
+        Da = lie_derivative_affine(g, F_m, J)
+        D = (np.maximum(D[0], Da[0]), np.minimum(D[1], Da[1]))
     in_omega = region.contains_boxes(lo, hi)
     bad_c0 = ~in_omega & (V_lo <= c0)
     decreasing = D[1] < 0
@@ -98,7 +115,7 @@ def certify_formal(model, system, *, level: float | None = None, c0: float | Non
                    domain_margin: float = 0.02, domain_grid: int = 601,
                    classifier_min_width: float | None = None, doa_grid: int = 401,
                    doa_M: float | None = None, inflow: bool = True,
-                   c0_fraction: float = 0.7) -> FormalCertificate:
+                   c0_fraction: float = 0.7, enclosure: str = "interval") -> FormalCertificate:
     """Prove ``{V_NN <= c} subset DOA`` by interval branch and bound; return the certificate.
 
     Parameters
@@ -131,7 +148,16 @@ def certify_formal(model, system, *, level: float | None = None, c0: float | Non
         (Algorithm 1 labels on a ``doa_grid``-squared grid, stopping level ``doa_M``, default
         the model's own ``M``, else 200).
     recheck : bool
-        Re-check every closing box in Arb (python-flint); a failure raises.
+        Re-check every closing box in Arb (python-flint); a failure raises. With
+        ``enclosure="affine"`` the re-check is recorded as skipped (as for a composite's
+        regressor): the Arb re-check computes the natural interval form only.
+    enclosure : str
+        Single networks: ``"interval"`` (:meth:`TanhMLP.enclose`, the default, re-checked in
+        Arb) or ``"affine"`` (:meth:`TanhMLP.enclose_affine`, the composite's, with
+        ``grad V_NN . f`` by :func:`lie_derivative_affine` where the field has
+        ``jacobian_interval``: much tighter on a 3 x 48 net near the DOA's boundary, so boxes
+        close at coarser widths; float64 outward-rounded bounds only, no Arb re-check, and no
+        libm in ``tanh``, ``sin``, ``cos``: :func:`interval.tanh_point`).
     inflow : bool
         Single networks: condition 4 of the module's proof also accepts, on the boundary of the
         region box, the flow pointing strictly into it (the composite's proof keeps
@@ -152,7 +178,12 @@ def certify_formal(model, system, *, level: float | None = None, c0: float | Non
         raise ValueError(f"min_width must be > 0, got {min_width!r}")
     if not 0 < c0_fraction < 1:
         raise ValueError(f"c0_fraction must lie in (0, 1), got {c0_fraction!r}")
+    if enclosure not in ("interval", "affine"):
+        raise ValueError(f"enclosure must be 'interval' or 'affine', got {enclosure!r}")
     if is_composite(model):
+        if enclosure != "interval":
+            raise ValueError("enclosure is for a single network; a composite's regressor always "
+                             "uses the affine form")
         return certify_composite(
             model, system, level=level, c0=c0, initial=initial, min_width=min_width,
             max_boxes=max_boxes, max_seconds=max_seconds, batch=batch, area_grid=area_grid,
@@ -172,12 +203,17 @@ def certify_formal(model, system, *, level: float | None = None, c0: float | Non
     if not c0 > 0:
         raise CertificationError(f"V_NN is not positive on the quadratic region's boundary "
                                  f"(c0 = {c0:.4g}): no inner level to start from")
-    c, counts, n_boxes, closed = _lyapunov(
+    affine = enclosure == "affine"
+    c, counts, n_boxes, closed, capped_by = _lyapunov(
         net, fld, region, R_lo, R_hi, level=level, c0=c0, initial=initial, min_width=min_width,
         max_boxes=max_boxes, max_seconds=max_seconds, batch=batch, progress=progress, t0=t0,
-        inflow=inflow)
+        inflow=inflow, affine=affine, return_cap=True,
+        lie_affine=affine and hasattr(fld, "jacobian_interval"))
     rec = {}
-    if recheck:
+    if recheck and affine:
+        rec = {"skipped": True, "reason": _NO_RECHECK_SINGLE,
+               "n_closed_boxes": int(sum(len(b[0]) for b in closed))}
+    elif recheck:
         from zubov_exp.certify.recheck import recheck_boxes
 
         rec = recheck_boxes(net, fld, region, closed, c0, c, R_lo, R_hi, inflow=inflow)
@@ -192,7 +228,8 @@ def certify_formal(model, system, *, level: float | None = None, c0: float | Non
                              seconds=time.perf_counter() - t0,
                              quadratic_region=region.proof, recheck=rec,
                              doa_area=None if doa is None else doa.get("measured"),
-                             boundary="inflow" if inflow else None)
+                             boundary="inflow" if inflow else None, enclosure=enclosure,
+                             level_capped_by=capped_by)
 
 
 def _grid_boxes(B_lo, B_hi, n0: int, n1: int):
@@ -248,7 +285,8 @@ def _level_reached(cap, stuck_lo, *, level, c0, min_width, name, n_boxes) -> flo
 
 def _lyapunov(net: TanhMLP, fld, region, R_lo, R_hi, *, level, c0, initial, min_width,
               max_boxes, max_seconds, batch, progress, t0, name: str = "V_NN",
-              affine: bool = False, return_cap: bool = False, inflow: bool = False):
+              affine: bool = False, return_cap: bool = False, inflow: bool = False,
+              lie_affine: bool = False):
     """Conditions 2-4 of the module's proof for ``net`` on the box ``[R_lo, R_hi]``
     (``inflow``: condition 4 also by the flow entering the box, see :func:`inflow_boxes`).
 
@@ -271,7 +309,7 @@ def _lyapunov(net: TanhMLP, fld, region, R_lo, R_hi, *, level, c0, initial, min_
         if len(new_lo):
             n_boxes += len(new_lo)
             V_lo, V_hi, D_hi, bad_c0, work = _evaluate(net, fld, region, new_lo, new_hi, c0,
-                                                       affine)
+                                                       affine, lie_affine)
             touches = np.any(np.isclose(new_lo, R_lo) | np.isclose(new_hi, R_hi), axis=1)
             if inflow:
                 enters = np.ones(len(new_lo), bool)
@@ -554,11 +592,23 @@ def certify_composite(model, system, *, level=None, c0=None, initial=32, min_wid
                              doa_area=None if doa is None else doa.get("measured"))
 
 
+#: what a proof closed by the float64 bounds alone rests on (no libm in tanh, sin, cos)
+_FLOAT_BASIS = (
+    "the float64 outward-rounded bounds (IEEE 754 basic operations, Higham's a priori bounds "
+    "for the matrix products; tanh, sin and cos enclosed without libm: interval.tanh_point, "
+    "interval.sin_cos_point)")
+
 _NO_RECHECK = (
     "the regressor's boxes are closed with the affine-form enclosure (TanhMLP.enclose_affine), "
     "which the Arb re-check (natural interval form, ~14 ms a box on a 4 x 64 net in "
-    "python-flint) does not reproduce; the regressor part rests on the float64 outward-rounded "
-    "bounds, with libm's tanh assumed within 8 ulp (glibc documents <= 2 ulp)")
+    "python-flint) does not reproduce; the regressor part rests on " + _FLOAT_BASIS)
+
+
+_NO_RECHECK_SINGLE = (
+    "the boxes are closed with the affine-form enclosures (TanhMLP.enclose_affine, and "
+    "grad V_NN . f by bounds.lie_derivative_affine where the field has a Jacobian), which the "
+    "Arb re-check (natural interval form) does not reproduce; the proof rests on "
+    + _FLOAT_BASIS + "; the quadratic region's inequalities are checked in Arb")
 
 
 def _fmt_box(lo, hi) -> str:

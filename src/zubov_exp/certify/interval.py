@@ -10,9 +10,13 @@ operand intervals lies in ``[lo, hi]``.
   form; the summation error of a length-``k`` dot product is bounded a priori by
   ``gamma_{k+2} * (|W| |m| + |W| r)`` (Higham, *Accuracy and Stability*, eq. 3.5), added
   outward.
-- ``tanh`` from libm is not correctly rounded; glibc documents at most 2 ulp. We widen by
-  :data:`TANH_REL` relative (8 ulp) and clip to [-1, 1]; the boxes that close a proof are re-checked with
-  Arb (python-flint), whose enclosures are rigorous, in :mod:`zubov_exp.certify.recheck`.
+- ``tanh``, ``sin`` and ``cos`` are not taken from libm (not correctly rounded): their
+  enclosures at float64 points (:func:`tanh_point`, :func:`sin_cos_point`) use the basic
+  operations only, with a priori error bounds, so the enclosures of a tanh network and of a
+  field built from ``+ - * /``, powers, ``sqrt``, ``sin``, ``cos`` rest on IEEE 754 alone.
+  The other elementary functions (exp, log, ...) are libm's widened by :data:`LIBM_REL`; the
+  boxes that close an interval-form proof are also re-checked with Arb (python-flint) in
+  :mod:`zubov_exp.certify.recheck`.
 """
 
 from __future__ import annotations
@@ -109,11 +113,10 @@ def matmul_cols(W: np.ndarray, a: Interval) -> Interval:
 
 
 def tanh(a: Interval) -> Interval:
-    """``tanh`` (increasing) with the libm error covered by :data:`TANH_REL`."""
-    t0, t1 = np.tanh(a[0]), np.tanh(a[1])
-    lo = np.maximum(t0 - (np.abs(t0) * TANH_REL + TINY), -1.0)
-    hi = np.minimum(t1 + (np.abs(t1) * TANH_REL + TINY), 1.0)
-    return lo, hi
+    """``tanh`` (increasing) from its ends' enclosures :func:`tanh_point` (no libm)."""
+    if a[0] is a[1]:
+        return tanh_point(a[0])
+    return tanh_point(a[0])[0], tanh_point(a[1])[1]
 
 
 def dtanh(a: Interval, t: Interval) -> Interval:
@@ -134,7 +137,7 @@ def contains(a: Interval, x: np.ndarray) -> np.ndarray:
 
 
 # ---- the elementary functions of a system from equations (ExpressionSystem) -----------------
-# libm's exp, log, sin, ... are not correctly rounded (glibc documents <= 1-2 ulp for the
+# sin and cos: see the end of this module (no libm). libm's exp, log, ... are not correctly rounded (glibc documents <= 1-2 ulp for the
 # double versions); every end is widened by LIBM_REL relative (>= 8 ulp) plus TINY, and, as for
 # tanh, the boxes that close a proof are re-checked in Arb. A result outside a function's
 # domain (log of a box reaching 0 or below, asin beyond [-1, 1], a pole of tan or of 1/x) is
@@ -220,11 +223,11 @@ def _hits(a: Interval, offset: float, period: float) -> np.ndarray:
         return np.floor(t1 + slack) >= np.ceil(t0 - slack)
 
 
-def _periodic(fn, a: Interval, top: float, bottom: float) -> Interval:
-    """sin / cos: the ends' values, and +-1 where the box may hold a maximum / minimum."""
-    with np.errstate(all="ignore"):
-        v0, v1 = fn(a[0]), fn(a[1])
-    lo, hi = _wide(np.minimum(v0, v1), np.maximum(v0, v1))
+def _periodic(which: int, a: Interval, top: float, bottom: float) -> Interval:
+    """sin (``which`` 0) / cos (1): the ends' enclosures (:func:`sin_cos_point`, no libm), and
+    +-1 where the box may hold a maximum / minimum."""
+    e0, e1 = sin_cos_point(a[0])[which], sin_cos_point(a[1])[which]
+    lo, hi = np.minimum(e0[0], e1[0]), np.maximum(e0[1], e1[1])
     full = ~((a[1] - a[0]) < 2 * np.pi)  # also NaN / inf ends
     hi = np.where(full | _hits(a, top, 2 * np.pi), 1.0, np.minimum(hi, 1.0))
     lo = np.where(full | _hits(a, bottom, 2 * np.pi), -1.0, np.maximum(lo, -1.0))
@@ -232,11 +235,11 @@ def _periodic(fn, a: Interval, top: float, bottom: float) -> Interval:
 
 
 def sin(a: Interval) -> Interval:
-    return _periodic(np.sin, a, 0.5 * np.pi, -0.5 * np.pi)
+    return _periodic(0, a, 0.5 * np.pi, -0.5 * np.pi)
 
 
 def cos(a: Interval) -> Interval:
-    return _periodic(np.cos, a, 0.0, np.pi)
+    return _periodic(1, a, 0.0, np.pi)
 
 
 def tan(a: Interval) -> Interval:
@@ -281,3 +284,129 @@ def power(a: Interval, p: float) -> Interval:
         v0, v1 = np.maximum(a[0], 0.0) ** p, a[1] ** p
     lo, hi = _wide(np.minimum(v0, v1), np.maximum(v0, v1))
     return _undefined(a[0] < 0, (np.maximum(lo, 0.0), hi))
+
+
+# ---- tanh, sin and cos without libm ---------------------------------------------------------
+# Enclosures of tanh, sin, cos at float64 points from IEEE 754 basic operations only (each
+# correctly rounded), so that a proof does not rest on libm's accuracy: range reduction by
+# ln 2 or pi / 2 split into a short head (k * head exact) and a tail enclosed by the two floats
+# around it, a Taylor polynomial evaluated by Horner's rule at the reduced point with the a
+# priori error bound gamma_{2N} sum |c_n| |r|^n (Higham, Accuracy and Stability, eq. 5.3), the
+# coefficients' rounding, the truncation |r|^(N+1) / (N+1)! e^|r| and the reduced point's own
+# uncertainty; the heads and tails are checked against Arb in tests/test_certify.py.
+
+LN2_HI = float.fromhex("0x1.62e42fee00000p-1")  # 32 significant bits: k * LN2_HI exact, |k| < 2^21
+LN2_LO = (np.nextafter(1.9082149292705877e-10, -np.inf), np.nextafter(1.9082149292705877e-10, np.inf))
+PIO2_HI = float.fromhex("0x1.921fb54400000p+0")  # 33 significant bits: exact products, |k| < 2^20
+_PIO2_LO_MID = float.fromhex("0x1.0b4611a626331p-34")
+PIO2_LO = (np.nextafter(_PIO2_LO_MID, -np.inf), np.nextafter(_PIO2_LO_MID, np.inf))
+
+
+def _gamma_n(n: int) -> float:
+    return n * U / (1.0 - n * U)
+
+
+def _horner(coeffs, r: np.ndarray) -> np.ndarray:
+    """``sum_n coeffs[n] r^n`` in float64 (Horner's rule, highest degree first)."""
+    p = np.full_like(r, coeffs[-1])
+    for c in coeffs[-2::-1]:
+        p = p * r + c
+    return p
+
+
+def _taylor_coefficients(terms) -> list[float]:
+    from fractions import Fraction
+
+    return [float(Fraction(t)) for t in terms]  # each within half an ulp of the exact value
+
+
+def _reduce(x: np.ndarray, head: float, tail: Interval, step: float):
+    """``k = round(x / step)`` and an enclosure ``[r_lo, r_hi]`` of ``x - k (head + tail)``,
+    the exact step being ``head + tail`` with ``tail`` enclosed."""
+    with np.errstate(all="ignore"):
+        k = np.round(x / step)
+        t1 = x - k * head  # k * head exact; the subtraction rounded once
+        # k * tail for the tail's enclosure 0 < tail[0] <= tail[1]: ends by k's sign
+        a, b = k * tail[0], k * tail[1]
+        neg = k < 0
+        kt_lo, kt_hi = down(np.where(neg, b, a)), up(np.where(neg, a, b))
+        return k, down(down(t1) - kt_hi), up(up(t1) - kt_lo)
+
+
+_EXP_N = 13
+_EXP_C = _taylor_coefficients(__import__("fractions").Fraction(1, __import__("math").factorial(n))
+                              for n in range(_EXP_N + 1))
+
+
+def exp_neg_point(u: np.ndarray) -> Interval:
+    """An enclosure of ``exp(u)`` for float64 ``u <= 0`` (elementwise), without libm."""
+    u = np.asarray(u, dtype=np.float64)
+    with np.errstate(all="ignore"):
+        uu = np.maximum(u, -700.0)  # below: exp(u) < 2^-1000, enclosed by [0, 2^-999]
+        k, r_lo, r_hi = _reduce(uu, LN2_HI, LN2_LO, LN2_HI)
+        rm = 0.5 * (r_lo + r_hi)
+        rho = up(np.maximum(up(r_hi - rm), up(rm - r_lo)))
+        p = _horner(_EXP_C, rm)
+        # |r| <= ln 2 / 2 + rounding < 0.36, e^0.36 < 1.44; 0.36^14 / 14! < 1e-17
+        err = 1.44 * (_gamma_n(2 * _EXP_N) * (1 + U) + U + 1e-17 + 2.0 * rho)
+        err = err * (1 + 2.0 ** -40) + TINY
+        ok = (np.abs(rm) < 0.36) & (rho < 1e-10)
+        ki = k.astype(np.int64)
+        lo = np.ldexp(np.maximum(down(p - err), 0.0), ki)  # exact: no subnormal result
+        hi = np.ldexp(up(p + err), ki)
+    small = u < -700.0
+    lo = np.where(small, 0.0, lo)
+    hi = np.where(small, 2.0 ** -999, hi)
+    bad = ~(ok | small)  # (never for finite u <= 0) NaN: nothing closes on it
+    if bad.any():
+        lo, hi = np.where(bad, np.nan, lo), np.where(bad, np.nan, hi)
+    return lo, hi
+
+
+def tanh_point(x: np.ndarray) -> Interval:
+    """An enclosure of ``tanh(x)`` at float64 points, without libm: ``tanh |x| =
+    (1 - E) / (1 + E)``, ``E = exp(-2 |x|)`` (:func:`exp_neg_point`), odd in ``x``."""
+    x = np.asarray(x, dtype=np.float64)
+    ax = np.abs(x)
+    E_lo, E_hi = exp_neg_point(-2.0 * ax)  # 2 |x| is exact (no overflow for |x| < 1e308)
+    with np.errstate(all="ignore"):
+        lo = np.maximum(down(down(1.0 - E_hi) / up(1.0 + E_hi)), 0.0)
+        hi = np.minimum(up(up(1.0 - E_lo) / down(1.0 + E_lo)), 1.0)
+    neg = x < 0
+    return np.where(neg, -hi, lo), np.where(neg, -lo, hi)
+
+
+_SIN_N, _COS_N = 23, 22  # odd / even degrees; |r| <= pi / 4 + rounding < 0.79
+_SIN_C = _taylor_coefficients(
+    0 if n % 2 == 0 else __import__("fractions").Fraction((-1) ** (n // 2), __import__("math").factorial(n))
+    for n in range(_SIN_N + 1))
+_COS_C = _taylor_coefficients(
+    0 if n % 2 else __import__("fractions").Fraction((-1) ** (n // 2), __import__("math").factorial(n))
+    for n in range(_COS_N + 1))
+
+
+def sin_cos_point(x: np.ndarray) -> tuple[Interval, Interval]:
+    """Enclosures of ``sin(x)`` and ``cos(x)`` at float64 points with ``|x| < 2^19``, without
+    libm (larger or non-finite ``x``: ``[-1, 1]``)."""
+    x = np.asarray(x, dtype=np.float64)
+    with np.errstate(all="ignore"):
+        k, r_lo, r_hi = _reduce(x, PIO2_HI, PIO2_LO, PIO2_HI)
+        rm = 0.5 * (r_lo + r_hi)
+        rho = up(np.maximum(up(r_hi - rm), up(rm - r_lo)))
+        s, c = _horner(_SIN_C, rm), _horner(_COS_C, rm)
+        # sum |c_n| |r|^n <= e^|r| < e^0.79 < 2.21; truncation 0.79^24 / 24! < 1e-26; the
+        # reduced point's uncertainty: |sin'|, |cos'| <= 1
+        err = 2.21 * (_gamma_n(2 * _SIN_N) * (1 + U) + U) + 1e-26 + rho
+        err = err * (1 + 2.0 ** -40) + TINY
+        ok = (np.abs(x) < 2.0 ** 19) & (np.abs(rm) < 0.79) & (rho < 1e-10)
+        q = np.mod(k, 4).astype(np.int64)
+    S = (down(s - err), up(s + err))
+    C = (down(c - err), up(c + err))
+    # sin(r + q pi/2): q = 0: sin r, 1: cos r, 2: -sin r, 3: -cos r; cos: cos r, -sin r, -cos r, sin r
+    sin_lo = np.choose(q, [S[0], C[0], -S[1], -C[1]], mode="clip")
+    sin_hi = np.choose(q, [S[1], C[1], -S[0], -C[0]], mode="clip")
+    cos_lo = np.choose(q, [C[0], -S[1], -C[1], S[0]], mode="clip")
+    cos_hi = np.choose(q, [C[1], -S[0], -C[0], S[1]], mode="clip")
+    clip = lambda a, b: (np.where(ok, np.maximum(a, -1.0), -1.0),  # noqa: E731
+                         np.where(ok, np.minimum(b, 1.0), 1.0))
+    return clip(sin_lo, sin_hi), clip(cos_lo, cos_hi)

@@ -1,7 +1,8 @@
 """Re-check, in Arb ball arithmetic (python-flint), every box that closes a formal proof.
 
-The float64 branch and bound (:mod:`.bounds`) is outward rounded, but it relies on libm's
-``tanh`` being within 8 ulp. Here the same enclosures (natural and mean-value form of
+The float64 branch and bound (:mod:`.bounds`) is outward rounded (with ``tanh``, ``sin``,
+``cos`` enclosed without libm, but a field's other elementary functions from libm widened by
+``interval.LIBM_REL``); an independent second computation: the same enclosures (natural and mean-value form of
 ``V_NN``, interval forward-mode gradient, ``grad V_NN . f``, the corners of the box in the
 quadratic region) are recomputed with Arb, whose ``tanh`` and arithmetic are rigorous, and the
 closing condition of each box is tested again. Matrix products run in C (``arb_mat``); the
