@@ -6,19 +6,21 @@
 # + regressor composite of vdp does not apply: its proof needs a box D around the stable points
 # outside which the classifier says unstable, and here D is the whole box, where the regressor
 # (trained on stable points only) extrapolates over the unstable half. One regressor on all
-# points instead (V = 1 outside the DOA), small enough (3 x 48 tanh) for the interval enclosure
-# of the single-network proof.
-# Not yet certified: with the data loss alone (RMSE 0.016) grad V_NN . f >= 0 at V_NN = 0.21
-# just outside the quadratic region (grown by branch and bound on its annulus: bounding box
-# 0.78 x 0.63, vs 0.30 x 0.24 from the Taylor bound), which capped any level there. With the
-# PDE term (trainer below; RMSE 0.022) the first such point of a 201 x 201 grid is at
-# V_NN = 0.75 (87.7 % of the DOA lies in {V_NN <= 0.8}). The formal proof needs boxes of
-# 5e-4 near x_e, where grad V_NN . f is ~ -0.01 (at 1e-3 it stops at c0); with
-# --min-width 5e-4 --c0-fraction 0.9 its branch and bound reaches level 0.189 only (24 % of the
-# DOA, 1.9e6 boxes, 81 s), capped at (0.341, 0.425), where the interval enclosure of
-# grad V_NN . f still reaches 5e-8 above 0; the affine-form enclosure (the composite's)
-# reaches level 0.666 (39 s) but has no Arb re-check, and the Arb re-check of the interval
-# run's 1.9e6 boxes ran past 15 min here.
+# points instead (V = 1 outside the DOA), 3 x 48 tanh, certified by the single-network proof.
+# Certified (stage certify_two_machine_formal): level 0.798, 87.8 % of the DOA inside the box
+# (LyZNet: 82.34 %), capped at (-0.66, 1.21), where the network's grad V_NN . f reaches 0 (the
+# first such point of a 201 x 201 grid is at V_NN = 0.799): the fit limits it, not the proof.
+# The proof needs the affine-form enclosures (--enclosure affine): grad V_NN . f as the
+# product of the gradient's and f's affine forms, which keeps their correlation across a box;
+# the interval product loses it where |grad V_NN| |f| is ~100 x |grad V_NN . f| (near the DOA's
+# boundary; a 5e-4 box near (0.41, 0.53) had an upper bound +0.036 with the interval product,
+# -0.041 with the affine one, the network's value -0.045), and stopped the proof of an earlier
+# model at level 0.19 (interval enclosure throughout) or 0.67 (affine value and gradient).
+# Training: the data loss alone left grad V_NN . f >= 0 at V_NN = 0.21 just outside the
+# quadratic region; with the PDE term at weight 1 from the start the grid's first such point
+# was at V_NN = 0.73 (76 % of the DOA below it); a second phase as vdp_mu3's (trainer below)
+# with weight 10 (100 epochs): 0.76, certified level 0.752 (83.6 %); weight 30 (150 epochs):
+# 0.799, certified 0.798 (87.8 %).
 # M = 200, alpha = 0.1 (vdp's): Algorithm 1's I-value gap on this box is (20.6, 200] (no sample
 # has I in it), so M = 200 separates stable from unstable samples, and alpha = 20 / M keeps V
 # below tanh(0.1 * 20.6) = 0.97 on the stable samples (not saturated inside the DOA).
@@ -43,9 +45,12 @@ model:
 trainer:
   max_epochs: 150
   early_stopping_patience: 40
-  # the Zubov-PDE residual term, as vdp_mu3's: the data loss alone left grad V_NN . f >= 0
-  # at V_NN = 0.21 just outside the quadratic region; L-BFGS off (minutes a step with it)
-  pde_weight: 1.0
+  # the Zubov-PDE residual term in a second phase, as vdp_mu3's: Adam on the data loss alone
+  # (150 epochs), then 150 epochs of Adam at 3e-4 on data + 30 x PDE (see the top); L-BFGS
+  # off (minutes a step with it)
+  pde_weight: 30.0
   lbfgs_steps: 0
+  pde_finetune_epochs: 150
+  pde_finetune_lr: 3.0e-4
 evaluate:
   export: models/two_machine

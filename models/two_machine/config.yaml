@@ -57,6 +57,7 @@ levelcurves:
 data:
   n_traj: 3000
   n_traj_train: 20000
+  n_traj_calib: null
   k: 4
   k_train: 4
   unstable_points_train: 0
@@ -115,6 +116,7 @@ model:
     pde_weight: 0.0
     pde_finetune_epochs: 0
     pde_finetune_lr: 0.0001
+    pde_normalize: false
     num_threads: 1
     log_every_n_steps: 50
     accelerator: cpu
@@ -133,9 +135,10 @@ trainer:
   early_stopping_patience: 40
   seed: 0
   loss: mse
-  pde_weight: 1.0
-  pde_finetune_epochs: 0
-  pde_finetune_lr: 0.0001
+  pde_weight: 30.0
+  pde_finetune_epochs: 150
+  pde_finetune_lr: 0.0003
+  pde_normalize: false
   num_threads: 1
   log_every_n_steps: 50
   accelerator: cpu
