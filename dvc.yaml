@@ -1436,6 +1436,37 @@ stages:
       - models/vdp_mu3.certificate.json:
           cache: false
 
+  # Formal certificate of two_machine from its equations (issue 24): a single network on its
+  # whole box (the DOA leaves it: boundary boxes close where the flow enters the box), closed
+  # with the affine-form enclosures of V_NN, grad V_NN and grad V_NN . f; float64 outward-
+  # rounded bounds (tanh, sin, cos without libm), the quadratic region in Arb. ~2-4 min.
+  certify_two_machine_formal:
+    cmd: .venv/bin/python -m zubov_exp.certify --model models/two_machine --system two_machine --kind formal --enclosure affine --min-width 5e-4 --c0-fraction 0.9 --max-seconds 900 --out paper_figures/metrics/two_machine/certificate.json --figure paper_figures/two_machine_certificate.png --attach
+    deps:
+      - src/zubov_exp/__init__.py
+      - src/zubov_exp/analysis.py
+      - src/zubov_exp/certify
+      - src/zubov_exp/checks.py
+      - src/zubov_exp/errors.py
+      - src/zubov_exp/executors.py
+      - src/zubov_exp/metrics
+      - src/zubov_exp/models
+      - src/zubov_exp/paths.py
+      - src/zubov_exp/point_kinds.py
+      - src/zubov_exp/samplers.py
+      - src/zubov_exp/solvers
+      - src/zubov_exp/systems
+      - models/two_machine
+    params:
+      - conf/system/two_machine.yaml:
+    outs:
+      - paper_figures/metrics/two_machine/certificate.json:
+          cache: false
+      - paper_figures/two_machine_certificate.png:
+          cache: false
+      - models/two_machine.certificate.json:
+          cache: false
+
   # The headline numbers, one small file per result with shared keys, for `dvc metrics show`.
   # < 1 s.
   headline:
