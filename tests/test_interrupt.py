@@ -5,6 +5,7 @@ too (Lightning would print its own message, ignore SIGINT and exit 1), and in
 
 from __future__ import annotations
 
+import json
 import logging
 import os
 import signal
@@ -236,3 +237,57 @@ def test_small_runner_interrupt_after_a_library_rebound_ctrl_c(small, tmp_path, 
         assert signal.getsignal(signal.SIGINT) is not signal.default_int_handler  # restored
     finally:
         signal.signal(signal.SIGINT, before)
+
+
+def test_an_interrupted_fit_resumes_at_its_last_epoch(tmp_path, monkeypatch):
+    """Interrupted in epoch 3 of 6 (before its end), the same call continues at epoch 3: the
+    history keeps the two finished epochs as they were, four more run (not six), and the
+    resume files are gone at the end; another config starts afresh."""
+    net = NetworkConfig(name="small", depth=1, width=4)
+    tr = TrainerConfig(name="t", batch_size=64, max_epochs=6, lbfgs_steps=0, num_threads=1,
+                       early_stopping_patience=None)
+
+    def train(trainer):
+        return train_model(_data(200, 0), _data(50, 1), network=net, trainer=trainer,
+                           region_low=[-1, -1], region_high=[1, 1], out_dir=tmp_path)
+
+    def stop():
+        raise KeyboardInterrupt("stop")
+
+    ran = []
+    original = HistoryCallback.on_train_epoch_end
+
+    def hook(self, trainer, module):
+        original(self, trainer, module)
+        ran.append(trainer.current_epoch + 1)
+        if ran == [1, 2, 3]:
+            stop()
+
+    monkeypatch.setattr(HistoryCallback, "on_train_epoch_end", hook)
+    with pytest.raises(KeyboardInterrupt):
+        train(tr)
+    ckpts = tmp_path / "checkpoints"
+    assert (ckpts / "last.ckpt").is_file() and (ckpts / "last.key").is_file()
+    first = json.loads(json.dumps(_last_history(tmp_path)))
+    assert first["epoch"] == [1, 2]
+    _, hist = train(tr)
+    assert ran == [1, 2, 3, 3, 4, 5, 6]  # epoch 3 again, then on: four more, not six
+    assert hist["epoch"] == [1, 2, 3, 4, 5, 6]
+    assert hist["train_loss"][:2] == first["train_loss"]
+    assert not (ckpts / "last.ckpt").exists() and not (ckpts / "last.key").exists()
+
+    ran.clear()
+    with pytest.raises(KeyboardInterrupt):
+        train(tr)  # interrupted again after 3
+    _, hist = train(TrainerConfig(**{**tr.__dict__, "lr": tr.lr / 2}))  # another config
+    assert ran == [1, 2, 3, 1, 2, 3, 4, 5, 6] and hist["epoch"] == [1, 2, 3, 4, 5, 6]
+    assert not (ckpts / "last.ckpt").exists()
+
+
+def _last_history(folder):
+    """The history stored in ``checkpoints/last.ckpt`` (HistoryCallback's state)."""
+    import torch
+
+    state = torch.load(folder / "checkpoints" / "last.ckpt", map_location="cpu", weights_only=False)
+    (cb,) = [v for k, v in state["callbacks"].items() if "HistoryCallback" in k]
+    return cb["history"]

@@ -41,6 +41,7 @@ from zubov_exp.models.network import ZubovNet
 
 HISTORY_FILE = "history.json"
 CHECKPOINT_DIR = "checkpoints"
+log = logging.getLogger(__name__)
 
 
 class NoAdvertisements(logging.Filter):
@@ -82,6 +83,13 @@ class HistoryCallback(pl.Callback):
         for k in self.KEYS:
             if k in m:
                 self.history[k].append(float(m[k]))
+
+    # stored in the resume checkpoint (``last.ckpt``), so a resumed fit keeps the epochs before
+    def state_dict(self) -> dict:
+        return {"history": copy.deepcopy(self.history)}
+
+    def load_state_dict(self, state_dict: dict) -> None:
+        self.history = copy.deepcopy(state_dict["history"])
 
 
 class _SignalDuringFit(BaseException):
@@ -315,7 +323,9 @@ def train_model(
         xv_t, vv_t = torch.as_tensor(xv), torch.as_tensor(vv)
         initial = _mse(net, xv_t, vv_t)
         accel = _accelerator(trainer)
-        adam = _fit_adam(module, data, trainer, accel, out_dir, progress, initial)
+        key = _resume_key(xt, vt, xv, vv, network, trainer, region_low, region_high, alpha,
+                          f_and_W is not None)
+        adam = _fit_adam(module, data, trainer, accel, out_dir, progress, initial, key)
         history = adam.history
         t1 = time.perf_counter()
         if trainer.lbfgs_steps > 0:
@@ -399,17 +409,56 @@ class _AdamResult(NamedTuple):
     seconds: float
 
 
+def _resume_key(xt, vt, xv, vv, network, trainer, region_low, region_high, alpha,
+                pde: bool) -> str:
+    """What a resumable Adam phase must match: the data's bytes, the network and trainer
+    configs, the region, ``alpha`` and whether the PDE term is on."""
+    import dataclasses
+    import hashlib
+
+    h = hashlib.sha256()
+    for a in (xt, vt, xv, vv):
+        h.update(np.ascontiguousarray(a).tobytes())
+    h.update(json.dumps([dataclasses.asdict(network), dataclasses.asdict(trainer),
+                         np.asarray(region_low, float).tolist(),
+                         np.asarray(region_high, float).tolist(), alpha, pde],
+                        sort_keys=True, default=str).encode())
+    return h.hexdigest()
+
+
 def _fit_adam(module: ZubovRegressor, data: ZubovDataModule, trainer: TrainerConfig, accel: str,
-              out_dir: Path, progress: bool, initial: float) -> _AdamResult:
+              out_dir: Path, progress: bool, initial: float, key: str) -> _AdamResult:
     """The Adam phase under ``lightning.Trainer``: a checkpoint of the best validation loss
     (``out_dir/checkpoints/best.ckpt``), early stopping if configured, interrupts passed on
-    as KeyboardInterrupt; ``module`` ends with the best epoch's weights."""
-    ckpt = ModelCheckpoint(dirpath=out_dir / CHECKPOINT_DIR, filename="best",
+    as KeyboardInterrupt; ``module`` ends with the best epoch's weights.
+
+    Resumable: after every epoch the whole training state (weights, optimiser, schedule,
+    callbacks, the history so far) goes to ``checkpoints/last.ckpt`` beside ``last.key``
+    (``key``: :func:`_resume_key`). A rerun whose key matches continues from the last finished
+    epoch instead of epoch 0 (an interrupted 45-minute fit loses at most one epoch); any other
+    key starts afresh. A resumed fit reaches the same number of epochs but is not the same
+    bits as an uninterrupted one (the batches' shuffling restarts with the seed). Both files
+    are removed once the phase has finished."""
+    ckpt_dir = out_dir / CHECKPOINT_DIR
+    ckpt = ModelCheckpoint(dirpath=ckpt_dir, filename="best",
                            monitor="val_loss", mode="min", save_top_k=1,
                            save_weights_only=True, enable_version_counter=False)
+    # at each epoch's end, after the history took the epoch (its place in ``callbacks``)
+    last = ModelCheckpoint(dirpath=ckpt_dir, filename="last", monitor=None, save_top_k=1,
+                           every_n_epochs=1, enable_version_counter=False,
+                           save_on_train_epoch_end=True)
+    last_ckpt, last_key = ckpt_dir / "last.ckpt", ckpt_dir / "last.key"
+    resume = (last_ckpt.is_file() and last_key.is_file()
+              and last_key.read_text().strip() == key)
+    if not resume:
+        last_ckpt.unlink(missing_ok=True)
+    ckpt_dir.mkdir(parents=True, exist_ok=True)
+    last_key.write_text(key + "\n")
+    if resume:
+        log.info("training: resuming from %s", last_ckpt)
     hist_cb = HistoryCallback()
     watch = _InterruptWatch()
-    callbacks = [ckpt, hist_cb, watch]
+    callbacks = [ckpt, hist_cb, last, watch]
     if trainer.early_stopping_patience:
         callbacks.append(EarlyStopping(monitor="val_loss", mode="min",
                                        patience=trainer.early_stopping_patience))
@@ -424,9 +473,12 @@ def _fit_adam(module: ZubovRegressor, data: ZubovDataModule, trainer: TrainerCon
         warnings.filterwarnings("ignore", message=r".*does not have many workers.*")
         warnings.filterwarnings("ignore", message=r".*log_every_n_steps.*")
         warnings.filterwarnings("ignore", message=r".*LeafSpec.*")
+        warnings.filterwarnings("ignore", message=r".*exists and is not empty.*")  # last.key
         with _interrupts_pass_lightning(watch):
-            fit.fit(module, datamodule=data)
+            fit.fit(module, datamodule=data, ckpt_path=last_ckpt if resume else None)
     seconds = time.perf_counter() - t0
+    last_ckpt.unlink(missing_ok=True)  # finished: nothing to resume
+    last_key.unlink(missing_ok=True)
 
     best_val, best_epoch = initial, 0
     if ckpt.best_model_path:
