@@ -3,9 +3,13 @@ per call on one thread, against the per-machine form (one dependent chain of sum
 machine, the hook's only form before issue 25's second round), run in the same process.
 
     OMP_NUM_THREADS=1 .venv/bin/python benchmarks/swing_rhs.py [ne39 wecc npcc]
+    OMP_NUM_THREADS=1 .venv/bin/python benchmarks/swing_rhs.py --kernel 300 wecc
 
 Prints, per grid and stability notion, the best of 7 runs of 50,000 calls of each form, the
-ratio, and whether both give the same bits (they must: the sums keep their order).
+ratio, and whether both give the same bits (they must: the sums keep their order). With
+``--kernel N``: Algorithm 1 (the kernel, project defaults, paper settings M 250, alpha 0.08,
+t_max 2,000) on N uniform states of R with each form as the kernel's right-hand side, the
+two runs alternated twice, CPU seconds of the best, and whether V and the steps are equal.
 """
 
 from __future__ import annotations
@@ -76,6 +80,33 @@ def _loop(fn, y, p, out, work, n):  # pragma: no cover - compiled
     return s
 
 
+def kernel_runs(grids: list[str], n: int) -> None:
+    from zubov_exp.samplers import sample_box
+    from zubov_exp.solvers.kernel import integrate_kernel
+    from zubov_exp.solvers.result import ZubovParams
+    from zubov_exp.systems.base import NumbaRhs
+
+    params = ZubovParams(M=250.0, alpha=0.08, delta_I=1e-6, t_max=2000.0)
+    for name in grids:
+        s = zx.load_system(name)
+        hook = s.numba_rhs()
+        old = NumbaRhs(fn=_resync_chains, params=hook.params, work=hook.work)
+        x = sample_box(s.region, n, seed=11)
+        integrate_kernel(s, x[:2], params, hook=old)  # compile both
+        integrate_kernel(s, x[:2], params, hook=hook)
+        cpu, res = {}, {}
+        for _ in range(2):
+            for label, h in (("chains", old), ("hook", hook)):
+                t = time.process_time()
+                res[label] = integrate_kernel(s, x, params, hook=h)
+                cpu[label] = min(cpu.get(label, np.inf), time.process_time() - t)
+        steps = res["hook"].n_steps.mean()
+        print(f"{name}: {n} states, {steps:.0f} steps per sample; kernel CPU with per-machine "
+              f"chains {cpu['chains']:.2f} s, with the hook {cpu['hook']:.2f} s, ratio "
+              f"{cpu['chains'] / cpu['hook']:.2f}x; V equal {np.array_equal(res['chains'].V, res['hook'].V)}, "
+              f"steps equal {np.array_equal(res['chains'].n_steps, res['hook'].n_steps)}")
+
+
 def main(grids: list[str]) -> None:
     rng = np.random.default_rng(1)
     for name in grids:
@@ -101,4 +132,8 @@ def main(grids: list[str]) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:] or ["ne39", "wecc", "npcc"])
+    args = sys.argv[1:]
+    if args[:1] == ["--kernel"]:
+        kernel_runs(args[2:] or ["wecc"], int(args[1]))
+    else:
+        main(args or ["ne39", "wecc", "npcc"])
