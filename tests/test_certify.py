@@ -484,6 +484,26 @@ def test_command_line_certifies_against_the_system_the_model_was_trained_on(tmp_
     assert not out.exists()
 
 
+def test_small_profile_floor_of_the_box_width(monkeypatch):
+    """The small profile's smallest box side: profile.CERTIFY_MIN_WIDTH, half of it for the
+    affine enclosure (two_machine's small proof needs it); a larger given width is kept."""
+    import argparse
+
+    from zubov_exp import profile
+    from zubov_exp.certify.__main__ import small_profile
+
+    monkeypatch.setenv(profile.ENV, "small")
+    got = {}
+    for enc, given in (("interval", 5e-4), ("affine", 5e-4), ("affine", 0.5)):
+        args = argparse.Namespace(n=20000, min_width=given, out="paper_figures/x.json",
+                                  figure=None, attach=False, enclosure=enc, model="m")
+        small_profile(args)
+        got[enc, given] = args.min_width
+    assert got["interval", 5e-4] == profile.CERTIFY_MIN_WIDTH
+    assert got["affine", 5e-4] == 0.5 * profile.CERTIFY_MIN_WIDTH
+    assert got["affine", 0.5] == 0.5
+
+
 def test_statistical_certificate_rejects_bad_input():
     from zubov_exp.certify import certify_statistical
 

@@ -53,15 +53,20 @@ def system_params(model_dir, name: str, overrides: list[str]) -> dict:
 
 def small_profile(args: argparse.Namespace) -> None:
     """The small profile (``ZUBOV_EXP_PROFILE=small``, :mod:`zubov_exp.profile`) on the parsed
-    arguments: at most ``CERTIFY_N`` samples, boxes no smaller than ``CERTIFY_MIN_WIDTH``, the
-    ``--out`` / ``--figure`` paths of ``paper_figures/`` moved to ``outputs/small/`` and no
-    ``--attach`` (it would write beside the shipped model)."""
+    arguments: at most ``CERTIFY_N`` samples, boxes no smaller than ``CERTIFY_MIN_WIDTH`` (half
+    of it with ``--enclosure affine``: two_machine's proof stops below its inner level c0 at
+    0.02, reaches level 0.18 at 0.01 in ~40 s), the ``--out`` / ``--figure`` paths of
+    ``paper_figures/`` moved to ``outputs/small/`` and no ``--attach`` (it would write beside
+    the shipped model)."""
     from zubov_exp import profile
 
     if not profile.is_small():
         return
     args.n = profile.cap(args.n, profile.CERTIFY_N)
-    args.min_width = max(args.min_width or 0.0, profile.CERTIFY_MIN_WIDTH)
+    floor = profile.CERTIFY_MIN_WIDTH
+    if getattr(args, "enclosure", "interval") == "affine":
+        floor = 0.5 * floor
+    args.min_width = max(args.min_width or 0.0, floor)
     args.out = str(profile.output_path(args.out))
     args.figure = None if args.figure is None else str(profile.output_path(args.figure))
     if args.attach:

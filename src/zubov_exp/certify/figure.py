@@ -8,7 +8,10 @@ from pathlib import Path
 import numpy as np
 
 
-def plot_formal(model, system, cert, path, n: int = 401) -> Path:
+def plot_formal(model, system, cert, path, n: int = 401, doa_grid: int = 201) -> Path:
+    """The certified set, V_NN's level curves, the quadratic region and the DOA's boundary:
+    the limit cycle where the system has one, else Algorithm 1's stable / unstable boundary on
+    a ``doa_grid``-squared grid (stopping level: the model's M, else 200; 0: not drawn)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -42,6 +45,16 @@ def plot_formal(model, system, cert, path, n: int = 401) -> Path:
         lc = system.limit_cycle()
         lc = np.vstack([lc, lc[:1]])
         ax.plot(lc[:, 0], lc[:, 1], "k--", lw=1.3, label="limit cycle (DOA boundary)")
+    elif doa_grid:
+        from zubov_exp.solvers import zubov_values
+
+        M = getattr(getattr(model, "regressor", model), "M", None) or 200.0
+        a1, a2 = np.linspace(lo[0], hi[0], doa_grid), np.linspace(lo[1], hi[1], doa_grid)
+        A1, A2 = np.meshgrid(a1, a2)
+        st = np.asarray(zubov_values(system, np.stack([A1.ravel(), A2.ravel()], 1), M=M).V) < 1
+        ax.contour(A1, A2, st.reshape(A1.shape).astype(float), levels=[0.5], colors="k",
+                   linestyles="--", linewidths=1.3)
+        ax.plot([], [], "k--", lw=1.3, label=f"DOA boundary (Algorithm 1, {doa_grid}^2 grid)")
     frac = cert.certified_fraction_of_doa
     ax.set_title(f"certified {{V_NN <= {cert.level:.4f}}}: "
                  f"{'' if frac is None else f'{frac:.1%} of the DOA, '}{cert.n_boxes:,} boxes",
