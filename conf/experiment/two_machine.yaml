@@ -9,18 +9,20 @@
 # points instead (V = 1 outside the DOA), 3 x 48 tanh, certified by the single-network proof.
 # Certified (stage certify_two_machine_formal): level 0.798, 87.8 % of the DOA inside the box
 # (LyZNet: 82.34 %), capped at (-0.66, 1.21), where the network's grad V_NN . f reaches 0 (the
-# first such point of a 201 x 201 grid is at V_NN = 0.799): the fit limits it, not the proof.
+# first such point of an 801 x 801 grid outside the quadratic region's {V_NN < c0} is at
+# V_NN = 0.799): the fit limits it, not the proof.
 # The proof needs the affine-form enclosures (--enclosure affine): grad V_NN . f as the
 # product of the gradient's and f's affine forms, which keeps their correlation across a box;
 # the interval product loses it where |grad V_NN| |f| is ~100 x |grad V_NN . f| (near the DOA's
-# boundary; a 5e-4 box near (0.41, 0.53) had an upper bound +0.036 with the interval product,
-# -0.041 with the affine one, the network's value -0.045), and stopped the proof of an earlier
-# model at level 0.19 (interval enclosure throughout) or 0.67 (affine value and gradient).
+# boundary; on the weight-10 model below, a 5e-4 box at (0.41, 0.53) had an upper bound +0.036
+# with the interval product, -0.041 with the affine one, the network's value -0.045). With the
+# interval product the proof of the weight-1 model stopped at level 0.19 (interval enclosure
+# throughout) or 0.67 (affine value and gradient).
 # Training: the data loss alone left grad V_NN . f >= 0 at V_NN = 0.21 just outside the
 # quadratic region; with the PDE term at weight 1 from the start the grid's first such point
-# was at V_NN = 0.73 (76 % of the DOA below it); a second phase as vdp_mu3's (trainer below)
+# was at V_NN = 0.73; a second phase as vdp_mu3's (trainer below)
 # with weight 10 (100 epochs): 0.76, certified level 0.752 (83.6 %); weight 30 (150 epochs):
-# 0.799, certified 0.798 (87.8 %).
+# 0.799, certified 0.798 (87.8 %), validation RMSE 0.025.
 # M = 200, alpha = 0.1 (vdp's): Algorithm 1's I-value gap on this box is (20.6, 200] (no sample
 # has I in it), so M = 200 separates stable from unstable samples, and alpha = 20 / M keeps V
 # below tanh(0.1 * 20.6) = 0.97 on the stable samples (not saturated inside the DOA).
