@@ -116,7 +116,6 @@ model:
     pde_weight: 0.0
     pde_finetune_epochs: 0
     pde_finetune_lr: 0.0001
-    pde_normalize: false
     num_threads: 1
     log_every_n_steps: 50
     accelerator: cpu
@@ -138,7 +137,6 @@ trainer:
   pde_weight: 30.0
   pde_finetune_epochs: 150
   pde_finetune_lr: 0.0003
-  pde_normalize: false
   num_threads: 1
   log_every_n_steps: 50
   accelerator: cpu
