@@ -57,6 +57,7 @@ levelcurves:
 data:
   n_traj: 3000
   n_traj_train: 20000
+  n_traj_calib: null
   k: 4
   k_train: 4
   unstable_points_train: 0
@@ -69,7 +70,7 @@ data:
   calib: true
   record_n: 241
   record_t: 40.0
-  boundary_pairs: 4000
+  boundary_pairs: 8000
   boundary_steps: 12
   boundary_pairs_max: null
   fault_on: null
