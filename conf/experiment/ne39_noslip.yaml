@@ -21,18 +21,26 @@ system:
 # boundary pairs; 3.8e6 points), where the data-size curve of classifier_scaling_ne39_noslip
 # put a false-stable rate of 1 %. That curve held the number of optimiser steps fixed, so the
 # epochs are cut about as the data grow (classifier 60 -> 10, regressor 40 -> 6).
+# Issue 26, second round: that model's false-stable rate on 60,000 fresh uniform states of R
+# was 1.31 % at 1.8 % false unstable (1.23 % at 2.0 %), so no threshold reaches 1 %: the
+# classifier trains 3x the steps (30 epochs), and its threshold is calibrated on 60,000
+# states (sampling error of the false-unstable rate ~0.06 %, against ~0.2 % with 6,000).
+# Measured (2026-12-25): labels 1,794 s (kernel, beside other jobs), training 3,359 s
+# (classifier 46 min); false stable 0.53 % at 1.80 % false unstable on certify_ne39_noslip's
+# 20,000 fresh states, 1.006 % at 1.97 % on 60,000 others (seed 4242): 0.89 % at 1.93 %
+# over all 80,000 (was 1.19 % / 1.31 % at 1.7-1.8 % with 10 epochs).
 data:
   n_traj_train: 480000
   k_train: 4
   boundary_pairs: 160000
+  n_traj_calib: 60000
 trainer:
   max_epochs: 6
 model:
-  threshold: null               # calibrated instead: at most 1.8 % of the calibration set's
-  false_unstable_target: 0.018  # stable samples called unstable (the acceptance bar is 2 %;
-                                # 5,334 stable calibration samples: +-0.2 % sampling error)
+  threshold: null               # calibrated instead: at most 1.9 % of the calibration set's
+  false_unstable_target: 0.019  # stable samples called unstable (the acceptance bar is 2 %)
   classifier_trainer:
-    max_epochs: 10
+    max_epochs: 30
 evaluate:
   export: models/ne39_noslip
 tracking:

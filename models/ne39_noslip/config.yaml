@@ -1,5 +1,7 @@
 name: ne39_noslip
 stages:
+- topology
+- ivalues
 - generate
 - train
 - evaluate
@@ -39,6 +41,7 @@ levelcurves:
 data:
   n_traj: 6000
   n_traj_train: 480000
+  n_traj_calib: 60000
   k: 4
   k_train: 4
   unstable_points_train: 0
@@ -107,7 +110,7 @@ model:
     lr_min: 1.0e-05
     weight_decay: 0.0
     batch_size: 1024
-    max_epochs: 10
+    max_epochs: 30
     schedule: cosine
     lbfgs_steps: 0
     lbfgs_max_iter: 20
@@ -117,10 +120,11 @@ model:
     pde_weight: 0.0
     pde_finetune_epochs: 0
     pde_finetune_lr: 0.0001
+    pde_normalize: false
     num_threads: 1
     log_every_n_steps: 50
     accelerator: cpu
-  false_unstable_target: 0.018
+  false_unstable_target: 0.019
 trainer:
   name: large
   optimizer: adam
@@ -138,6 +142,7 @@ trainer:
   pde_weight: 0.0
   pde_finetune_epochs: 0
   pde_finetune_lr: 0.0001
+  pde_normalize: false
   num_threads: 1
   log_every_n_steps: 50
   accelerator: cpu
