@@ -1247,8 +1247,8 @@ stages:
       - paper_figures/metrics/two_machine/levelcurves.json:
           cache: false
 
-  # two_machine, Algorithm 2: one 3 x 48 regressor (models/two_machine). ~10 min. Its formal
-  # certificate does not close yet (conf/experiment/two_machine.yaml), so no stage for it.
+  # two_machine, Algorithm 2: one 3 x 48 regressor (models/two_machine), with a Zubov-PDE
+  # fine-tuning phase. ~10 min. Its formal certificate: stage certify_two_machine_formal.
   two_machine_nn:
     cmd: .venv/bin/python -m zubov_exp +experiment=two_machine paths.publish=true
     deps:
@@ -1349,7 +1349,7 @@ stages:
           cache: false
 
   # vdp_mu3, Algorithm 2: vdp's classifier + regressor recipe (models/vdp_mu3). ~12 min. Its
-  # formal certificate does not close yet (conf/experiment/vdp_mu3.yaml), so no stage for it.
+  # formal certificate: stage certify_vdp_mu3_formal.
   vdp_mu3_nn:
     cmd: .venv/bin/python -m zubov_exp +experiment=vdp_mu3 paths.publish=true
     deps:
