@@ -137,9 +137,10 @@ def contains(a: Interval, x: np.ndarray) -> np.ndarray:
 
 
 # ---- the elementary functions of a system from equations (ExpressionSystem) -----------------
-# sin and cos: see the end of this module (no libm). libm's exp, log, ... are not correctly rounded (glibc documents <= 1-2 ulp for the
-# double versions); every end is widened by LIBM_REL relative (>= 8 ulp) plus TINY, and, as for
-# tanh, the boxes that close a proof are re-checked in Arb. A result outside a function's
+# sin and cos: see the end of this module (no libm). libm's exp, log, ... are not correctly
+# rounded (glibc documents <= 1-2 ulp for the double versions); every end is widened by
+# LIBM_REL relative (>= 8 ulp) plus TINY, and, as for tanh in an interval-form proof, the
+# boxes that close a proof are re-checked in Arb. A result outside a function's
 # domain (log of a box reaching 0 or below, asin beyond [-1, 1], a pole of tan or of 1/x) is
 # NaN or unbounded: such a box never closes.
 
