@@ -1625,6 +1625,7 @@ stages:
       - paper_figures/metrics/studies/classifier_scaling_ne39_noslip.json
       - paper_figures/metrics/studies/label_check.json
       - paper_figures/metrics/studies/threshold.json
+      - paper_figures/metrics/two_machine/certificate.json
       - paper_figures/metrics/two_machine/evaluate.json
       - paper_figures/metrics/two_machine/ivalues.json
       - paper_figures/metrics/vdp/certificate.json
