@@ -434,8 +434,8 @@ def _fit_adam(module: ZubovRegressor, data: ZubovDataModule, trainer: TrainerCon
 
     Resumable: after every epoch the whole training state (weights, optimiser, schedule,
     callbacks, the history so far) goes to ``checkpoints/last.ckpt`` beside ``last.key``
-    (``key``: :func:`_resume_key`). A rerun whose key matches continues from the last finished
-    epoch instead of epoch 0 (an interrupted 45-minute fit loses at most one epoch); any other
+    (``key``: :func:`_resume_key`). A rerun whose key matches continues with the epoch that
+    was running instead of epoch 0 (an interrupted 45-minute fit loses that epoch); any other
     key starts afresh. A resumed fit reaches the same number of epochs but is not the same
     bits as an uninterrupted one (the batches' shuffling restarts with the seed). Both files
     are removed once the phase has finished."""
