@@ -136,6 +136,38 @@ def test_a_signal_during_fit_leaves_train_model_as_keyboard_interrupt(tmp_path, 
     assert LIGHTNING_SAYS not in caplog.text
 
 
+def test_a_signal_whose_exception_was_dropped_still_stops_fit(tmp_path, monkeypatch, caplog):
+    """The handler's exception lands in a finalizer (here a ``try/except`` standing for one)
+    and is dropped: the signal is raised again at the next batch, not trained through (one
+    CI run did: exit 0 after a SIGINT). Six epochs; without the pending signal fit would
+    finish them and return."""
+    def dropped():
+        try:
+            signal.raise_signal(signal.SIGINT)
+        except BaseException:  # what "Exception ignored in __del__" does to it
+            pass
+
+    _at_epoch(2, dropped, monkeypatch)
+    epochs = []
+    original = HistoryCallback.on_train_batch_start
+
+    def count(self, trainer, *args):
+        epochs.append(trainer.current_epoch)
+        return original(self, trainer, *args)
+
+    monkeypatch.setattr(HistoryCallback, "on_train_batch_start", count, raising=False)
+    net = NetworkConfig(name="small", depth=1, width=4)
+    tr = TrainerConfig(name="t", batch_size=64, max_epochs=6, lbfgs_steps=0, num_threads=1,
+                       early_stopping_patience=None)
+    before = signal.getsignal(signal.SIGINT)
+    with caplog.at_level(logging.INFO), pytest.raises(KeyboardInterrupt, match="signal 2"):
+        train_model(_data(200, 0), _data(50, 1), network=net, trainer=tr, region_low=[-1, -1],
+                    region_high=[1, 1], out_dir=tmp_path, progress=False)
+    assert max(epochs) <= 2, sorted(set(epochs))  # stopped in epoch 3 (index 2) at the latest
+    assert signal.getsignal(signal.SIGINT) is before
+    assert LIGHTNING_SAYS not in caplog.text
+
+
 def test_a_keyboard_interrupt_that_reaches_lightning_still_leaves_as_one(tmp_path, monkeypatch, caplog):
     """Raised inside fit without a signal (our handler is not involved): Lightning catches it,
     sets SIGINT to "ignore" and exits 1; train_model turns that back and restores SIGINT."""

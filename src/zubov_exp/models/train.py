@@ -107,14 +107,35 @@ class _SignalDuringFit(BaseException):
 class _InterruptWatch(pl.Callback):
     """Notes a KeyboardInterrupt that reached Lightning all the same (one raised by code, not
     by our signal handler): Lightning then calls ``sys.exit(1)``, which
-    :func:`_interrupts_pass_lightning` turns back into the KeyboardInterrupt."""
+    :func:`_interrupts_pass_lightning` turns back into the KeyboardInterrupt.
+
+    Also keeps the signal that :func:`_interrupts_pass_lightning`'s handler took
+    (``signum``) and raises it again at the next batch's or epoch's end. A Python signal
+    handler runs wherever the interpreter happens to be, and where that is a finalizer
+    (``__del__``, a weakref callback) or a callback from C++, the exception it raises is
+    printed as "Exception ignored" and dropped: fit would go on as if no signal had come
+    (seen once in a CI run: the app trained on and exited 0)."""
 
     def __init__(self):
         self.interrupt: KeyboardInterrupt | None = None
+        self.signum: int | None = None
 
     def on_exception(self, trainer, pl_module, exception: BaseException) -> None:
         if isinstance(exception, KeyboardInterrupt):
             self.interrupt = exception
+
+    def _raise_pending(self) -> None:
+        if self.signum is not None:
+            raise _SignalDuringFit(self.signum)
+
+    def on_train_batch_end(self, *args, **kwargs) -> None:
+        self._raise_pending()
+
+    def on_validation_batch_end(self, *args, **kwargs) -> None:
+        self._raise_pending()
+
+    def on_train_epoch_end(self, trainer, pl_module) -> None:
+        self._raise_pending()
 
 
 @contextlib.contextmanager
@@ -122,9 +143,12 @@ def _interrupts_pass_lightning(watch: _InterruptWatch) -> Iterator[None]:
     """Around ``trainer.fit``: SIGINT and SIGTERM raise :class:`_SignalDuringFit` instead of
     KeyboardInterrupt, and leave the block as ``KeyboardInterrupt``; so does a
     KeyboardInterrupt that Lightning caught (``watch`` saw it) and answered with exit(1),
-    with the SIGINT handler that Lightning had set to "ignore" put back. The handlers of both
-    signals are restored on the way out."""
+    with the SIGINT handler that Lightning had set to "ignore" put back. A signal whose
+    exception was dropped on the way (see :class:`_InterruptWatch`) is raised again by
+    ``watch`` at the next batch, or here if fit ended first. The handlers of both signals
+    are restored on the way out."""
     def handler(signum, frame):
+        watch.signum = signum
         raise _SignalDuringFit(signum)
 
     sigs = (signal.SIGINT, signal.SIGTERM)
@@ -137,6 +161,8 @@ def _interrupts_pass_lightning(watch: _InterruptWatch) -> Iterator[None]:
         installed = False
     try:
         yield
+        if watch.signum is not None:  # its exception was dropped and fit ended all the same
+            raise _SignalDuringFit(watch.signum)
     except _SignalDuringFit as exc:
         raise KeyboardInterrupt(f"signal {exc.signum} during training") from None
     except SystemExit:
