@@ -296,3 +296,34 @@ def test_the_kernel_leaves_torch_thread_count_as_it_found_it():
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
                          check=True).stdout.split()
     assert out == ["1", "1"], out
+
+
+def test_stage_sums_agree_in_both_loop_orders():
+    """``_stage_state`` sums one component at a time up to ``SMALL_N`` components and
+    component-vectorised above: the same terms in the same order, so the first ``SMALL_N``
+    components of a state one longer must come out the same. Held to 2 ulps (what a fused
+    multiply-add in one form and not the other could move; on the development CPU they are
+    bit-equal), and both to the exactly rounded sum (math.fsum) within 16 ulps of the
+    largest term (the sum's own round-off over 13 terms)."""
+    import math
+
+    from zubov_exp.solvers.kernel import SMALL_N, _stage_state
+    from zubov_exp.solvers.tableau import get_tableau
+
+    A = np.ascontiguousarray(get_tableau("dop853").a)
+    s = A.shape[0]
+    rng = np.random.default_rng(5)
+    n = SMALL_N + 1
+    y = rng.normal(size=n)
+    K = rng.normal(size=(s, n)) * 10.0 ** rng.integers(-3, 3, size=(s, n))
+    h = 0.37
+    for r in range(1, s):
+        short, long_ = np.empty(n - 1), np.empty(n)
+        _stage_state(y[:-1].copy(), np.ascontiguousarray(K[:, :-1]), A, r, h, short)
+        _stage_state(y, K, A, r, h, long_)
+        np.testing.assert_array_max_ulp(short, long_[:-1], maxulp=2)
+        for j in range(n - 1):
+            terms = [A[r, q] * K[q, j] for q in range(r)]
+            exact = y[j] + h * math.fsum(terms)
+            scale = max([abs(y[j])] + [abs(h * t) for t in terms])
+            assert abs(long_[j] - exact) <= 16 * np.spacing(scale), (r, j)

@@ -49,6 +49,12 @@ error_norm_nb = njit(cache=True)(error_norm)
 #: samples per chunk handed to a free thread (small: a busy core holds back one chunk only)
 CHUNK = 8
 
+#: up to this many components (``dim + 1``) :func:`_stage_state` sums one component at a
+#: time: for vdp's 3 and two_machine's 5 the vector loops' set-up cost more than their work
+#: (1.7-1.8x per step); from kundur's 9 on the two orders cost the same, NE39's 21 1.16x
+#: more as chains (one-off comparisons, one thread)
+SMALL_N = 8
+
 
 @contextlib.contextmanager
 def torch_threads_kept():
@@ -71,7 +77,7 @@ def _no_event(y, p):  # pragma: no cover - compiled
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _first_trial(y, k0, rtol, atol, yt):  # pragma: no cover - compiled
     """The first half of :meth:`BatchedRK.initial_step`: ``(h0, d1)``, and ``yt = y + h0 k0``
     (where the caller evaluates f once more)."""
@@ -90,7 +96,7 @@ def _first_trial(y, k0, rtol, atol, yt):  # pragma: no cover - compiled
     return h0, d1
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _first_step(y, k0, k1, h0, d1, rtol, atol, inv_q1, h_max):  # pragma: no cover - compiled
     """The second half of :meth:`BatchedRK.initial_step` (``k1 = f(y + h0 k0)``), capped at
     ``h_max`` (one chunk)."""
@@ -108,26 +114,47 @@ def _first_step(y, k0, k1, h0, d1, rtol, atol, inv_q1, h_max):  # pragma: no cov
     return min(min(100.0 * h0, h1), h_max)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _stage_state(y, K, A, r, h, yt):  # pragma: no cover - compiled
     """``yt = y + h sum_q A[r, q] K[q]``: where stage ``r`` evaluates f.
 
     The sum runs over ``q`` outside and the components inside: each component still adds
     its terms in the order ``q = 0, 1, ...`` (the same bits as one sum per component), but
     the inner loop is over contiguous, independent components, which the compiler
-    vectorises, instead of one chain of dependent additions per component."""
+    vectorises, instead of one chain of dependent additions per component.
+
+    Up to :data:`SMALL_N` components the sum runs the other way round (one component at a
+    time, the same order of terms, so the same bits).
+
+    Zero coefficients are skipped (here and in :func:`_propose`): a term ``0 * K`` adds a
+    signed zero, which leaves a finite sum's bits as they are, and a non-finite stage still
+    reaches the error norm through its nonzero coefficients. With the helpers inlined
+    (``inline='always'``: no call and no array passing per stage) and the small-``n`` form,
+    vdp's step went from 1.06-1.25 to 0.40-0.43 us of CPU (the same V bits and steps;
+    ``benchmarks/README.md``), where the stage loops over three components are all there
+    is; NE39, whose right-hand side is 2/3 of its step, gained 3 %."""
     n = y.size
+    if n <= SMALL_N:  # a few components: one chain each, no vector loops to set up
+        for j in range(n):
+            acc = 0.0
+            for q in range(r):
+                a = A[r, q]
+                if a != 0.0:
+                    acc += a * K[q, j]
+            yt[j] = y[j] + h * acc
+        return
     for j in range(n):
         yt[j] = 0.0
     for q in range(r):
         a = A[r, q]
-        for j in range(n):
-            yt[j] += a * K[q, j]
+        if a != 0.0:  # zero for 20 of DOP853's 78 (see the docstring)
+            for j in range(n):
+                yt[j] += a * K[q, j]
     for j in range(n):
         yt[j] = y[j] + h * yt[j]
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _propose(y, K, B, E, E3, has_e3, h, rtol, atol, yn, ea, e3a):  # pragma: no cover - compiled
     """``yn = y + h sum_q B[q] K[q]`` and the RMS error norm of the step (accept where
     <= 1): of ``h sum_q E[q] K[q]`` alone, or with ``has_e3`` DOP853's combination with
@@ -143,10 +170,11 @@ def _propose(y, K, B, E, E3, has_e3, h, rtol, atol, yn, ea, e3a):  # pragma: no 
     for q in range(s):
         b = B[q]
         e = E[q]
-        for j in range(n):
-            yn[j] += b * K[q, j]
-            ea[j] += e * K[q, j]
-        if has_e3:
+        if b != 0.0 or e != 0.0:
+            for j in range(n):
+                yn[j] += b * K[q, j]
+                ea[j] += e * K[q, j]
+        if has_e3 and E3[q] != 0.0:
             e3 = E3[q]
             for j in range(n):
                 e3a[j] += e3 * K[q, j]
@@ -165,7 +193,7 @@ def _propose(y, K, B, E, E3, has_e3, h, rtol, atol, yn, ea, e3a):  # pragma: no 
     return np.sqrt(err / n)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _deviation(y, xe):  # pragma: no cover - compiled
     """``|x - x_e|_inf`` over the state part of ``y`` (NaN if any component is NaN)."""
     dev = 0.0
