@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import record, run_benchmark, timed_cpu
+from conftest import record, run_benchmark, timed, timed_cpu
 
 from zubov_exp import load_model, load_system, zubov_values
 from zubov_exp.models.io import evaluate_nets
@@ -72,3 +72,65 @@ def test_inference(benchmark, setup, variant):
     record(benchmark, f"V_NN ne39 {variant} N={len(x)}", nn_s / len(x), setup["alg1_s"],
            f"Algorithm 1 batched ({setup['n_alg1']} pts)", target=10_000,
            cpu_ratio=setup["alg1_cpu_s"] / (nn_cpu / len(x)))
+
+
+def _bare_mlps(nets):
+    """The nets' own layers as plain ``torch.nn.Sequential`` MLPs (Linear, activation, ...,
+    Linear; the same modules, so the same weights): the arithmetic floor of V_NN."""
+    from torch import nn
+
+    acts = {"tanh": nn.Tanh, "relu": nn.ReLU, "softplus": nn.Softplus, "gelu": nn.GELU,
+            "silu": nn.SiLU, "elu": nn.ELU}
+    mlps = []
+    for net in nets:
+        if net.cfg.residual:
+            pytest.skip("a residual net is no plain Sequential")
+        layers = []
+        for layer in net.hidden:
+            layers += [layer, acts[net.cfg.activation]()]
+        mlps.append(nn.Sequential(*layers, net.out).eval())
+    return mlps
+
+
+def test_against_a_bare_mlp(benchmark, setup):
+    """Issue 25: ``model(x)`` within 1.3x the time of bare torch MLPs of the same layers on
+    the same states. The bare side gets its input ready-made (the feature map's output, a
+    float64 tensor) and runs both nets; it is timed on the whole batch and in blocks of
+    DEFAULT_BLOCK rows, and the faster counts. ``ratio`` is bare / ours (>= 1 / 1.3)."""
+    import torch
+
+    from zubov_exp.models.io import DEFAULT_BLOCK
+
+    model, x = setup["model"], setup["x"]
+    nets = model.nets if hasattr(model, "nets") else [model.net]
+    mlps = _bare_mlps(nets)
+    with torch.inference_mode():
+        feats = nets[0].features(torch.as_tensor(x))
+        assert all(n.same_features(nets[0]) for n in nets)
+        outs = [m(feats).squeeze(-1) for m in mlps]
+    parts = model.parts(x) if hasattr(model, "parts") else (model.net(torch.as_tensor(x)),)
+    for net, o, p in zip(nets, outs, parts):  # the same layers: the same values to round-off
+        assert np.abs(net.squash(o).numpy() - np.asarray(p)).max() <= 1e-12
+
+    def whole():
+        with torch.inference_mode():
+            return [m(feats) for m in mlps]
+
+    def blocks():
+        with torch.inference_mode():
+            return [torch.cat([m(feats[i:i + DEFAULT_BLOCK])
+                               for i in range(0, feats.shape[0], DEFAULT_BLOCK)]) for m in mlps]
+
+    model(x[:100])
+    whole(), blocks()  # warm-up
+    bare = {"whole": [], "blocks": []}
+    for _ in range(3):  # interleaved, so that a change of the machine's pace hits both sides
+        for name, fn in (("whole", whole), ("blocks", blocks)):
+            bare[name].append(timed(fn)[1])
+    _, ours_s = run_benchmark(benchmark, lambda: model(x), rounds=3)
+    best = min(min(v) for v in bare.values())
+    record(benchmark, f"V_NN ne39 vs bare MLP N={len(x)}", ours_s / len(x), best / len(x),
+                   "bare torch MLPs of the same layers on ready features (faster of whole "
+                   "batch / blocks)", bare_whole_s=min(bare["whole"]),
+                   bare_blocks_s=min(bare["blocks"]), slowdown=ours_s / best,
+                   target_slowdown=1.3)
