@@ -130,9 +130,9 @@ def _stage_state(y, K, A, r, h, yt):  # pragma: no cover - compiled
     signed zero, which leaves a finite sum's bits as they are, and a non-finite stage still
     reaches the error norm through its nonzero coefficients. With the helpers inlined
     (``inline='always'``: no call and no array passing per stage) and the small-``n`` form,
-    vdp's step went from 1.06-1.25 to 0.40-0.43 us of CPU (the same V bits and steps;
-    ``benchmarks/README.md``), where the stage loops over three components are all there
-    is; NE39, whose right-hand side is 2/3 of its step, gained 3 %."""
+    vdp's step went from 0.73 to 0.40 us of CPU (one thread, the same process, the same V
+    bits and steps; ``benchmarks/README.md``), where the stage loops over three components
+    are all there is; NE39, whose right-hand side is half or more of its step, gained 3 %."""
     n = y.size
     if n <= SMALL_N:  # a few components: one chain each, no vector loops to set up
         for j in range(n):
