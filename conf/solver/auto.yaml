@@ -1,6 +1,7 @@
 # The fastest path for the system and the batch (zubov_exp.solvers.zubov_values, solver="auto"):
 # the compiled per-sample numba kernel (zubov_exp.solvers.kernel) on the CPU for a system with
-# a numba right-hand side (System.numba_rhs: vdp, ne39), else the batched torch integrator.
+# a numba right-hand side (System.numba_rhs: vdp, every 60 Hz grid, every system from
+# equations), else (and with device: cuda) the batched torch integrator.
 # Both run SOLVERS["auto"]: DOP853 8(5,3) at rtol 1e-8, atol 1e-10 (the same pair on both
 # paths, so they agree to round-off; compile: true needs method: dopri5 or tsit5).
 name: auto
