@@ -130,7 +130,6 @@ def test_against_a_bare_mlp(benchmark, setup):
     _, ours_s = run_benchmark(benchmark, lambda: model(x), rounds=3)
     best = min(min(v) for v in bare.values())
     record(benchmark, f"V_NN ne39 vs bare MLP N={len(x)}", ours_s / len(x), best / len(x),
-                   "bare torch MLPs of the same layers on ready features (faster of whole "
-                   "batch / blocks)", bare_whole_s=min(bare["whole"]),
-                   bare_blocks_s=min(bare["blocks"]), slowdown=ours_s / best,
-                   target_slowdown=1.3)
+           "bare torch MLPs of the same layers on ready features (faster of whole batch / "
+           "blocks)", bare_whole_s=min(bare["whole"]), bare_blocks_s=min(bare["blocks"]),
+           slowdown=ours_s / best, target_slowdown=1.3)
