@@ -163,8 +163,8 @@ stages:
           cache: false
 
   # Stable fraction of R against the damping D: a Hydra multirun (one MLflow
-  # experiment, ne39_damping), then the summary. ~5 min (7 x 2,000 samples,
-  # 0.004-0.03 s each).
+  # experiment, ne39_damping), then the summary. ~40 s on the kernel (7 x 2,000 samples,
+  # 0.0009-0.003 s each, 2026-12-25).
   ne39_damping:
     cmd:
       - .venv/bin/python -m zubov_exp -m +experiment=ne39_damping paths.publish=true
