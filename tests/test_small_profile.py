@@ -125,3 +125,32 @@ def test_no_small_command_writes_beside_a_shipped_model(monkeypatch):
     assert not args.attach and args.min_width >= profile.CERTIFY_MIN_WIDTH
     for path in (args.out, args.figure):
         assert Path(path).resolve().is_relative_to(REPO_ROOT / "outputs/small/paper_figures"), path
+
+
+@pytest.mark.parametrize("small_run", [True, False], ids=["small", "full"])
+def test_a_failed_proof_fails_the_full_stage_only(monkeypatch, tmp_path, capsys, small_run):
+    """make run stopped at certify_vdp_mu3_formal: the toy-sized model's proof did not close
+    and the command exited 2. In the small profile a failed proof says so and exits 0 (nothing
+    written); the full stage still exits 2, and bad input fails in both."""
+    import zubov_exp.certify as certify_pkg
+    from zubov_exp.certify.__main__ import main
+
+    def no_proof(*args, **kwargs):
+        raise certify_pkg.CertificationError("the regressor's proof on D did not close")
+
+    monkeypatch.setattr(certify_pkg, "certify_formal", no_proof)
+    if small_run:
+        monkeypatch.setenv(profile.ENV, "small")
+    else:
+        monkeypatch.delenv(profile.ENV, raising=False)
+    out = tmp_path / "cert.json"
+    argv = ["--model", str(REPO_ROOT / "models" / "vdp"), "--system", "vdp", "--kind", "formal",
+            "--out", str(out)]
+    assert main(argv) == (0 if small_run else 2)
+    err = capsys.readouterr().err
+    assert "proof on D did not close" in err
+    assert ("small profile: no certificate" in err) == small_run
+    assert not out.exists() and not profile.output_path(out).exists()
+    # bad input is no toy-size matter
+    assert main(["--model", str(tmp_path / "no_such_model"), "--system", "vdp", "--kind", "formal",
+                 "--out", str(out)]) == 2

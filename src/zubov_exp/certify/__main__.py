@@ -1,7 +1,8 @@
 """``python -m zubov_exp.certify --model models/vdp --system vdp --kind formal --out c.json``.
 
 Writes the certificate JSON (and ``--figure``) only after the whole run succeeded; bad input
-or a failed proof prints one line and exits with status 2, writing nothing.
+or a failed proof prints one line and exits with status 2, writing nothing. In the small
+profile (``make run``) a failed proof says so and exits 0: its models are toy-sized.
 
 The system is the one the model was trained on: ``--system NAME`` with the parameters recorded
 in the model's ``config.yaml`` (NE39's ``D``, ``equilibrium``, ``stability``), so that
@@ -114,6 +115,7 @@ def main(argv=None) -> int:
     small_profile(args)
 
     import zubov_exp as zx
+    from zubov_exp import profile
     from zubov_exp.certify import CertificationError, certify_formal, certify_statistical
     from zubov_exp.models.io import attach_certificate, model_fingerprint
 
@@ -136,6 +138,11 @@ def main(argv=None) -> int:
                                        seed=args.seed)
     except (ValueError, FileNotFoundError, CertificationError) as err:
         print(f"certify: {err}", file=sys.stderr)
+        if isinstance(err, CertificationError) and profile.is_small():
+            # make run's toy-sized models (4 epochs) need not admit a proof; bad input still fails
+            print("certify: small profile: no certificate for this toy-sized model, nothing "
+                  "written; the full stage exits 2 here", file=sys.stderr)
+            return 0
         return 2
     out = {"model": str(args.model), "system": args.system, "system_params": params,
            **cert.to_dict(), "model_sha256": fingerprint}
