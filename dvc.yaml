@@ -34,6 +34,7 @@ stages:
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
       - src/zubov_exp/interrupts.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
@@ -79,6 +80,7 @@ stages:
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
       - src/zubov_exp/interrupts.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/metrics
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
@@ -136,6 +138,7 @@ stages:
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
       - src/zubov_exp/interrupts.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
@@ -180,6 +183,7 @@ stages:
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
       - src/zubov_exp/interrupts.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
@@ -247,6 +251,7 @@ stages:
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
       - src/zubov_exp/interrupts.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/metrics
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
@@ -301,6 +306,7 @@ stages:
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
       - src/zubov_exp/interrupts.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/metrics
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
@@ -359,6 +365,7 @@ stages:
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
       - src/zubov_exp/interrupts.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/metrics
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
@@ -417,6 +424,7 @@ stages:
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
       - src/zubov_exp/interrupts.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/metrics
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
@@ -477,6 +485,7 @@ stages:
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
       - src/zubov_exp/interrupts.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/metrics
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
@@ -537,6 +546,7 @@ stages:
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
       - src/zubov_exp/interrupts.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
@@ -578,6 +588,7 @@ stages:
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
       - src/zubov_exp/interrupts.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/metrics
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
@@ -632,6 +643,7 @@ stages:
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
       - src/zubov_exp/interrupts.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/metrics
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
@@ -696,6 +708,7 @@ stages:
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
       - src/zubov_exp/interrupts.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/metrics
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
@@ -772,6 +785,7 @@ stages:
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
       - src/zubov_exp/interrupts.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/metrics
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
@@ -815,6 +829,7 @@ stages:
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
@@ -883,6 +898,7 @@ stages:
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
@@ -905,6 +921,7 @@ stages:
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
@@ -928,6 +945,7 @@ stages:
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
@@ -951,6 +969,7 @@ stages:
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
@@ -975,6 +994,7 @@ stages:
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
@@ -999,6 +1019,7 @@ stages:
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/point_kinds.py
@@ -1027,6 +1048,7 @@ stages:
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
       - src/zubov_exp/interrupts.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
@@ -1065,6 +1087,7 @@ stages:
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
       - src/zubov_exp/interrupts.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
@@ -1103,6 +1126,7 @@ stages:
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/metrics
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
@@ -1130,6 +1154,7 @@ stages:
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/metrics
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
@@ -1155,6 +1180,7 @@ stages:
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/metrics
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
@@ -1184,6 +1210,7 @@ stages:
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/metrics
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
@@ -1217,6 +1244,7 @@ stages:
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
       - src/zubov_exp/interrupts.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
@@ -1262,6 +1290,7 @@ stages:
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
       - src/zubov_exp/interrupts.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/metrics
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
@@ -1318,6 +1347,7 @@ stages:
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
       - src/zubov_exp/interrupts.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting
@@ -1363,6 +1393,7 @@ stages:
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
       - src/zubov_exp/interrupts.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/metrics
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
@@ -1418,6 +1449,7 @@ stages:
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/metrics
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
@@ -1449,6 +1481,7 @@ stages:
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/metrics
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
@@ -1477,6 +1510,7 @@ stages:
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/profile.py
@@ -1540,6 +1574,7 @@ stages:
       - src/zubov_exp/data
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/metrics
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
@@ -1579,6 +1614,7 @@ stages:
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/metrics
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
@@ -1603,6 +1639,7 @@ stages:
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/profile.py
@@ -1652,6 +1689,7 @@ stages:
       - src/zubov_exp/checks.py
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/profile.py
@@ -1677,6 +1715,7 @@ stages:
       - src/zubov_exp/errors.py
       - src/zubov_exp/executors.py
       - src/zubov_exp/interrupts.py
+      - src/zubov_exp/keys.py
       - src/zubov_exp/models
       - src/zubov_exp/paths.py
       - src/zubov_exp/plotting

@@ -12,7 +12,6 @@ committed DVC outputs refer to them, so what enters a hash must not change.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import logging
 from dataclasses import dataclass
@@ -147,11 +146,9 @@ class DataSets:
 
 
 def dataset_hash(data: dict) -> str:
-    """A hash of a data set's ``x``, ``V`` and ``kind`` (the metrics name the data they saw)."""
-    h = hashlib.sha256()
-    for k in ("x", "V", "kind"):
-        h.update(np.ascontiguousarray(data[k]).tobytes())
-    return h.hexdigest()[:16]
+    """A hash of a data set's ``x``, ``V`` and ``kind`` (the metrics name the data they saw):
+    :func:`~zubov_exp.keys.config_key` of the three arrays."""
+    return config_key(*(np.asarray(data[k]) for k in ("x", "V", "kind")))
 
 
 def finished_file(path: Path, what: str) -> tuple[dict | None, float]:

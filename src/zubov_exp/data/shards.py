@@ -13,7 +13,6 @@ arrives, so the files and the resume are the same whichever executor computed th
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import shutil
@@ -23,17 +22,7 @@ from typing import Callable
 import numpy as np
 
 from zubov_exp.executors import SerialExecutor, make_executor
-
-
-def config_key(*parts) -> str:
-    """A stable hash of JSON-serialisable parts (configs, seeds, array bytes)."""
-    h = hashlib.sha256()
-    for p in parts:
-        if isinstance(p, np.ndarray):
-            h.update(np.ascontiguousarray(p).tobytes())
-        else:
-            h.update(json.dumps(p, sort_keys=True, default=str).encode())
-    return h.hexdigest()[:16]
+from zubov_exp.keys import config_key  # noqa: F401 - re-exported: data names its files with it
 
 
 def save_atomic(path: Path, arrays: dict) -> None:

@@ -33,6 +33,7 @@ import numpy as np
 import torch
 from lightning.pytorch.callbacks import EarlyStopping, ModelCheckpoint
 
+from zubov_exp.keys import config_key
 from zubov_exp.models.composite import CompositeModel, calibrate_composite, save_composite
 from zubov_exp.models.config import NetworkConfig, TrainerConfig
 from zubov_exp.models.io import ZubovModel, save_model
@@ -440,16 +441,11 @@ def _resume_key(xt, vt, xv, vv, network, trainer, region_low, region_high, alpha
     """What a resumable Adam phase must match: the data's bytes, the network and trainer
     configs, the region, ``alpha`` and whether the PDE term is on."""
     import dataclasses
-    import hashlib
 
-    h = hashlib.sha256()
-    for a in (xt, vt, xv, vv):
-        h.update(np.ascontiguousarray(a).tobytes())
-    h.update(json.dumps([dataclasses.asdict(network), dataclasses.asdict(trainer),
-                         np.asarray(region_low, float).tolist(),
-                         np.asarray(region_high, float).tolist(), alpha, pde],
-                        sort_keys=True, default=str).encode())
-    return h.hexdigest()
+    return config_key(*(np.asarray(a) for a in (xt, vt, xv, vv)),
+                      [dataclasses.asdict(network), dataclasses.asdict(trainer),
+                       np.asarray(region_low, float).tolist(),
+                       np.asarray(region_high, float).tolist(), alpha, pde])
 
 
 def _fit_adam(module: ZubovRegressor, data: ZubovDataModule, trainer: TrainerConfig, accel: str,
