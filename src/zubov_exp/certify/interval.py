@@ -21,6 +21,9 @@ operand intervals lies in ``[lo, hi]``.
 
 from __future__ import annotations
 
+import math
+from fractions import Fraction
+
 import numpy as np
 
 U = 2.0 ** -53  # unit round-off of float64
@@ -316,8 +319,6 @@ def _horner(coeffs, r: np.ndarray) -> np.ndarray:
 
 
 def _taylor_coefficients(terms) -> list[float]:
-    from fractions import Fraction
-
     return [float(Fraction(t)) for t in terms]  # each within half an ulp of the exact value
 
 
@@ -335,7 +336,7 @@ def _reduce(x: np.ndarray, head: float, tail: Interval, step: float):
 
 
 _EXP_N = 13
-_EXP_C = _taylor_coefficients(__import__("fractions").Fraction(1, __import__("math").factorial(n))
+_EXP_C = _taylor_coefficients(Fraction(1, math.factorial(n))
                               for n in range(_EXP_N + 1))
 
 
@@ -379,10 +380,10 @@ def tanh_point(x: np.ndarray) -> Interval:
 
 _SIN_N, _COS_N = 23, 22  # odd / even degrees; |r| <= pi / 4 + rounding < 0.79
 _SIN_C = _taylor_coefficients(
-    0 if n % 2 == 0 else __import__("fractions").Fraction((-1) ** (n // 2), __import__("math").factorial(n))
+    0 if n % 2 == 0 else Fraction((-1) ** (n // 2), math.factorial(n))
     for n in range(_SIN_N + 1))
 _COS_C = _taylor_coefficients(
-    0 if n % 2 else __import__("fractions").Fraction((-1) ** (n // 2), __import__("math").factorial(n))
+    0 if n % 2 else Fraction((-1) ** (n // 2), math.factorial(n))
     for n in range(_COS_N + 1))
 
 
